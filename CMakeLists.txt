@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.20)
+# C is enabled too: PCL's VTK config runs FindMPI for C (see build notes).
+project(motl VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(MOTL_TOP_LEVEL ON)
+else()
+  set(MOTL_TOP_LEVEL OFF)
+endif()
+option(MOTL_BUILD_TESTS "Build MOTL's tests" ${MOTL_TOP_LEVEL})
+option(MOTL_BUILD_TOOLS "Build the motl command-line tool" ${MOTL_TOP_LEVEL})
+option(MOTL_SANITIZE_THREAD "Build the ThreadSanitizer variant of the queue test" ${MOTL_TOP_LEVEL})
+
+find_program(MOTL_CCACHE ccache)
+if(MOTL_CCACHE)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${MOTL_CCACHE})
+endif()
+
+# One warnings policy for every target of ours.
+function(motl_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                           -Wno-sign-conversion -Wnon-virtual-dtor)
+endfunction()
+
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
+
+add_subdirectory(core)
+add_subdirectory(drivers)
+add_subdirectory(daemon)
+if(MOTL_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()
+if(MOTL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
