@@ -1,0 +1,10 @@
+#pragma once
+// The subcommands of `motl`. Each takes the arguments after its name and returns the exit code.
+
+namespace motl::tools {
+
+int cmd_sim(int argc, char** argv);
+int cmd_vlp16_dump(int argc, char** argv);
+int cmd_replay(int argc, char** argv);
+
+}  // namespace motl::tools
