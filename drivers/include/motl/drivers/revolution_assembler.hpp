@@ -46,11 +46,10 @@ class RevolutionAssembler {
   AssemblerCounters counters_;
   Revolution current_;
   std::bitset<360> swept_;
-  bool packet_counted_ = false;
   std::optional<double> last_relative_cdeg_;
-  std::optional<TimeNs> last_sequence_ns_;
+  std::optional<TimeNs> last_sequence_ns_;  // sensor clock
   std::optional<TimeNs> expected_next_packet_ns_;
-  TimeNs last_packet_ns_ = 0;
+  TimeNs last_packet_ns_ = 0;  // sensor clock
   double last_rate_cdeg_per_us_ = 0.0;
   std::uint64_t next_index_ = 0;
 };

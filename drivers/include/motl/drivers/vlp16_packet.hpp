@@ -89,6 +89,8 @@ struct FiringSequence {
 // A data packet turned into points, ordered by firing sequence. Buffers are reused between calls.
 struct UnpackedPacket {
   TimeNs stamp_ns = 0;         // host time of the packet's first firing
+  TimeNs sensor_ns = 0;        // the same instant on the sensor's (unwrapped) clock; set by the
+                               // caller, it orders packets and finds gaps free of host jitter
   TimeNs duration_ns = 0;      // time the packet's sequences span
   double azimuth_rate_cdeg_per_us = 0.0;
   std::vector<FiringSequence> sequences;

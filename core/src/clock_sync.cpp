@@ -1,0 +1,35 @@
+#include "motl/core/clock_sync.hpp"
+
+namespace motl {
+
+std::int64_t CounterUnwrapper::unwrap(std::int64_t counter) {
+  if (last_ && counter < *last_ - modulus_ / 2) ++wraps_;
+  // A reordered value from just before a wrap arrives after it: keep it in the previous turn.
+  if (last_ && counter > *last_ + modulus_ / 2 && wraps_ > 0) return counter + (wraps_ - 1) * modulus_;
+  last_ = counter;
+  return counter + wraps_ * modulus_;
+}
+
+TimeNs OffsetEstimator::update(TimeNs sensor_ns, TimeNs host_ns) {
+  const TimeNs offset = host_ns - sensor_ns;
+  // Monotonic queue of the window's minimum: a new sample makes every larger one irrelevant.
+  while (!samples_.empty() && samples_.back().offset_ns >= offset) samples_.pop_back();
+  samples_.push_back({sensor_ns, offset});
+  while (samples_.front().sensor_ns < sensor_ns - window_ns_) samples_.pop_front();
+  return samples_.front().offset_ns;
+}
+
+std::optional<TimeNs> OffsetEstimator::estimate() const {
+  if (samples_.empty()) return std::nullopt;
+  return samples_.front().offset_ns;
+}
+
+TimeNs resolve_hour(std::uint32_t us_past_hour, TimeNs host_ns) {
+  const TimeNs hour_start = host_ns - ((host_ns % kNsPerHour) + kNsPerHour) % kNsPerHour;
+  TimeNs t = hour_start + static_cast<TimeNs>(us_past_hour) * kNsPerUs;
+  if (t - host_ns > kNsPerHour / 2) t -= kNsPerHour;
+  if (host_ns - t > kNsPerHour / 2) t += kNsPerHour;
+  return t;
+}
+
+}  // namespace motl
