@@ -1,6 +1,11 @@
 # motl_daemon: wiring, threads, queues, configuration (yaml-cpp), logging (spdlog), status, outputs.
 add_library(motl_daemon STATIC
-  # daemon library sources go here
+  src/config.cpp
+  src/daemon.cpp
+  src/sd_notify.cpp
+  src/status_report.cpp
+  src/status_server.cpp
+  src/vlp16_pipeline.cpp
 )
 target_include_directories(motl_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(motl_daemon PUBLIC motl_core motl_drivers spdlog::spdlog PRIVATE yaml-cpp Boost::boost Threads::Threads)
@@ -8,4 +13,11 @@ motl_warnings(motl_daemon)
 
 add_executable(motld src/motld_main.cpp)
 target_link_libraries(motld PRIVATE motl_daemon)
+target_compile_definitions(motld PRIVATE MOTL_VERSION="${PROJECT_VERSION}")
 motl_warnings(motld)
+
+include(GNUInstallDirs)
+install(TARGETS motld RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/config/motld.yaml DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/motl)
+install(FILES ${PROJECT_SOURCE_DIR}/systemd/motld.service DESTINATION lib/systemd/system)
+install(FILES ${PROJECT_SOURCE_DIR}/systemd/90-motl-udp.conf DESTINATION lib/sysctl.d)

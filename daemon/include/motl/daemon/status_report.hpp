@@ -1,0 +1,32 @@
+#pragma once
+// The daemon's counters as text: the /status JSON document, the periodic statistics line and the
+// final summary. Pure functions of snapshots (daemon/CONFIG.md documents every field).
+
+#include <cstdint>
+#include <string>
+
+#include "motl/daemon/vlp16_pipeline.hpp"
+
+namespace motl::daemon {
+
+struct DaemonInfo {
+  std::string version;
+  std::uint16_t vlp16_port = 0;           // as bound
+  std::uint16_t vlp16_position_port = 0;  // as bound, 0 = not listening
+  std::uint16_t status_port = 0;          // as bound
+};
+
+// Every datagram that did not become a decoded packet (kernel drops are separate: the kernel
+// counts them before the daemon sees a datagram).
+std::uint64_t total_drops(const Vlp16Snapshot& s);
+
+// GET /status. `revolution_rate_hz` is measured by the caller over its last interval.
+std::string status_json(const DaemonInfo& info, double uptime_s, double revolution_rate_hz, const Vlp16Snapshot& s);
+
+// One line: totals, rates over the interval since `previous`, drops by reason.
+std::string stats_line(const Vlp16Snapshot& current, const Vlp16Snapshot& previous, double interval_s);
+
+// The short form for systemd's STATUS= (shown by `systemctl status`).
+std::string status_text(const Vlp16Snapshot& current, const Vlp16Snapshot& previous, double interval_s);
+
+}  // namespace motl::daemon

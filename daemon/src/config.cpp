@@ -1,0 +1,380 @@
+// YAML -> DaemonConfig. One schema (visit_config) drives loading, printing and the key list, so
+// the three cannot disagree.
+
+#include "motl/daemon/config.hpp"
+
+#include <arpa/inet.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+#include <type_traits>
+
+#include <yaml-cpp/yaml.h>
+
+namespace motl::daemon {
+namespace {
+
+// A value check throws std::invalid_argument with what is expected; the loader adds the location.
+template <typename T>
+using Check = void (*)(const T&);
+
+bool is_ipv4(const std::string& s) {
+  in_addr a{};
+  return inet_pton(AF_INET, s.c_str(), &a) == 1;
+}
+
+void check_ipv4(const std::string& s) {
+  if (!is_ipv4(s)) throw std::invalid_argument("expected an IPv4 address such as 0.0.0.0");
+}
+void check_ip(const std::string& s) {
+  in6_addr a6{};
+  if (!is_ipv4(s) && inet_pton(AF_INET6, s.c_str(), &a6) != 1)
+    throw std::invalid_argument("expected an IPv4 or IPv6 address such as 127.0.0.1");
+}
+void check_optional_ipv4(const std::string& s) {
+  if (!s.empty()) check_ipv4(s);
+}
+void check_optional_multicast(const std::string& s) {
+  if (s.empty()) return;
+  in_addr a{};
+  if (inet_pton(AF_INET, s.c_str(), &a) != 1 || (ntohl(a.s_addr) >> 28) != 0xE)
+    throw std::invalid_argument("expected an IPv4 multicast address (224.0.0.0/4) or empty");
+}
+void check_rcvbuf(const std::int64_t& v) {
+  if (v < 4096 || v > (std::int64_t{1} << 30)) throw std::invalid_argument("expected bytes in [4096, 1073741824]");
+}
+void check_queue_capacity(const std::uint32_t& v) {
+  if (v < 16 || v > (1u << 20)) throw std::invalid_argument("expected packets in [16, 1048576]");
+}
+void check_azimuth(const double& v) {
+  if (!(v >= 0.0 && v < 360.0)) throw std::invalid_argument("expected degrees in [0, 360)");
+}
+void check_interval(const double& v) {
+  if (!(v >= 0.1 && v <= 86400.0)) throw std::invalid_argument("expected seconds in [0.1, 86400]");
+}
+void check_level(const std::string& s) {
+  static const char* const kLevels[] = {"trace", "debug", "info", "warn", "error", "critical", "off"};
+  if (std::find(std::begin(kLevels), std::end(kLevels), s) == std::end(kLevels))
+    throw std::invalid_argument("expected one of trace, debug, info, warn, error, critical, off");
+}
+void check_non_empty(const std::string& s) {
+  if (s.empty()) throw std::invalid_argument("expected a non-empty path");
+}
+
+// The schema. Visitors provide section(key, body) and field(key, value, check).
+template <typename V>
+void visit_config(V& v, DaemonConfig& c) {
+  v.section("vlp16", [&] {
+    v.field("bind_address", c.vlp16.bind_address, &check_ipv4);
+    v.field("port", c.vlp16.port);
+    v.field("position_port", c.vlp16.position_port);
+    v.field("multicast_group", c.vlp16.multicast_group, &check_optional_multicast);
+    v.field("sender", c.vlp16.sender, &check_optional_ipv4);
+    v.field("rcvbuf_bytes", c.vlp16.rcvbuf_bytes, &check_rcvbuf);
+    v.field("queue_capacity", c.vlp16.queue_capacity, &check_queue_capacity);
+    v.field("cut_azimuth_deg", c.vlp16.cut_azimuth_deg, &check_azimuth);
+  });
+  v.section("status", [&] {
+    v.field("bind_address", c.status.bind_address, &check_ip);
+    v.field("port", c.status.port);
+    v.field("log_interval_s", c.status.log_interval_s, &check_interval);
+  });
+  v.section("log", [&] { v.field("level", c.log.level, &check_level); });
+  v.field("state_dir", c.state_dir, &check_non_empty);
+}
+
+template <typename T>
+std::string describe_type() {
+  if constexpr (std::is_same_v<T, std::string>) {
+    return "a string";
+  } else if constexpr (std::is_floating_point_v<T>) {
+    return "a number";
+  } else {
+    std::ostringstream s;
+    s << "an integer in [" << +std::numeric_limits<T>::min() << ", " << +std::numeric_limits<T>::max() << "]";
+    return s.str();
+  }
+}
+
+// Parses a scalar into T; false when it is not exactly a T.
+template <typename T>
+bool parse_scalar(const std::string& text, T& out) {
+  if constexpr (std::is_same_v<T, std::string>) {
+    out = text;
+    return true;
+  } else if constexpr (std::is_floating_point_v<T>) {
+    if (text.empty()) return false;
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (end != text.c_str() + text.size() || !std::isfinite(v)) return false;
+    out = static_cast<T>(v);
+    return true;
+  } else {
+    const char* first = text.data();
+    const char* last = first + text.size();
+    if (first != last && *first == '+') ++first;
+    const auto [ptr, ec] = std::from_chars(first, last, out);
+    return ec == std::errc() && ptr == last && first != last;
+  }
+}
+
+class Loader {
+ public:
+  Loader(std::string source, std::map<std::string, std::string> from_set)
+      : source_(std::move(source)), from_set_(std::move(from_set)) {}
+
+  void run(const YAML::Node& root, DaemonConfig& config) {
+    if (root && !root.IsNull() && !root.IsMap()) fail("", root, "the top level must be a mapping of keys");
+    stack_.push_back(Frame{root, "", {}});
+    visit_config(*this, config);
+    check_unknown_keys();
+    stack_.pop_back();
+  }
+
+  template <typename Body>
+  void section(const char* key, Body&& body) {
+    Frame& parent = stack_.back();
+    parent.known.emplace_back(key);
+    const std::string path = join(parent.path, key);
+    YAML::Node node = child(parent.node, key);
+    if (node && !node.IsNull() && !node.IsMap()) fail(path, node, "expected a mapping of keys");
+    stack_.push_back(Frame{node, path, {}});
+    body();
+    check_unknown_keys();
+    stack_.pop_back();
+  }
+
+  template <typename T>
+  void field(const char* key, T& value, Check<T> check = nullptr) {
+    Frame& parent = stack_.back();
+    parent.known.emplace_back(key);
+    const std::string path = join(parent.path, key);
+    const YAML::Node node = child(parent.node, key);
+    if (!node) return;  // absent: the default stands
+    if (node.IsNull() && std::is_same_v<T, std::string>) {
+      value = T{};
+    } else if (!node.IsScalar() || !parse_scalar(node.Scalar(), value)) {
+      fail(path, node, "expected " + describe_type<T>() + ", got " + show(node));
+    }
+    if (check != nullptr) {
+      try {
+        check(value);
+      } catch (const std::invalid_argument& e) {
+        fail(path, node, std::string(e.what()) + ", got " + show(node));
+      }
+    }
+    locations_[path] = where(path, node);
+  }
+
+  std::string location(const std::string& path) const {
+    const auto it = locations_.find(path);
+    return it == locations_.end() ? source_ : it->second;
+  }
+
+ private:
+  struct Frame {
+    YAML::Node node;
+    std::string path;
+    std::vector<std::string> known;
+  };
+
+  static std::string join(const std::string& prefix, const std::string& key) {
+    return prefix.empty() ? key : prefix + "." + key;
+  }
+  static YAML::Node child(const YAML::Node& map, const char* key) {
+    if (!map || !map.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+    const YAML::Node& const_map = map;  // const access never inserts
+    return const_map[key];
+  }
+  static std::string show(const YAML::Node& node) {
+    if (node.IsScalar()) return "'" + node.Scalar() + "'";
+    if (node.IsSequence()) return "a sequence";
+    if (node.IsMap()) return "a mapping";
+    return "nothing";
+  }
+
+  std::string where(const std::string& path, const YAML::Node& node) const {
+    const auto it = from_set_.find(path);
+    if (it != from_set_.end()) return "--set " + it->second;
+    const YAML::Mark mark = node.Mark();
+    if (mark.is_null()) return source_;
+    return source_ + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
+  }
+
+  [[noreturn]] void fail(const std::string& path, const YAML::Node& node, const std::string& what) const {
+    throw ConfigError(where(path, node) + ": " + (path.empty() ? "" : path + ": ") + what);
+  }
+
+  void check_unknown_keys() const {
+    const Frame& frame = stack_.back();
+    if (!frame.node || !frame.node.IsMap()) return;
+    std::set<std::string> seen;
+    for (const auto& entry : frame.node) {
+      const YAML::Node& key_node = entry.first;
+      if (!key_node.IsScalar()) fail(frame.path, key_node, "keys must be plain words");
+      const std::string key = key_node.Scalar();
+      const std::string path = join(frame.path, key);
+      if (!seen.insert(key).second) fail(path, key_node, "duplicate key '" + path + "'");
+      if (std::find(frame.known.begin(), frame.known.end(), key) == frame.known.end()) {
+        std::string valid;
+        for (const std::string& k : frame.known) valid += (valid.empty() ? "" : ", ") + k;
+        throw ConfigError(where(path, key_node) + ": unknown key '" + path + "' (valid keys" +
+                          (frame.path.empty() ? "" : " in '" + frame.path + "'") + ": " + valid + ")");
+      }
+    }
+  }
+
+  std::string source_;
+  std::map<std::string, std::string> from_set_;  // key path -> the override that created it
+  std::vector<Frame> stack_;
+  std::map<std::string, std::string> locations_;
+};
+
+class Emitter {
+ public:
+  explicit Emitter(YAML::Emitter& out) : out_(out) {}
+  template <typename Body>
+  void section(const char* key, Body&& body) {
+    out_ << YAML::Key << key << YAML::Value << YAML::BeginMap;
+    body();
+    out_ << YAML::EndMap;
+  }
+  template <typename T>
+  void field(const char* key, T& value, Check<T> = nullptr) {
+    out_ << YAML::Key << key << YAML::Value;
+    if constexpr (std::is_same_v<T, std::string>) {
+      out_ << YAML::DoubleQuoted << value;
+    } else {
+      out_ << value;
+    }
+  }
+
+ private:
+  YAML::Emitter& out_;
+};
+
+class KeyLister {
+ public:
+  template <typename Body>
+  void section(const char* key, Body&& body) {
+    prefix_.push_back(std::string(key) + ".");
+    body();
+    prefix_.pop_back();
+  }
+  template <typename T>
+  void field(const char* key, T&, Check<T> = nullptr) {
+    std::string path;
+    for (const std::string& p : prefix_) path += p;
+    keys.push_back(path + key);
+  }
+  std::vector<std::string> keys;
+
+ private:
+  std::vector<std::string> prefix_;
+};
+
+// Puts "a.b.c=value" onto the tree, creating mappings on the way. Records which paths the
+// override created, so errors about them say they came from --set.
+void apply_override(YAML::Node& root, const std::string& text, std::map<std::string, std::string>& from_set) {
+  const std::size_t eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ConfigError("--set " + text + ": expected KEY=VALUE, e.g. --set vlp16.port=2368");
+  const std::string path = text.substr(0, eq);
+  YAML::Node value;
+  try {
+    value = YAML::Load(text.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    throw ConfigError("--set " + text + ": value is not valid YAML: " + e.msg);
+  }
+  std::vector<std::string> parts;
+  for (std::size_t start = 0;;) {
+    const std::size_t dot = path.find('.', start);
+    parts.push_back(path.substr(start, dot - start));
+    if (parts.back().empty()) throw ConfigError("--set " + text + ": empty component in key '" + path + "'");
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  if (!root || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  YAML::Node node = root;
+  std::string prefix;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    prefix += (i == 0 ? "" : ".") + parts[i];
+    if (!node.IsMap()) throw ConfigError("--set " + text + ": '" + prefix + "' is not a mapping in the file");
+    const YAML::Node& const_node = node;
+    const bool exists = static_cast<bool>(const_node[parts[i]]);
+    if (!exists) from_set[prefix] = text;
+    if (i + 1 == parts.size()) {
+      node[parts[i]] = value;
+      from_set[prefix] = text;
+    } else {
+      if (!exists || const_node[parts[i]].IsNull()) node[parts[i]] = YAML::Node(YAML::NodeType::Map);
+      node.reset(node[parts[i]]);
+    }
+  }
+}
+
+}  // namespace
+
+DaemonConfig parse_config(const std::string& yaml_text, const std::string& source_name,
+                          const std::vector<std::string>& overrides) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(source_name + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                      ": YAML syntax error: " + e.msg);
+  }
+  std::map<std::string, std::string> from_set;
+  if (!overrides.empty() && root && !root.IsNull() && !root.IsMap())
+    throw ConfigError(source_name + ": the top level must be a mapping of keys");
+  for (const std::string& text : overrides) apply_override(root, text, from_set);
+
+  DaemonConfig config;
+  Loader loader(source_name, std::move(from_set));
+  loader.run(root, config);
+  if (config.vlp16.port != 0 && config.vlp16.port == config.vlp16.position_port)
+    throw ConfigError(loader.location("vlp16.position_port") +
+                      ": vlp16.position_port: must differ from vlp16.port (or be 0 to not listen)");
+  return config;
+}
+
+DaemonConfig load_config(const std::optional<std::string>& path, const std::vector<std::string>& overrides) {
+  if (!path) return parse_config("", "defaults", overrides);
+  std::ostringstream buffer;
+  {
+    std::FILE* f = std::fopen(path->c_str(), "rb");
+    if (f == nullptr) throw ConfigError(*path + ": cannot read the configuration file");
+    char chunk[4096];
+    std::size_t n = 0;
+    while ((n = std::fread(chunk, 1, sizeof chunk, f)) > 0) buffer.write(chunk, static_cast<std::streamsize>(n));
+    std::fclose(f);
+  }
+  return parse_config(buffer.str(), *path, overrides);
+}
+
+std::string to_yaml(const DaemonConfig& config) {
+  DaemonConfig copy = config;
+  YAML::Emitter out;
+  out.SetDoublePrecision(15);
+  out << YAML::BeginMap;
+  Emitter emitter(out);
+  visit_config(emitter, copy);
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+std::vector<std::string> config_keys() {
+  DaemonConfig config;
+  KeyLister lister;
+  visit_config(lister, config);
+  return lister.keys;
+}
+
+}  // namespace motl::daemon

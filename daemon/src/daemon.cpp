@@ -1,0 +1,210 @@
+#include "motl/daemon/daemon.hpp"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <memory>
+#include <optional>
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "motl/daemon/sd_notify.hpp"
+#include "motl/daemon/status_report.hpp"
+#include "motl/daemon/status_server.hpp"
+#include "motl/daemon/vlp16_pipeline.hpp"
+#include "motl/drivers/udp_source.hpp"
+
+namespace motl::daemon {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr auto kTick = std::chrono::milliseconds(100);
+// A stage that has not iterated for this long is stuck: stop pinging the watchdog. Each loop
+// iterates at least every read_timeout (200 ms), so this leaves a wide margin.
+constexpr auto kStageDeadline = std::chrono::seconds(2);
+
+void configure_logging(const LogConfig& config) {
+  auto logger = spdlog::stderr_color_mt("motld");
+  // journald stamps every line itself; a terminal gets the time.
+  logger->set_pattern(std::getenv("JOURNAL_STREAM") != nullptr ? "[%l] %v" : "%Y-%m-%d %H:%M:%S.%e [%^%l%$] %v");
+  logger->set_level(spdlog::level::from_str(config.level));
+  logger->flush_on(spdlog::level::info);
+  spdlog::set_default_logger(logger);
+}
+
+sigset_t stop_signals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGHUP);
+  return set;
+}
+
+bool write_ready_file(const std::string& path, const DaemonInfo& info) {
+  const std::string temp = path + ".tmp";
+  std::FILE* f = std::fopen(temp.c_str(), "w");
+  if (f == nullptr) return false;
+  std::fprintf(f, "pid=%ld\nstatus_port=%u\nvlp16_port=%u\nvlp16_position_port=%u\n", static_cast<long>(::getpid()),
+               info.status_port, info.vlp16_port, info.vlp16_position_port);
+  const bool ok = std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
+  return std::fclose(f) == 0 && ok && std::rename(temp.c_str(), path.c_str()) == 0;
+}
+
+std::int64_t steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+}
+
+double seconds_between(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+}  // namespace
+
+int run_daemon(const DaemonConfig& config, const RunOptions& options) {
+  configure_logging(config.log);
+  const Clock::time_point started = Clock::now();
+
+  // Before any thread exists, so every thread inherits the mask and only sigtimedwait below
+  // ever sees these signals.
+  const sigset_t signals = stop_signals();
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+
+  spdlog::info("motld {} starting (pid {})", options.version, static_cast<long>(::getpid()));
+  DaemonInfo info;
+  info.version = options.version;
+  std::atomic<double> revolution_rate_hz{0.0};
+
+  // Module 1: the VLP-16 receive path.
+  std::unique_ptr<Vlp16Pipeline> vlp16;
+  try {
+    UdpSourceOptions udp;
+    udp.bind_address = config.vlp16.bind_address;
+    udp.ports = {config.vlp16.port};
+    if (config.vlp16.position_port != 0) udp.ports.push_back(config.vlp16.position_port);
+    udp.multicast_group = config.vlp16.multicast_group;
+    udp.sender_filter = config.vlp16.sender;
+    udp.rcvbuf_bytes = static_cast<int>(config.vlp16.rcvbuf_bytes);
+    auto source = std::make_unique<UdpSource>(udp);
+    const std::vector<std::uint16_t> bound = source->bound_ports();
+    info.vlp16_port = bound.at(0);
+    info.vlp16_position_port = bound.size() > 1 ? bound[1] : 0;
+    const SourceStats stats = source->stats();
+    spdlog::info("vlp16: listening on {} data port {} position port {} (SO_RCVBUF requested {} effective {})",
+                 udp.bind_address, info.vlp16_port, info.vlp16_position_port, stats.rcvbuf_requested,
+                 stats.rcvbuf_effective);
+    if (stats.rcvbuf_effective < stats.rcvbuf_requested)
+      spdlog::warn("vlp16: the kernel granted a smaller receive buffer than requested; raise net.core.rmem_max "
+                   "(systemd/90-motl-udp.conf)");
+
+    Vlp16PipelineOptions pipeline;
+    pipeline.queue_capacity = config.vlp16.queue_capacity;
+    pipeline.data_port = info.vlp16_port;
+    pipeline.position_port = info.vlp16_position_port;
+    pipeline.cut_azimuth_deg = config.vlp16.cut_azimuth_deg;
+    // The 3D detection stage (next issue) plugs in here, as the revolution sink.
+    vlp16 = std::make_unique<Vlp16Pipeline>(std::move(source), pipeline);
+    vlp16->start();
+  } catch (const std::exception& e) {
+    spdlog::critical("vlp16: cannot start: {}", e.what());
+    sd_notify(std::string("STATUS=failed: ") + e.what());
+    return 1;
+  }
+
+  // Module 2: the status endpoint.
+  std::unique_ptr<StatusServer> status;
+  try {
+    StatusServerOptions server;
+    server.bind_address = config.status.bind_address;
+    server.port = config.status.port;
+    const Vlp16Pipeline* pipeline = vlp16.get();
+    status = std::make_unique<StatusServer>(server, [pipeline, &info, &revolution_rate_hz, started] {
+      return status_json(info, seconds_between(started, Clock::now()), revolution_rate_hz.load(),
+                         pipeline->snapshot());
+    });
+    info.status_port = status->port();
+    status->start();
+    spdlog::info("status listening on {}:{}", config.status.bind_address, info.status_port);
+  } catch (const std::exception& e) {
+    spdlog::critical("status: cannot start: {}", e.what());
+    sd_notify(std::string("STATUS=failed: ") + e.what());
+    vlp16->stop();
+    return 1;
+  }
+
+  if (options.ready_file && !write_ready_file(*options.ready_file, info))
+    spdlog::warn("cannot write the ready file {}", *options.ready_file);
+  sd_notify("READY=1\nSTATUS=running, waiting for the first statistics");
+  spdlog::info("motld ready");
+
+  const std::optional<std::chrono::microseconds> watchdog = sd_watchdog_period();
+  auto tick = std::chrono::duration_cast<std::chrono::nanoseconds>(kTick);
+  if (watchdog) tick = std::min(tick, std::chrono::duration_cast<std::chrono::nanoseconds>(*watchdog / 2));
+  const auto log_interval = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(config.status.log_interval_s));
+  Vlp16Snapshot previous = vlp16->snapshot();
+  Clock::time_point previous_at = started;
+  bool watchdog_stalled = false;
+  int stop_signal = 0;
+
+  while (stop_signal == 0) {
+    timespec timeout{};
+    timeout.tv_sec = static_cast<std::time_t>(tick.count() / 1'000'000'000);
+    timeout.tv_nsec = static_cast<long>(tick.count() % 1'000'000'000);
+    const int signal = sigtimedwait(&signals, nullptr, &timeout);
+    if (signal == SIGINT || signal == SIGTERM) {
+      stop_signal = signal;
+    } else if (signal == SIGHUP) {
+      spdlog::warn("SIGHUP: reloading the configuration is not supported; restart motld to apply changes");
+    }
+
+    const Clock::time_point now = Clock::now();
+    if (watchdog) {
+      const std::int64_t deadline_ns = steady_ns() - std::chrono::nanoseconds(kStageDeadline).count();
+      const bool alive = vlp16->finished() ||
+                         (vlp16->receiver_heartbeat_ns() > deadline_ns && vlp16->assembly_heartbeat_ns() > deadline_ns);
+      if (alive) sd_notify("WATCHDOG=1");
+      if (alive == watchdog_stalled) {
+        watchdog_stalled = !alive;
+        if (watchdog_stalled) spdlog::error("vlp16: a pipeline thread stopped iterating; watchdog pings withheld");
+      }
+    }
+    if (now - previous_at >= log_interval) {
+      const Vlp16Snapshot current = vlp16->snapshot();
+      const double interval_s = seconds_between(previous_at, now);
+      revolution_rate_hz.store(interval_s > 0.0 ? static_cast<double>(current.stream.assembler.revolutions -
+                                                                      previous.stream.assembler.revolutions) /
+                                                      interval_s
+                                                : 0.0);
+      spdlog::info("{}", stats_line(current, previous, interval_s));
+      sd_notify("STATUS=" + status_text(current, previous, interval_s));
+      previous = current;
+      previous_at = now;
+    }
+  }
+
+  spdlog::info("{}: stopping", stop_signal == SIGINT ? "SIGINT" : "SIGTERM");
+  sd_notify("STOPPING=1\nSTATUS=stopping");
+  // Reverse order of start.
+  status->stop();
+  vlp16->stop();
+  const Vlp16Snapshot last = vlp16->snapshot();
+  const double uptime_s = seconds_between(started, Clock::now());
+  spdlog::info("summary after {:.1f} s: {} flushed_partial_revolutions {}", uptime_s,
+               stats_line(last, Vlp16Snapshot{}, uptime_s), last.flushed_revolutions);
+  if (options.ready_file) std::remove(options.ready_file->c_str());
+  spdlog::info("motld stopped");
+  return 0;
+}
+
+}  // namespace motl::daemon

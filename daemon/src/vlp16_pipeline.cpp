@@ -1,0 +1,157 @@
+#include "motl/daemon/vlp16_pipeline.hpp"
+
+#include <utility>
+#include <vector>
+
+#include <spdlog/spdlog.h>
+
+namespace motl::daemon {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::int64_t steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+}
+
+vlp16::StreamOptions stream_options(const Vlp16PipelineOptions& o) {
+  vlp16::StreamOptions s;
+  s.data_port = o.data_port;
+  s.position_port = o.position_port;
+  s.assembler.cut_azimuth_deg = o.cut_azimuth_deg;
+  return s;
+}
+
+// How often the assembly thread publishes while it never finds the queue empty, and how long it
+// sleeps when it does (≈1 datagram at 754 pps: latency stays ~1 ms without spinning).
+constexpr auto kPublishInterval = std::chrono::milliseconds(100);
+constexpr auto kIdleSleep = std::chrono::milliseconds(1);
+constexpr auto kErrorLogInterval = std::chrono::seconds(5);
+
+}  // namespace
+
+Vlp16Pipeline::Vlp16Pipeline(std::unique_ptr<DatagramSource> source, Vlp16PipelineOptions options,
+                             RevolutionSink sink)
+    : source_(std::move(source)),
+      options_(options),
+      sink_(std::move(sink)),
+      queue_(options.queue_capacity),
+      stream_(stream_options(options)) {
+  published_.queue_capacity = queue_.capacity();
+}
+
+Vlp16Pipeline::~Vlp16Pipeline() { stop(); }
+
+void Vlp16Pipeline::start() {
+  if (receiver_.joinable() || assembly_.joinable()) return;
+  const std::int64_t now = steady_ns();
+  receiver_heartbeat_ns_.store(now);
+  assembly_heartbeat_ns_.store(now);
+  assembly_ = std::thread([this] { assembly_loop(); });
+  receiver_ = std::thread([this] { receive_loop(); });
+}
+
+void Vlp16Pipeline::stop() {
+  stop_requested_.store(true, std::memory_order_release);
+  if (receiver_.joinable()) receiver_.join();
+  if (assembly_.joinable()) assembly_.join();
+}
+
+// Receiver thread: read and try_push, nothing else.
+void Vlp16Pipeline::receive_loop() {
+  Datagram datagram{};
+  while (!stop_requested_.load(std::memory_order_acquire)) {
+    const ReadResult result = source_->read(datagram, options_.read_timeout);
+    receiver_heartbeat_ns_.store(steady_ns(), std::memory_order_relaxed);
+    if (result == ReadResult::kEndOfStream) {
+      source_ended_.store(true, std::memory_order_release);
+      break;
+    }
+    if (result == ReadResult::kDatagram && !queue_.try_push(datagram)) {
+      queue_full_.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+  receiver_done_.store(true, std::memory_order_release);
+}
+
+// Assembly thread: decode, assemble, hand revolutions on, publish counters.
+void Vlp16Pipeline::assembly_loop() {
+  std::vector<Revolution> completed;
+  auto emit = [&](Revolution&& revolution) {
+    {
+      const std::lock_guard<std::mutex> lock(published_mutex_);
+      published_.last_completeness = revolution.completeness;
+      published_.last_revolution_points = static_cast<std::uint32_t>(revolution.points.size());
+      published_.last_revolution_end_ns = revolution.end_ns;
+    }
+    if (sink_) sink_(std::move(revolution));
+  };
+  for (;;) {
+    // Read the receiver's state before looking at the queue: once it is done, an empty queue
+    // stays empty.
+    const bool receiver_done = receiver_done_.load(std::memory_order_acquire);
+    Datagram* datagram = queue_.front();
+    assembly_heartbeat_ns_.store(steady_ns(), std::memory_order_relaxed);
+    if (datagram == nullptr) {
+      publish(true);
+      if (receiver_done) break;
+      std::this_thread::sleep_for(kIdleSleep);
+      continue;
+    }
+    const vlp16::DecodeError error = stream_.add(*datagram, completed);
+    queue_.pop();
+    dirty_ = true;
+    if (error != vlp16::DecodeError::kNone) {
+      ++errors_since_log_;
+      const auto now = Clock::now();
+      if (now - last_error_log_ >= kErrorLogInterval) {
+        spdlog::warn("vlp16: dropped datagram: {} ({}); {} drop(s) since the last warning, next warning in >= {} s",
+                     vlp16::to_string(error), stream_.last_error(), errors_since_log_,
+                     std::chrono::duration_cast<std::chrono::seconds>(kErrorLogInterval).count());
+        last_error_log_ = now;
+        errors_since_log_ = 0;
+      }
+    }
+    for (Revolution& revolution : completed) emit(std::move(revolution));
+    completed.clear();
+    publish(false);
+  }
+  // Drained after the receiver stopped: flush the revolution in progress.
+  if (std::optional<Revolution> last = stream_.finish()) {
+    {
+      const std::lock_guard<std::mutex> lock(published_mutex_);
+      ++published_.flushed_revolutions;
+    }
+    emit(std::move(*last));
+  }
+  dirty_ = true;
+  publish(true);
+  assembly_done_.store(true, std::memory_order_release);
+}
+
+void Vlp16Pipeline::publish(bool force) {
+  if (!dirty_) return;
+  const auto now = Clock::now();
+  if (!force && now - last_publish_ < kPublishInterval) return;
+  last_publish_ = now;
+  dirty_ = false;
+  const std::lock_guard<std::mutex> lock(published_mutex_);
+  published_.stream = stream_.counters();
+  if (published_.last_error != stream_.last_error()) published_.last_error = stream_.last_error();
+}
+
+Vlp16Snapshot Vlp16Pipeline::snapshot() const {
+  Vlp16Snapshot s;
+  {
+    const std::lock_guard<std::mutex> lock(published_mutex_);
+    s = published_;
+  }
+  s.source = source_->stats();
+  s.queue_full = queue_full_.load(std::memory_order_relaxed);
+  s.queue_depth = queue_.size();
+  s.queue_capacity = queue_.capacity();
+  s.source_ended = source_ended_.load(std::memory_order_acquire);
+  return s;
+}
+
+}  // namespace motl::daemon

@@ -1,0 +1,229 @@
+// `motl replay`: sends a recording's VLP-16 datagrams over UDP at the recorded pace, e.g. to a
+// running motld. The datagrams are the recorded payloads, byte for byte.
+
+#include <netdb.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "commands.hpp"
+#include "motl/drivers/pcap_source.hpp"
+#include "motl/drivers/vlp16_wire.hpp"
+
+namespace motl::tools {
+namespace {
+
+constexpr const char* kUsage =
+    "usage: motl replay FILE.pcap|DIR --to HOST:PORT [--speed X] [--position-port PORT]\n"
+    "\n"
+    "Sends the UDP datagrams of a pcap (DIR means DIR/vlp16.pcap, a `motl sim` recording) to HOST,\n"
+    "at the recorded pace: record times relative to the first record, divided by X, on a monotonic\n"
+    "clock. Datagrams recorded to the data port 2368 go to PORT, those to the position port 8308\n"
+    "to --position-port, any other port P to PORT + (P - 2368), keeping its offset.\n"
+    "\n"
+    "options:\n"
+    "  --to HOST:PORT        destination host (name or IPv4 address) and data port (required)\n"
+    "  --speed X             pace factor: 1 = real time (default), 10 = ten times faster,\n"
+    "                        0 = as fast as possible\n"
+    "  --position-port PORT  destination of position packets (default PORT + 5940, which is\n"
+    "                        8308 when PORT is 2368)\n"
+    "  --quiet               no progress lines on stderr\n"
+    "  -h, --help            print this help\n"
+    "\n"
+    "Prints the number of datagrams sent on stdout; progress on stderr every 2 s.\n";
+
+constexpr int kPositionPortOffset = vlp16::kDefaultPositionPort - vlp16::kDefaultDataPort;  // 5940
+constexpr auto kProgressInterval = std::chrono::seconds(2);
+
+struct ReplayArgs {
+  std::string input;
+  std::string host;
+  int data_port = 0;
+  int position_port = -1;  // -1: data_port + kPositionPortOffset
+  double speed = 1.0;
+  bool quiet = false;
+};
+
+int parse_port(const std::string& text, const char* what) {
+  char* end = nullptr;
+  const long v = std::strtol(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || v < 1 || v > 65535)
+    throw std::invalid_argument(std::string(what) + " must be a port in [1, 65535], got '" + text + "'");
+  return static_cast<int>(v);
+}
+
+ReplayArgs parse(int argc, char** argv, bool& help) {
+  ReplayArgs a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::invalid_argument(arg + " needs a value");
+      return argv[++i];
+    };
+    if (arg == "-h" || arg == "--help") {
+      help = true;
+      return a;
+    } else if (arg == "--to") {
+      const std::string to = value();
+      const std::size_t colon = to.rfind(':');
+      if (colon == std::string::npos || colon == 0)
+        throw std::invalid_argument("--to expects HOST:PORT, e.g. 127.0.0.1:2368, got '" + to + "'");
+      a.host = to.substr(0, colon);
+      a.data_port = parse_port(to.substr(colon + 1), "the --to port");
+    } else if (arg == "--speed") {
+      const std::string text = value();
+      char* end = nullptr;
+      a.speed = std::strtod(text.c_str(), &end);
+      if (text.empty() || *end != '\0' || !std::isfinite(a.speed) || a.speed < 0.0)
+        throw std::invalid_argument("--speed must be a number >= 0, got '" + text + "'");
+    } else if (arg == "--position-port") {
+      a.position_port = parse_port(value(), "--position-port");
+    } else if (arg == "--quiet") {
+      a.quiet = true;
+    } else if (!arg.empty() && arg[0] == '-') {
+      throw std::invalid_argument("unknown option '" + arg + "'");
+    } else if (a.input.empty()) {
+      a.input = arg;
+    } else {
+      throw std::invalid_argument("more than one recording given: '" + a.input + "' and '" + arg + "'");
+    }
+  }
+  if (a.input.empty()) throw std::invalid_argument("no recording given");
+  if (a.host.empty()) throw std::invalid_argument("--to HOST:PORT is required");
+  if (a.position_port < 0) {
+    a.position_port = a.data_port + kPositionPortOffset;
+    if (a.position_port > 65535)
+      throw std::invalid_argument("PORT + 5940 is not a port; give --position-port explicitly");
+  }
+  return a;
+}
+
+std::string recording_file(const std::string& input) {
+  struct stat st{};
+  if (::stat(input.c_str(), &st) != 0) throw std::runtime_error(input + ": " + std::strerror(errno));
+  return S_ISDIR(st.st_mode) ? input + "/vlp16.pcap" : input;
+}
+
+// An unconnected IPv4 UDP socket and the resolved destination address (port filled per datagram).
+struct Destination {
+  int fd = -1;
+  sockaddr_storage address{};
+  socklen_t address_size = 0;
+  ~Destination() {
+    if (fd >= 0) ::close(fd);
+  }
+};
+
+void open_destination(const std::string& host, Destination& d) {
+  addrinfo hints{};
+  hints.ai_family = AF_INET;
+  hints.ai_socktype = SOCK_DGRAM;
+  addrinfo* found = nullptr;
+  if (const int rc = ::getaddrinfo(host.c_str(), nullptr, &hints, &found); rc != 0)
+    throw std::runtime_error("cannot resolve '" + host + "': " + ::gai_strerror(rc));
+  std::memcpy(&d.address, found->ai_addr, found->ai_addrlen);
+  d.address_size = found->ai_addrlen;
+  ::freeaddrinfo(found);
+  d.fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (d.fd < 0) throw std::runtime_error(std::string("cannot open a UDP socket: ") + std::strerror(errno));
+}
+
+}  // namespace
+
+int cmd_replay(int argc, char** argv) {
+  bool help = false;
+  ReplayArgs args;
+  try {
+    args = parse(argc, argv, help);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "motl replay: %s\n\n%s", e.what(), kUsage);
+    return 2;
+  }
+  if (help) {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+
+  PcapSourceOptions source_options;
+  source_options.path = recording_file(args.input);
+  PcapSource source(source_options);
+  Destination destination;
+  open_destination(args.host, destination);
+  auto* address = reinterpret_cast<sockaddr_in*>(&destination.address);
+
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point started = Clock::now();
+  Clock::time_point next_progress = started + kProgressInterval;
+  std::uint64_t data = 0, position = 0, other = 0, skipped = 0, failed = 0;
+  TimeNs first_ns = 0;
+  bool first = true;
+  Datagram datagram{};
+  while (source.read(datagram, std::chrono::milliseconds(0)) == ReadResult::kDatagram) {
+    if (first) {
+      first_ns = datagram.host_stamp_ns;
+      first = false;
+    }
+    if (args.speed > 0.0) {
+      const double offset_ns = static_cast<double>(datagram.host_stamp_ns - first_ns) / args.speed;
+      std::this_thread::sleep_until(started + std::chrono::nanoseconds(static_cast<std::int64_t>(offset_ns)));
+    }
+    int port = 0;
+    std::uint64_t* counter = &other;
+    if (datagram.dst_port == vlp16::kDefaultDataPort) {
+      port = args.data_port;
+      counter = &data;
+    } else if (datagram.dst_port == vlp16::kDefaultPositionPort) {
+      port = args.position_port;
+      counter = &position;
+    } else {
+      port = args.data_port + (static_cast<int>(datagram.dst_port) - vlp16::kDefaultDataPort);
+    }
+    if (port < 1 || port > 65535) {
+      ++skipped;
+      continue;
+    }
+    address->sin_port = htons(static_cast<std::uint16_t>(port));
+    const ssize_t sent = ::sendto(destination.fd, datagram.bytes.data(), datagram.size, 0,
+                                  reinterpret_cast<const sockaddr*>(&destination.address), destination.address_size);
+    if (sent == static_cast<ssize_t>(datagram.size)) {
+      ++*counter;
+    } else if (failed++ == 0) {
+      std::fprintf(stderr, "motl replay: send to %s:%d failed: %s\n", args.host.c_str(), port, std::strerror(errno));
+    }
+    if (!args.quiet && Clock::now() >= next_progress) {
+      next_progress += kProgressInterval;
+      std::fprintf(stderr, "motl replay: %llu datagrams sent, recording time %.1f s\n",
+                   static_cast<unsigned long long>(data + position + other),
+                   static_cast<double>(datagram.host_stamp_ns - first_ns) / 1e9);
+    }
+  }
+  const SourceStats stats = source.stats();
+  const double elapsed_s = std::chrono::duration<double>(Clock::now() - started).count();
+  std::printf("sent %llu datagrams (data %llu, position %llu, other %llu) in %.2f s\n",
+              static_cast<unsigned long long>(data + position + other), static_cast<unsigned long long>(data),
+              static_cast<unsigned long long>(position), static_cast<unsigned long long>(other), elapsed_s);
+  if (skipped + failed + stats.truncated + stats.malformed > 0)
+    std::fprintf(stderr,
+                 "motl replay: not sent: %llu failed, %llu without a port mapping; %llu truncated and %llu malformed "
+                 "records in the pcap\n",
+                 static_cast<unsigned long long>(failed), static_cast<unsigned long long>(skipped),
+                 static_cast<unsigned long long>(stats.truncated), static_cast<unsigned long long>(stats.malformed));
+  if (!stats.error.empty()) {
+    std::fprintf(stderr, "motl replay: %s: %s\n", source_options.path.c_str(), stats.error.c_str());
+    return 1;
+  }
+  return failed > 0 ? 1 : 0;
+}
+
+}  // namespace motl::tools
