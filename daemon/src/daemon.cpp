@@ -78,7 +78,7 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
   // ever sees these signals.
   const sigset_t signals = stop_signals();
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
-  std::signal(SIGPIPE, SIG_IGN);
+  ::signal(SIGPIPE, SIG_IGN);
 
   spdlog::info("motld {} starting (pid {})", options.version, static_cast<long>(::getpid()));
   DaemonInfo info;
@@ -161,10 +161,10 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
     timespec timeout{};
     timeout.tv_sec = static_cast<std::time_t>(tick.count() / 1'000'000'000);
     timeout.tv_nsec = static_cast<long>(tick.count() % 1'000'000'000);
-    const int signal = sigtimedwait(&signals, nullptr, &timeout);
-    if (signal == SIGINT || signal == SIGTERM) {
-      stop_signal = signal;
-    } else if (signal == SIGHUP) {
+    const int received = sigtimedwait(&signals, nullptr, &timeout);
+    if (received == SIGINT || received == SIGTERM) {
+      stop_signal = received;
+    } else if (received == SIGHUP) {
       spdlog::warn("SIGHUP: reloading the configuration is not supported; restart motld to apply changes");
     }
 
