@@ -21,3 +21,20 @@ endfunction()
 
 # Unit tests, one executable per module area.
 # (entries are added below as modules land)
+motl_test(NAME clock_sync_test LABELS unit SOURCES unit/clock_sync_test.cpp LIBS motl_core)
+motl_test(NAME vlp16_codec_test LABELS unit SOURCES unit/vlp16_codec_test.cpp LIBS motl_drivers)
+motl_test(NAME revolution_assembler_test LABELS unit SOURCES unit/revolution_assembler_test.cpp LIBS motl_drivers)
+motl_test(NAME pcap_source_test LABELS unit SOURCES unit/pcap_source_test.cpp LIBS motl_drivers PkgConfig::PCAP)
+motl_test(NAME udp_source_test LABELS unit SOURCES unit/udp_source_test.cpp LIBS motl_drivers)
+motl_test(NAME malformed_input_test LABELS unit SOURCES unit/malformed_input_test.cpp LIBS motl_drivers)
+motl_test(NAME spsc_queue_test LABELS unit SOURCES unit/spsc_queue_test.cpp LIBS motl_drivers)
+
+# The same queue test under ThreadSanitizer: the queue is header-only, so only the test is
+# instrumented and nothing else needs a TSan build.
+if(MOTL_SANITIZE_THREAD)
+  motl_test(NAME spsc_queue_tsan_test LABELS unit tsan SOURCES unit/spsc_queue_test.cpp LIBS motl_core)
+  target_include_directories(spsc_queue_tsan_test PRIVATE ${PROJECT_SOURCE_DIR}/drivers/include)
+  target_compile_options(spsc_queue_tsan_test PRIVATE -fsanitize=thread -O1 -g)
+  target_link_options(spsc_queue_tsan_test PRIVATE -fsanitize=thread)
+  set_tests_properties(spsc_queue_tsan_test PROPERTIES ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1")
+endif()

@@ -1,0 +1,97 @@
+// UdpSource on real loopback sockets.
+
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "motl/drivers/udp_source.hpp"
+#include "udp_test_util.hpp"
+
+namespace motl {
+namespace {
+
+using std::chrono::milliseconds;
+
+TEST(UdpSourceTest, ReceivesOnEveryPortAndReportsBuffers) {
+  UdpSource source({"127.0.0.1", {0, 0}, "", "", 1 << 20});
+  const auto ports = source.bound_ports();
+  ASSERT_EQ(ports.size(), 2u);
+  EXPECT_NE(ports[0], 0);
+  test::UdpSender sender;
+  std::array<std::uint8_t, 1206> data{};
+  data[0] = 0xAB;
+  sender.send(ports[0], data.data(), 1206);
+  sender.send(ports[1], data.data(), 512);
+  Datagram d;
+  std::vector<std::uint16_t> got;
+  for (int i = 0; i < 2; ++i) {
+    ASSERT_EQ(source.read(d, milliseconds(2000)), ReadResult::kDatagram);
+    got.push_back(d.dst_port);
+    EXPECT_EQ(d.bytes[0], 0xAB);
+    EXPECT_EQ(d.src_ip, 0x7F000001u);
+    EXPECT_GT(d.host_stamp_ns, 1'600'000'000LL * kNsPerS);  // a real CLOCK_REALTIME receive time
+  }
+  std::sort(got.begin(), got.end());
+  auto expected = ports;
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(got, expected);
+  EXPECT_EQ(source.read(d, milliseconds(50)), ReadResult::kTimeout);
+  const SourceStats s = source.stats();
+  EXPECT_EQ(s.datagrams, 2u);
+  EXPECT_EQ(s.rcvbuf_requested, 1 << 20);
+  EXPECT_GT(s.rcvbuf_effective, 0);
+}
+
+TEST(UdpSourceTest, CountsOversizeDatagramsAsTruncated) {
+  UdpSource source({"127.0.0.1", {0}, "", "", 0});
+  test::UdpSender sender;
+  std::vector<std::uint8_t> big(1500, 1);
+  sender.send(source.bound_ports()[0], big.data(), big.size());
+  sender.send(source.bound_ports()[0], big.data(), 1206);
+  Datagram d;
+  ASSERT_EQ(source.read(d, milliseconds(2000)), ReadResult::kDatagram);
+  EXPECT_EQ(d.size, 1206);
+  EXPECT_EQ(source.stats().truncated, 1u);
+}
+
+TEST(UdpSourceTest, SenderFilterDropsOtherHosts) {
+  UdpSource source({"0.0.0.0", {0}, "", "127.0.0.2", 0});
+  test::UdpSender stranger("127.0.0.1");
+  test::UdpSender sensor("127.0.0.2");
+  const std::uint8_t byte = 7;
+  stranger.send(source.bound_ports()[0], &byte, 1);
+  sensor.send(source.bound_ports()[0], &byte, 1);
+  Datagram d;
+  ASSERT_EQ(source.read(d, milliseconds(2000)), ReadResult::kDatagram);
+  EXPECT_EQ(d.src_ip, 0x7F000002u);
+  EXPECT_EQ(source.stats().filtered, 1u);
+}
+
+TEST(UdpSourceTest, ReportsKernelDropsFromSoRxqOvfl) {
+  UdpSource source({"127.0.0.1", {0}, "", "", 4096});  // tiny buffer: the kernel must drop
+  test::UdpSender sender;
+  std::array<std::uint8_t, 1206> data{};
+  for (int i = 0; i < 200; ++i) sender.send(source.bound_ports()[0], data.data(), data.size());
+  Datagram d;
+  int received = 0;
+  while (source.read(d, milliseconds(200)) == ReadResult::kDatagram) ++received;
+  // The drop counter rides on the next datagram queued after the overflow.
+  sender.send(source.bound_ports()[0], data.data(), data.size());
+  while (source.read(d, milliseconds(200)) == ReadResult::kDatagram) ++received;
+  EXPECT_LT(received, 201);
+  EXPECT_EQ(source.stats().kernel_drops, static_cast<std::uint64_t>(201 - received));
+}
+
+TEST(UdpSourceTest, BadAddressesGiveClearErrors) {
+  EXPECT_THROW(UdpSource({"not-an-ip", {0}, "", "", 0}), std::runtime_error);
+  EXPECT_THROW(UdpSource({"127.0.0.1", {0}, "10.0.0.1", "", 0}), std::runtime_error);  // not multicast
+  try {
+    UdpSource source({"192.0.2.1", {0}, "", "", 0});  // TEST-NET-1: not an address of this host
+    ADD_FAILURE() << "bound an address this host does not have";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("192.0.2.1"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace motl
