@@ -38,3 +38,8 @@ if(MOTL_SANITIZE_THREAD)
   target_link_options(spsc_queue_tsan_test PRIVATE -fsanitize=thread)
   set_tests_properties(spsc_queue_tsan_test PROPERTIES ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1")
 endif()
+
+# Benchmarks (Google Benchmark); run by hand, not by ctest: they measure, they do not assert.
+add_executable(vlp16_bench bench/vlp16_bench.cpp)
+target_link_libraries(vlp16_bench PRIVATE motl_drivers benchmark::benchmark)
+motl_warnings(vlp16_bench)

@@ -1,0 +1,21 @@
+#!/bin/sh
+# Installs exactly what MOTL needs to build and test on Debian 12, with apt-get. Idempotent:
+# packages already present are left as they are.
+set -eu
+PACKAGES="build-essential cmake pkg-config ccache
+  libeigen3-dev libboost-dev libpcap-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
+  libgtest-dev libbenchmark-dev"
+missing=""
+for p in $PACKAGES; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
+done
+if [ -z "$missing" ]; then
+  echo "setup-debian: all packages present"
+  exit 0
+fi
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+echo "setup-debian: installing$missing"
+$SUDO apt-get update -qq
+# shellcheck disable=SC2086
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends $missing
