@@ -49,3 +49,14 @@ if(TARGET motl)
   target_compile_definitions(vlp16_dump_test PRIVATE MOTL_TOOL="$<TARGET_FILE:motl>")
   add_dependencies(vlp16_dump_test motl)
 endif()
+
+# motld: configuration, status endpoint, and the whole daemon on a replayed simulator recording.
+motl_test(NAME daemon_config_test LABELS unit SOURCES unit/daemon_config_test.cpp LIBS motl_daemon)
+motl_test(NAME status_server_test LABELS unit SOURCES unit/status_server_test.cpp LIBS motl_daemon)
+if(TARGET motl)
+  motl_test(NAME daemon_replay_test LABELS integration TIMEOUT 600
+            SOURCES integration/daemon_replay_test.cpp LIBS motl_drivers)
+  target_compile_definitions(daemon_replay_test PRIVATE
+    MOTLD_PATH="$<TARGET_FILE:motld>" MOTL_TOOL_PATH="$<TARGET_FILE:motl>")
+  add_dependencies(daemon_replay_test motld motl)
+endif()

@@ -1,0 +1,179 @@
+#include "motl/daemon/config.hpp"
+
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace motl::daemon {
+namespace {
+
+// The message of the ConfigError that `f` throws, or "" when it throws none.
+template <typename F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(DaemonConfigTest, EmptyInputGivesTheDefaults) {
+  const DaemonConfig c = parse_config("", "test.yaml");
+  EXPECT_EQ(c.vlp16.bind_address, "0.0.0.0");
+  EXPECT_EQ(c.vlp16.port, 2368);
+  EXPECT_EQ(c.vlp16.position_port, 8308);
+  EXPECT_EQ(c.vlp16.multicast_group, "");
+  EXPECT_EQ(c.vlp16.sender, "");
+  EXPECT_EQ(c.vlp16.rcvbuf_bytes, 4 * 1024 * 1024);
+  EXPECT_EQ(c.vlp16.queue_capacity, 4096u);
+  EXPECT_DOUBLE_EQ(c.vlp16.cut_azimuth_deg, 180.0);
+  EXPECT_EQ(c.status.bind_address, "127.0.0.1");
+  EXPECT_EQ(c.status.port, 9468);
+  EXPECT_DOUBLE_EQ(c.status.log_interval_s, 5.0);
+  EXPECT_EQ(c.log.level, "info");
+  EXPECT_EQ(c.state_dir, "/var/lib/motl");
+}
+
+TEST(DaemonConfigTest, LoadsWithoutAFile) {
+  const DaemonConfig c = load_config(std::nullopt, {"status.port=0"});
+  EXPECT_EQ(c.status.port, 0);
+  EXPECT_EQ(c.vlp16.port, 2368);
+}
+
+TEST(DaemonConfigTest, TheShippedConfigFileLoadsAsTheDefaults) {
+  const DaemonConfig c = load_config(std::string(MOTL_SOURCE_DIR) + "/config/motld.yaml", {});
+  EXPECT_EQ(to_yaml(c), to_yaml(DaemonConfig{}));
+}
+
+TEST(DaemonConfigTest, FileValuesOverrideDefaultsAndKeepTheRest) {
+  const DaemonConfig c = parse_config(
+      "vlp16:\n  port: 2369\n  sender: 192.168.1.201\n  cut_azimuth_deg: 90.5\n"
+      "status:\n  log_interval_s: 1\nlog:\n  level: debug\n",
+      "test.yaml");
+  EXPECT_EQ(c.vlp16.port, 2369);
+  EXPECT_EQ(c.vlp16.sender, "192.168.1.201");
+  EXPECT_DOUBLE_EQ(c.vlp16.cut_azimuth_deg, 90.5);
+  EXPECT_DOUBLE_EQ(c.status.log_interval_s, 1.0);
+  EXPECT_EQ(c.log.level, "debug");
+  EXPECT_EQ(c.vlp16.position_port, 8308);
+  EXPECT_EQ(c.status.port, 9468);
+}
+
+TEST(DaemonConfigTest, SetOverridesWinOverTheFile) {
+  const DaemonConfig c = parse_config("vlp16:\n  port: 2369\n", "test.yaml",
+                                      {"vlp16.port=0", "status.port=8080", "vlp16.multicast_group=239.255.0.1",
+                                       "state_dir=/srv/motl"});
+  EXPECT_EQ(c.vlp16.port, 0);
+  EXPECT_EQ(c.status.port, 8080);
+  EXPECT_EQ(c.vlp16.multicast_group, "239.255.0.1");
+  EXPECT_EQ(c.state_dir, "/srv/motl");
+}
+
+TEST(DaemonConfigTest, SetCreatesASectionTheFileLeavesOut) {
+  const DaemonConfig c = parse_config("log:\n  level: warn\n", "test.yaml", {"status.port=1234"});
+  EXPECT_EQ(c.status.port, 1234);
+  EXPECT_EQ(c.log.level, "warn");
+}
+
+TEST(DaemonConfigTest, UnknownKeyErrorNamesTheKeyPathAndLine) {
+  const std::string e = error_of([] { parse_config("vlp16:\n  port: 2368\n  prot: 5\n", "motld.yaml"); });
+  EXPECT_NE(e.find("motld.yaml:3:"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key 'vlp16.prot'"), std::string::npos) << e;
+  EXPECT_NE(e.find("port"), std::string::npos) << e;  // lists the valid keys
+}
+
+TEST(DaemonConfigTest, UnknownTopLevelSectionIsRejected) {
+  const std::string e = error_of([] { parse_config("\n\nhokuyo:\n  port: 1\n", "motld.yaml"); });
+  EXPECT_NE(e.find("motld.yaml:3:1"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key 'hokuyo'"), std::string::npos) << e;
+}
+
+TEST(DaemonConfigTest, BadValueTypeErrorNamesTheKeyLineAndValue) {
+  const std::string e = error_of([] { parse_config("status:\n  port: eighty\n", "motld.yaml"); });
+  EXPECT_NE(e.find("motld.yaml:2:9"), std::string::npos) << e;
+  EXPECT_NE(e.find("status.port"), std::string::npos) << e;
+  EXPECT_NE(e.find("'eighty'"), std::string::npos) << e;
+}
+
+TEST(DaemonConfigTest, OutOfRangeAndInvalidValuesAreRejected) {
+  EXPECT_NE(error_of([] { parse_config("vlp16:\n  port: 70000\n", "f"); }).find("vlp16.port"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("vlp16:\n  port: -1\n", "f"); }).find("vlp16.port"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("vlp16:\n  port: 2368.5\n", "f"); }).find("vlp16.port"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("vlp16:\n  queue_capacity: 1\n", "f"); }).find("queue_capacity"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("vlp16:\n  cut_azimuth_deg: 360\n", "f"); }).find("cut_azimuth_deg"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("vlp16:\n  bind_address: localhost\n", "f"); }).find("bind_address"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("vlp16:\n  sender: [1, 2]\n", "f"); }).find("a sequence"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("log:\n  level: loud\n", "f"); }).find("log.level"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("vlp16: 5\n", "f"); }).find("expected a mapping"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("vlp16:\n  position_port: 2368\n", "f"); }).find("must differ"),
+            std::string::npos);
+}
+
+TEST(DaemonConfigTest, DuplicateKeysAreRejected) {
+  const std::string e = error_of([] { parse_config("vlp16:\n  port: 1\n  port: 2\n", "f.yaml"); });
+  EXPECT_NE(e.find("duplicate key 'vlp16.port'"), std::string::npos) << e;
+}
+
+TEST(DaemonConfigTest, SyntaxErrorsCarryTheLine) {
+  const std::string e = error_of([] { parse_config("vlp16:\n  port: [1,\n", "f.yaml"); });
+  EXPECT_NE(e.find("f.yaml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("YAML syntax error"), std::string::npos) << e;
+}
+
+TEST(DaemonConfigTest, SetErrorsSayTheyCameFromSet) {
+  const std::string bad_value = error_of([] { parse_config("vlp16:\n  port: 2368\n", "f.yaml", {"vlp16.port=abc"}); });
+  EXPECT_EQ(bad_value.rfind("--set vlp16.port=abc: vlp16.port:", 0), 0u) << bad_value;
+
+  const std::string unknown = error_of([] { parse_config("", "f.yaml", {"vlp16.prot=1"}); });
+  EXPECT_EQ(unknown.rfind("--set vlp16.prot=1: unknown key 'vlp16.prot'", 0), 0u) << unknown;
+
+  const std::string unknown_section = error_of([] { parse_config("", "f.yaml", {"foo.bar=1"}); });
+  EXPECT_NE(unknown_section.find("--set foo.bar=1: unknown key 'foo'"), std::string::npos) << unknown_section;
+
+  EXPECT_NE(error_of([] { parse_config("", "f", {"vlp16.port"}); }).find("expected KEY=VALUE"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("", "f", {"=1"}); }).find("expected KEY=VALUE"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("", "f", {"vlp16..port=1"}); }).find("empty component"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("vlp16:\n  port: 1\n", "f", {"vlp16.port.x=1"}); }).find("not a mapping"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("", "f", {"vlp16.port.x=1"}); }).find("--set vlp16.port.x=1: vlp16.port:"),
+            std::string::npos);
+}
+
+TEST(DaemonConfigTest, SetWithAnEmptyValueClearsAString) {
+  const DaemonConfig c = parse_config("vlp16:\n  sender: 10.0.0.1\n", "f", {"vlp16.sender="});
+  EXPECT_EQ(c.vlp16.sender, "");
+}
+
+TEST(DaemonConfigTest, PrintedConfigParsesBackToTheSameValues) {
+  const DaemonConfig c = parse_config("", "f", {"vlp16.port=1", "vlp16.cut_azimuth_deg=12.25", "log.level=off",
+                                                "vlp16.multicast_group=239.1.2.3", "status.log_interval_s=0.5"});
+  const std::string yaml = to_yaml(c);
+  EXPECT_EQ(to_yaml(parse_config(yaml, "printed")), yaml) << yaml;
+}
+
+TEST(DaemonConfigTest, ConfigDocumentationMentionsEveryKey) {
+  const std::string doc = read_file(std::string(MOTL_SOURCE_DIR) + "/daemon/CONFIG.md");
+  ASSERT_FALSE(doc.empty());
+  for (const std::string& key : config_keys()) EXPECT_NE(doc.find("`" + key + "`"), std::string::npos) << key;
+}
+
+TEST(DaemonConfigTest, MissingFileIsAClearError) {
+  const std::string e = error_of([] { load_config(std::string("no-such-dir/motld.yaml"), {}); });
+  EXPECT_NE(e.find("no-such-dir/motld.yaml: cannot read"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace motl::daemon
