@@ -1,0 +1,257 @@
+// End to end over real loopback UDP: `motl sim` renders a 20 s atrium recording, motld runs as a
+// real process on free ports, `motl replay` sends the recording at 10x, and GET /status must show
+// every datagram received, nothing dropped, and the same revolutions an offline decode of the
+// same pcap finds. Then SIGTERM must stop motld with exit code 0.
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "motl/drivers/pcap_source.hpp"
+#include "motl/drivers/vlp16_stream.hpp"
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+// Starts `args` with stdout and stderr sent to files; returns the pid.
+pid_t spawn(const std::vector<std::string>& args, const fs::path& out, const fs::path& err) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  return rc == 0 ? pid : -1;
+}
+
+// Waits for `pid` up to `timeout`; the raw wait status, or -1 on timeout.
+int wait_for(pid_t pid, std::chrono::milliseconds timeout) {
+  const Clock::time_point deadline = Clock::now() + timeout;
+  for (;;) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) return status;
+    if (Clock::now() > deadline) return -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+// Polls `condition` until it holds or `timeout` passes.
+bool poll_until(const std::function<bool()>& condition, std::chrono::milliseconds timeout) {
+  const Clock::time_point deadline = Clock::now() + timeout;
+  while (!condition()) {
+    if (Clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return true;
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A UDP port that was free a moment ago (bound to 0, read back, released).
+std::uint16_t free_udp_port() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  socklen_t size = sizeof a;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &size);
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
+std::string http_get(std::uint16_t port, const std::string& path) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(port);
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  std::string response;
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0) {
+    const std::string request = "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+    ::send(fd, request.data(), request.size(), MSG_NOSIGNAL);
+    char buffer[4096];
+    for (ssize_t n; (n = ::recv(fd, buffer, sizeof buffer, 0)) > 0;) response.append(buffer, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  const std::size_t body = response.find("\r\n\r\n");
+  return body == std::string::npos ? "" : response.substr(body + 4);
+}
+
+// The number after "KEY": in a flat part of the JSON (keys of /status are unique per object;
+// the first match is taken).
+long long json_number(const std::string& json, const std::string& key, std::size_t from = 0) {
+  const std::size_t at = json.find("\"" + key + "\":", from);
+  if (at == std::string::npos) return -1;
+  return std::atoll(json.c_str() + at + key.size() + 3);
+}
+
+std::map<std::string, std::string> read_key_values(const fs::path& path) {
+  std::map<std::string, std::string> values;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    const std::size_t eq = line.find('=');
+    if (eq != std::string::npos) values[line.substr(0, eq)] = line.substr(eq + 1);
+  }
+  return values;
+}
+
+struct Expected {
+  std::uint64_t datagrams = 0, data_packets = 0, position_packets = 0, revolutions = 0, lost_packets = 0;
+};
+
+// Decodes the recording offline exactly as motld does, without the final flush: /status is read
+// while motld runs, before it flushes the revolution in progress.
+Expected decode_offline(const fs::path& pcap) {
+  motl::PcapSourceOptions options;
+  options.path = pcap.string();
+  motl::PcapSource source(options);
+  motl::vlp16::Stream stream;
+  std::vector<motl::Revolution> completed;
+  motl::Datagram d{};
+  while (source.read(d, std::chrono::milliseconds(0)) == motl::ReadResult::kDatagram) {
+    (void)stream.add(d, completed);
+    completed.clear();
+  }
+  const auto& c = stream.counters();
+  return {c.datagrams, c.data_packets, c.position_packets, c.assembler.revolutions, c.assembler.lost_packets};
+}
+
+class DaemonReplayTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string pattern = (fs::temp_directory_path() / "motl-e2e-XXXXXX").string();
+    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+  }
+  void TearDown() override {
+    if (motld_ > 0 && wait_for(motld_, std::chrono::milliseconds(0)) == -1) {
+      ::kill(motld_, SIGKILL);
+      wait_for(motld_, std::chrono::seconds(5));
+    }
+    if (!HasFailure()) fs::remove_all(dir_);
+    else std::fprintf(stderr, "kept %s for inspection\n", dir_.c_str());
+  }
+  fs::path dir_;
+  pid_t motld_ = -1;
+};
+
+TEST_F(DaemonReplayTest, ReceivesEveryDatagramOfASimulatedRecordingAndStopsCleanly) {
+  // 1. A 20 s recording of the atrium scene.
+  const fs::path recording = dir_ / "atrium";
+  const pid_t sim = spawn({MOTL_TOOL_PATH, "sim", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/atrium.yaml",
+                           "--seed", "7", "--duration", "20", "--out", recording.string()},
+                          dir_ / "sim.out", dir_ / "sim.err");
+  ASSERT_GT(sim, 0);
+  const int sim_status = wait_for(sim, std::chrono::seconds(240));
+  ASSERT_TRUE(sim_status != -1 && WIFEXITED(sim_status) && WEXITSTATUS(sim_status) == 0)
+      << "motl sim failed: " << read_text(dir_ / "sim.err");
+  const Expected expected = decode_offline(recording / "vlp16.pcap");
+  ASSERT_GT(expected.data_packets, 10000u);  // 20 s at ~754 packets/s
+  ASSERT_GT(expected.position_packets, 0u);
+  ASSERT_GE(expected.revolutions, 150u);
+
+  // 2. motld on an ephemeral data port, a free position port and an ephemeral status port.
+  const std::uint16_t position_port = free_udp_port();
+  const fs::path ready = dir_ / "motld.ready";
+  motld_ = spawn({MOTLD_PATH, "--config", std::string(MOTL_SOURCE_DIR) + "/config/motld.yaml", "--set",
+                  "vlp16.bind_address=127.0.0.1", "--set", "vlp16.port=0", "--set",
+                  "vlp16.position_port=" + std::to_string(position_port), "--set", "status.port=0", "--set",
+                  "status.log_interval_s=1", "--set", "state_dir=" + (dir_ / "state").string(), "--ready-file",
+                  ready.string()},
+                 dir_ / "motld.out", dir_ / "motld.err");
+  ASSERT_GT(motld_, 0);
+  ASSERT_TRUE(poll_until([&] { return fs::exists(ready) || wait_for(motld_, std::chrono::milliseconds(0)) != -1; },
+                         std::chrono::seconds(10)) && fs::exists(ready))
+      << "motld did not become ready: " << read_text(dir_ / "motld.err");
+  const auto ports = read_key_values(ready);
+  const auto status_port = static_cast<std::uint16_t>(std::stoi(ports.at("status_port")));
+  const std::string data_port = ports.at("vlp16_port");
+  EXPECT_EQ(ports.at("vlp16_position_port"), std::to_string(position_port));
+  EXPECT_NE(read_text(dir_ / "motld.err").find("status listening on 127.0.0.1:" + std::to_string(status_port)),
+            std::string::npos);
+
+  // 3. Replay at 10x.
+  const pid_t replay = spawn({MOTL_TOOL_PATH, "replay", recording.string(), "--to", "127.0.0.1:" + data_port,
+                              "--position-port", std::to_string(position_port), "--speed", "10", "--quiet"},
+                             dir_ / "replay.out", dir_ / "replay.err");
+  ASSERT_GT(replay, 0);
+  const int replay_status = wait_for(replay, std::chrono::seconds(60));
+  ASSERT_TRUE(replay_status != -1 && WIFEXITED(replay_status) && WEXITSTATUS(replay_status) == 0)
+      << read_text(dir_ / "replay.err");
+  const std::string replay_out = read_text(dir_ / "replay.out");
+  EXPECT_NE(replay_out.find("sent " + std::to_string(expected.datagrams) + " datagrams (data " +
+                            std::to_string(expected.data_packets) + ", position " +
+                            std::to_string(expected.position_packets) + ", other 0)"),
+            std::string::npos)
+      << replay_out;
+
+  // 4. Wait until motld has decoded everything it received, then compare.
+  std::string status;
+  const bool caught_up = poll_until(
+      [&] {
+        status = http_get(status_port, "/status");
+        return json_number(status, "processed") == static_cast<long long>(expected.datagrams);
+      },
+      std::chrono::seconds(30));
+  EXPECT_TRUE(caught_up) << status;
+  EXPECT_EQ(json_number(status, "datagrams"), static_cast<long long>(expected.datagrams)) << status;
+  EXPECT_EQ(json_number(status, "data_packets"), static_cast<long long>(expected.data_packets));
+  EXPECT_EQ(json_number(status, "position_packets"), static_cast<long long>(expected.position_packets));
+  EXPECT_EQ(json_number(status, "revolutions"), static_cast<long long>(expected.revolutions));
+  EXPECT_EQ(json_number(status, "lost_packets"), static_cast<long long>(expected.lost_packets));
+  EXPECT_EQ(json_number(status, "reordered"), 0);
+  EXPECT_EQ(json_number(status, "kernel_drops"), 0);
+  EXPECT_EQ(json_number(status, "queue_depth"), 0);
+  const std::size_t drops = status.find("\"drops\":");
+  ASSERT_NE(drops, std::string::npos);
+  for (const char* reason : {"total", "queue_full", "truncated", "malformed", "filtered", "other_port", "wrong_size",
+                             "bad_block_flag", "bad_azimuth", "bad_timestamp", "bad_return_mode",
+                             "unsupported_product", "bad_position"}) {
+    EXPECT_EQ(json_number(status, reason, drops), 0) << reason << " in " << status;
+  }
+  EXPECT_NE(status.find("\"product\":\"VLP-16\""), std::string::npos) << status;
+
+  // 5. SIGTERM: a clean stop with a final summary and exit code 0.
+  ASSERT_EQ(::kill(motld_, SIGTERM), 0);
+  const int motld_status = wait_for(motld_, std::chrono::seconds(10));
+  motld_ = -1;
+  const std::string log = read_text(dir_ / "motld.err");
+  ASSERT_NE(motld_status, -1) << "motld did not stop within 10 s";
+  EXPECT_TRUE(WIFEXITED(motld_status) && WEXITSTATUS(motld_status) == 0) << log;
+  EXPECT_NE(log.find("summary after"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(ready));
+}
+
+}  // namespace
