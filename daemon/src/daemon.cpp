@@ -149,7 +149,10 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
 
   const std::optional<std::chrono::microseconds> watchdog = sd_watchdog_period();
   auto tick = std::chrono::duration_cast<std::chrono::nanoseconds>(kTick);
-  if (watchdog) tick = std::min(tick, std::chrono::duration_cast<std::chrono::nanoseconds>(*watchdog / 2));
+  // sd_watchdog_enabled(3): ping every half of the period.
+  const auto ping_interval = watchdog ? std::chrono::duration_cast<Clock::duration>(*watchdog / 2) : Clock::duration{};
+  if (watchdog) tick = std::min(tick, std::chrono::duration_cast<std::chrono::nanoseconds>(ping_interval));
+  Clock::time_point last_ping{};
   const auto log_interval = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(config.status.log_interval_s));
   Vlp16Snapshot previous = vlp16->snapshot();
@@ -169,7 +172,8 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
     }
 
     const Clock::time_point now = Clock::now();
-    if (watchdog) {
+    if (watchdog && now - last_ping >= ping_interval) {
+      last_ping = now;
       const std::int64_t deadline_ns = steady_ns() - std::chrono::nanoseconds(kStageDeadline).count();
       const bool alive = vlp16->finished() ||
                          (vlp16->receiver_heartbeat_ns() > deadline_ns && vlp16->assembly_heartbeat_ns() > deadline_ns);

@@ -22,9 +22,10 @@ bool sd_notify(const std::string& state) {
   if (path[0] == '@') address.sun_path[0] = '\0';  // abstract namespace
   const auto address_size = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + length);
 
+  // Never block the main loop on a notification socket nobody reads.
   const int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   if (fd < 0) return false;
-  const ssize_t sent = ::sendto(fd, state.data(), state.size(), MSG_NOSIGNAL,
+  const ssize_t sent = ::sendto(fd, state.data(), state.size(), MSG_NOSIGNAL | MSG_DONTWAIT,
                                 reinterpret_cast<const sockaddr*>(&address), address_size);
   ::close(fd);
   return sent == static_cast<ssize_t>(state.size());

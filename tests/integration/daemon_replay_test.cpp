@@ -9,11 +9,13 @@
 #include <signal.h>
 #include <spawn.h>
 #include <sys/socket.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -35,8 +37,10 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-// Starts `args` with stdout and stderr sent to files; returns the pid.
-pid_t spawn(const std::vector<std::string>& args, const fs::path& out, const fs::path& err) {
+// Starts `args` with stdout and stderr sent to files and `env` added to the environment;
+// returns the pid.
+pid_t spawn(const std::vector<std::string>& args, const fs::path& out, const fs::path& err,
+            const std::vector<std::string>& env = {}) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -44,8 +48,12 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& out, const fs:
   std::vector<char*> argv;
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
+  std::vector<char*> envp;
+  for (char** e = environ; *e != nullptr; ++e) envp.push_back(*e);
+  for (const std::string& e : env) envp.push_back(const_cast<char*>(e.c_str()));
+  envp.push_back(nullptr);
   pid_t pid = -1;
-  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   return rc == 0 ? pid : -1;
 }
@@ -127,6 +135,32 @@ std::map<std::string, std::string> read_key_values(const fs::path& path) {
   return values;
 }
 
+// Stands in for systemd's notification socket: collects what motld sends.
+class NotifySocket {
+ public:
+  explicit NotifySocket(const fs::path& path) : path_(path) {
+    fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_NONBLOCK, 0);
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    std::strncpy(a.sun_path, path.c_str(), sizeof a.sun_path - 1);
+    ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  }
+  ~NotifySocket() { ::close(fd_); }
+  // Everything received so far, one message per line.
+  const std::string& drain() {
+    char buffer[1024];
+    for (ssize_t n; (n = ::recv(fd_, buffer, sizeof buffer, 0)) > 0;)
+      received_ += std::string(buffer, static_cast<std::size_t>(n)) + "\n";
+    return received_;
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+  int fd_ = -1;
+  std::string received_;
+};
+
 struct Expected {
   std::uint64_t datagrams = 0, data_packets = 0, position_packets = 0, revolutions = 0, lost_packets = 0;
 };
@@ -185,12 +219,14 @@ TEST_F(DaemonReplayTest, ReceivesEveryDatagramOfASimulatedRecordingAndStopsClean
   // 2. motld on an ephemeral data port, a free position port and an ephemeral status port.
   const std::uint16_t position_port = free_udp_port();
   const fs::path ready = dir_ / "motld.ready";
+  NotifySocket notify(dir_ / "notify");
   motld_ = spawn({MOTLD_PATH, "--config", std::string(MOTL_SOURCE_DIR) + "/config/motld.yaml", "--set",
                   "vlp16.bind_address=127.0.0.1", "--set", "vlp16.port=0", "--set",
                   "vlp16.position_port=" + std::to_string(position_port), "--set", "status.port=0", "--set",
                   "status.log_interval_s=1", "--set", "state_dir=" + (dir_ / "state").string(), "--ready-file",
                   ready.string()},
-                 dir_ / "motld.out", dir_ / "motld.err");
+                 dir_ / "motld.out", dir_ / "motld.err",
+                 {"NOTIFY_SOCKET=" + notify.path().string(), "WATCHDOG_USEC=1000000"});
   ASSERT_GT(motld_, 0);
   ASSERT_TRUE(poll_until([&] { return fs::exists(ready) || wait_for(motld_, std::chrono::milliseconds(0)) != -1; },
                          std::chrono::seconds(10)) && fs::exists(ready))
@@ -199,6 +235,8 @@ TEST_F(DaemonReplayTest, ReceivesEveryDatagramOfASimulatedRecordingAndStopsClean
   const auto status_port = static_cast<std::uint16_t>(std::stoi(ports.at("status_port")));
   const std::string data_port = ports.at("vlp16_port");
   EXPECT_EQ(ports.at("vlp16_position_port"), std::to_string(position_port));
+  EXPECT_TRUE(poll_until([&] { return notify.drain().find("READY=1") != std::string::npos; }, std::chrono::seconds(5)))
+      << notify.drain();
   EXPECT_NE(read_text(dir_ / "motld.err").find("status listening on 127.0.0.1:" + std::to_string(status_port)),
             std::string::npos);
 
@@ -243,6 +281,11 @@ TEST_F(DaemonReplayTest, ReceivesEveryDatagramOfASimulatedRecordingAndStopsClean
   }
   EXPECT_NE(status.find("\"product\":\"VLP-16\""), std::string::npos) << status;
 
+  // The periodic STATUS= for systemctl status, with the packet rate.
+  EXPECT_TRUE(poll_until([&] { return notify.drain().find("STATUS=vlp16: ") != std::string::npos; },
+                         std::chrono::seconds(5)))
+      << notify.drain();
+
   // 5. SIGTERM: a clean stop with a final summary and exit code 0.
   ASSERT_EQ(::kill(motld_, SIGTERM), 0);
   const int motld_status = wait_for(motld_, std::chrono::seconds(10));
@@ -252,6 +295,10 @@ TEST_F(DaemonReplayTest, ReceivesEveryDatagramOfASimulatedRecordingAndStopsClean
   EXPECT_TRUE(WIFEXITED(motld_status) && WEXITSTATUS(motld_status) == 0) << log;
   EXPECT_NE(log.find("summary after"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(ready));
+  const std::string notified = notify.drain();
+  EXPECT_NE(notified.find("WATCHDOG=1"), std::string::npos) << notified;
+  EXPECT_NE(notified.find("STOPPING=1"), std::string::npos) << notified;
+  EXPECT_LT(notified.find("READY=1"), notified.find("STOPPING=1")) << notified;
 }
 
 }  // namespace
