@@ -1,7 +1,21 @@
 # The simulator library (world, people, sensor models, recording writer) and the `motl` tool.
 add_library(motl_sim STATIC
-  # simulator sources go here
+  sim/src/geometry.cpp
+  sim/src/object_class.cpp
+  sim/src/yaml_reader.cpp
+  sim/src/scene_parser.cpp
+  sim/src/timeline.cpp
+  sim/src/body_model.cpp
+  sim/src/world.cpp
+  sim/src/population.cpp
+  sim/src/ray_caster.cpp
+  sim/src/vlp16_renderer.cpp
+  sim/src/hits_file.cpp
+  sim/src/truth.cpp
+  sim/src/recording.cpp
+  sim/src/udp_sender.cpp
 )
+target_compile_definitions(motl_sim PRIVATE MOTL_VERSION="${PROJECT_VERSION}")
 target_include_directories(motl_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sim/include)
 target_link_libraries(motl_sim PUBLIC motl_core motl_drivers PRIVATE yaml-cpp)
 motl_warnings(motl_sim)

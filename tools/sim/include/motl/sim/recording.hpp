@@ -1,0 +1,60 @@
+#pragma once
+// A recording directory (FORMATS.md): vlp16.pcap, vlp16_hits.bin, truth.jsonl, manifest.yaml
+// and a copy of the scene file. Owned by one thread; throws std::runtime_error on I/O failure.
+
+#include <cstdint>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include "motl/drivers/pcap_source.hpp"
+#include "motl/sim/hits_file.hpp"
+#include "motl/sim/truth.hpp"
+#include "motl/sim/vlp16_renderer.hpp"
+
+namespace motl::sim {
+
+// Addresses of the simulated sensor and host (the VLP-16's factory defaults).
+inline constexpr std::uint32_t kSensorIp = 0xC0A801C9;  // 192.168.1.201
+inline constexpr std::uint32_t kHostIp = 0xC0A80164;    // 192.168.1.100
+
+struct RecordingInfo {
+  std::string scene_path;
+  std::string scene_text;
+  std::uint64_t seed = 0;
+  double duration_s = 0.0;
+  TimeNs start_utc_ns = 0;
+};
+
+class RecordingWriter {
+ public:
+  // Creates `dir` (and parents) if needed; existing recording files in it are replaced.
+  RecordingWriter(const std::string& dir, const World& world, const Vlp16Renderer& renderer,
+                  RecordingInfo info);
+  void add(const RenderedPacket& packet);
+  // Closes every file and writes manifest.yaml last, so a manifest means a complete recording.
+  void finish();
+
+  std::uint64_t data_packets() const { return data_packets_; }
+  std::uint64_t position_packets() const { return position_packets_; }
+
+ private:
+  std::string dir_;
+  const World& world_;
+  const Vlp16Renderer& renderer_;
+  RecordingInfo info_;
+  PcapWriter pcap_;
+  HitsWriter hits_;
+  std::ofstream truth_file_;
+  TruthWriter truth_;
+  std::uint64_t data_packets_ = 0;
+  std::uint64_t position_packets_ = 0;
+};
+
+// "2026-01-01T12:00:00Z" <-> UTC ns since the epoch. parse returns false on a malformed time.
+bool parse_utc(const std::string& text, TimeNs& out);
+std::string format_utc(TimeNs utc_ns);
+// FNV-1a 64 of the bytes, as "fnv1a64:0123456789abcdef": identifies a scene file's content.
+std::string content_hash(const std::string& bytes);
+
+}  // namespace motl::sim

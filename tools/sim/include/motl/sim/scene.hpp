@@ -1,0 +1,157 @@
+#pragma once
+// A scene as written in a scene file (config/scenes/*.yaml), parsed and validated once. The file
+// format is documented in tools/sim/FORMATS.md; every field here has its default in code and the
+// file only overrides it.
+//
+// World frame: x, y on the floor plan, z up with the floor at z = 0, metres; yaw
+// counter-clockwise from +x.
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "motl/sim/geometry.hpp"
+#include "motl/sim/object_class.hpp"
+
+namespace motl::sim {
+
+// A bad scene file: what() is "FILE:LINE:COLUMN: KEY.PATH: message".
+class SceneError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Range {
+  double lo = 0.0;
+  double hi = 0.0;
+};
+
+enum class StaticKind { kWall, kPillar, kBox, kTable, kBench, kChair, kBin, kPlant };
+
+struct StaticSpec {
+  StaticKind kind = StaticKind::kBox;
+  std::string name;          // optional; benches and chairs are referred to by it
+  Xy at;                     // centre (walls: start point)
+  Xy to;                     // walls only: end point
+  double yaw_rad = 0.0;      // boxes, tables: local x axis; benches, chairs: the sitter's facing
+  double length_m = 1.0;     // boxes, tables: along local x; benches, chairs: along the seat row
+  double width_m = 0.5;      // boxes, tables: along local y; benches, chairs: seat depth
+  double height_m = 1.0;
+  double radius_m = 0.3;     // pillars, bins, plants
+  double thickness_m = 0.2;  // walls
+  int seats = 0;             // benches: number of seats (0 = length / 0.6 m)
+  double reflectivity = 50.0;
+  ObjectClass object_class = ObjectClass::kFurniture;  // boxes may override
+};
+
+// Unset fields (NaN) are drawn from the seed.
+struct BodySpec {
+  double height_m = -1.0;
+  double width_scale = -1.0;
+  double top_reflectivity = -1.0;
+  double bottom_reflectivity = -1.0;
+  double skin_reflectivity = -1.0;
+};
+
+struct PlanStep {
+  enum class Kind { kWalk, kStand, kSit, kLeave };
+  Kind kind = Kind::kWalk;
+  std::vector<Xy> waypoints;  // walk
+  double duration_s = 0.0;    // stand, sit
+  std::string seat;           // sit: "NAME" (first free seat) or "NAME/INDEX"
+};
+
+// One person, or a group walking side by side (members > 1) behind the first member.
+struct PersonSpec {
+  std::string name;
+  int members = 1;
+  double spacing_m = 0.7;
+  double start_s = 0.0;
+  Xy start;
+  double speed_mps = 1.3;
+  bool repeat = false;        // run the plan again and again (after a final walk back, if any)
+  std::vector<PlanStep> plan;
+  BodySpec body;
+};
+
+// People generated from the seed: some present at the start, more arriving over time.
+struct CrowdSpec {
+  int initial = 0;
+  double arrivals_per_min = 0.0;
+  int max_present = 25;
+  std::vector<Xy> entrances;     // where arrivals appear and everyone finally leaves
+  std::vector<Xy> destinations;  // places people walk to (jittered by `jitter_m`)
+  double jitter_m = 1.0;
+  Range visits{1, 4};
+  double stand_probability = 0.35;
+  double sit_probability = 0.3;
+  Range stand_s{5, 40};
+  Range sit_s{20, 90};
+  Range speed_mps{1.0, 1.5};
+  double group_probability = 0.2;  // a group has 2 or 3 members
+};
+
+struct MoverSpec {
+  ObjectClass object_class = ObjectClass::kTrolley;  // kTrolley or kCleaningMachine
+  std::string name;
+  std::vector<Xy> path;
+  double speed_mps = 1.2;
+  double turn_rate_rad_s = 1.5;
+  bool loop = true;
+  double start_s = 0.0;
+  bool pusher = true;  // trolleys: a person walks behind, pushing it
+  double reflectivity = 60.0;
+};
+
+struct RobotSpec {
+  std::vector<Xy> path;  // at least one point; the robot stays put when there is only one
+  double speed_mps = 0.5;
+  double turn_rate_rad_s = 0.5;
+  bool loop = true;
+  double start_yaw_rad = 0.0;
+};
+
+// Sensor pose on the robot base (base_link: x forward, y left, z up, on the floor).
+struct MountPose {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double z_m = 0.8;
+  double roll_rad = 0.0;
+  double pitch_rad = 0.0;
+  double yaw_rad = 0.0;
+};
+
+struct Vlp16Spec {
+  MountPose mount;
+  double rpm = 600.0;
+  bool dual_return = false;
+  double range_noise_m = 0.03;       // Gaussian sigma
+  double dropout_probability = 0.005;  // per return, grows to +0.1 at max range on dark targets
+  double max_range_m = 100.0;
+  double min_range_m = 0.4;
+  double reflectivity_noise = 2.0;   // Gaussian sigma, reflectivity units
+  double start_azimuth_deg = 0.0;
+};
+
+struct Scene {
+  std::string name;
+  double floor_reflectivity = 30.0;
+  std::optional<double> ceiling_z_m;
+  double ceiling_reflectivity = 40.0;
+  double latitude_deg = 53.2284;   // for the $GPRMC sentence
+  double longitude_deg = -0.5488;
+  std::vector<StaticSpec> statics;
+  std::vector<PersonSpec> people;
+  CrowdSpec crowd;
+  std::vector<MoverSpec> movers;
+  RobotSpec robot;
+  Vlp16Spec vlp16;
+};
+
+// Parses a scene. `source_name` is used in error messages. Throws SceneError.
+Scene parse_scene(const std::string& text, const std::string& source_name);
+// Reads and parses a file. Throws SceneError (also when the file cannot be read).
+Scene load_scene_file(const std::string& path);
+
+}  // namespace motl::sim

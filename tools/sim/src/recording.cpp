@@ -1,0 +1,160 @@
+#include "motl/sim/recording.hpp"
+
+#include <cinttypes>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <sstream>
+#include <stdexcept>
+
+#ifndef MOTL_VERSION
+#define MOTL_VERSION "unknown"
+#endif
+
+namespace motl::sim {
+namespace {
+
+std::string make_dir(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir + ": cannot create directory: " + ec.message());
+  return dir;
+}
+
+std::string join(const std::string& dir, const char* name) { return dir + "/" + name; }
+
+std::string base_name(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+}  // namespace
+
+bool parse_utc(const std::string& text, TimeNs& out) {
+  int y = 0, mo = 0, d = 0, h = 0, mi = 0, s = 0;
+  char z = 0;
+  if (std::sscanf(text.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d%c", &y, &mo, &d, &h, &mi, &s, &z) != 7 ||
+      z != 'Z' || mo < 1 || mo > 12 || d < 1 || d > 31 || h > 23 || mi > 59 || s > 60 || y < 1970) {
+    return false;
+  }
+  std::tm tm{};
+  tm.tm_year = y - 1900;
+  tm.tm_mon = mo - 1;
+  tm.tm_mday = d;
+  tm.tm_hour = h;
+  tm.tm_min = mi;
+  tm.tm_sec = s;
+  out = static_cast<TimeNs>(timegm(&tm)) * kNsPerS;
+  return true;
+}
+
+std::string format_utc(TimeNs utc_ns) {
+  const std::time_t secs = static_cast<std::time_t>(utc_ns / kNsPerS);
+  std::tm tm{};
+  gmtime_r(&secs, &tm);
+  char buf[40];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+std::string content_hash(const std::string& bytes) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (const char c : bytes) {
+    h ^= static_cast<std::uint8_t>(c);
+    h *= 0x100000001b3ull;
+  }
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "fnv1a64:%016" PRIx64, h);
+  return buf;
+}
+
+RecordingWriter::RecordingWriter(const std::string& dir, const World& world,
+                                 const Vlp16Renderer& renderer, RecordingInfo info)
+    : dir_(make_dir(dir)),
+      world_(world),
+      renderer_(renderer),
+      info_(std::move(info)),
+      pcap_(join(dir_, "vlp16.pcap")),
+      hits_(join(dir_, "vlp16_hits.bin")),
+      truth_file_(join(dir_, "truth.jsonl"), std::ios::binary | std::ios::trunc),
+      truth_(world, renderer, truth_file_) {
+  if (!truth_file_) throw std::runtime_error(join(dir_, "truth.jsonl") + ": cannot create");
+  std::filesystem::remove(join(dir_, "manifest.yaml"));
+  std::ofstream scene(join(dir_, "scene.yaml"), std::ios::binary | std::ios::trunc);
+  scene << info_.scene_text;
+  if (!scene) throw std::runtime_error(join(dir_, "scene.yaml") + ": write failed");
+}
+
+void RecordingWriter::add(const RenderedPacket& p) {
+  pcap_.write(p.send_ns, kSensorIp, vlp16::kDefaultDataPort, kHostIp, vlp16::kDefaultDataPort,
+              p.bytes.data(), p.bytes.size());
+  ++data_packets_;
+  if (p.has_position) {
+    pcap_.write(p.position_send_ns, kSensorIp, vlp16::kDefaultPositionPort, kHostIp,
+                vlp16::kDefaultPositionPort, p.position_bytes.data(), p.position_bytes.size());
+    ++position_packets_;
+  }
+  hits_.add(p);
+  truth_.add(p);
+}
+
+void RecordingWriter::finish() {
+  truth_.finish();
+  truth_file_.close();
+  if (!truth_file_) throw std::runtime_error(join(dir_, "truth.jsonl") + ": write failed");
+  pcap_.close();
+  hits_.close();
+
+  std::size_t people = 0;
+  for (const ObjectInfo& o : world_.objects()) people += o.object_class == ObjectClass::kPerson ? 1 : 0;
+  const Vlp16Spec& v = renderer_.spec();
+  std::ostringstream m;
+  m.setf(std::ios::fixed);
+  m.precision(4);
+  m << "# MOTL simulator recording (tools/sim/FORMATS.md)\n"
+    << "format: motl-recording/1\n"
+    << "motl_version: " << MOTL_VERSION << "\n"
+    << "scene:\n"
+    << "  file: " << base_name(info_.scene_path) << "\n"
+    << "  name: " << world_.scene().name << "\n"
+    << "  hash: " << content_hash(info_.scene_text) << "\n"
+    << "  copy: scene.yaml\n"
+    << "seed: " << info_.seed << "\n"
+    << "duration_s: " << info_.duration_s << "\n"
+    << "start_utc: " << format_utc(info_.start_utc_ns) << "\n"
+    << "start_utc_ns: " << info_.start_utc_ns << "\n"
+    << "vlp16:\n"
+    << "  product_id: 0x22\n"
+    << "  return_mode: " << (v.dual_return ? "dual" : "strongest") << "\n"
+    << "  rpm: " << v.rpm << "\n"
+    << "  start_azimuth_deg: " << v.start_azimuth_deg << "\n"
+    << "  mount: {x_m: " << v.mount.x_m << ", y_m: " << v.mount.y_m << ", z_m: " << v.mount.z_m
+    << ", roll_deg: " << v.mount.roll_rad / kDegToRad << ", pitch_deg: " << v.mount.pitch_rad / kDegToRad
+    << ", yaw_deg: " << v.mount.yaw_rad / kDegToRad << "}\n"
+    << "  range_noise_m: " << v.range_noise_m << "\n"
+    << "  dropout_probability: " << v.dropout_probability << "\n"
+    << "  max_range_m: " << v.max_range_m << "\n"
+    << "  source: 192.168.1.201\n"
+    << "  destination: 192.168.1.100\n"
+    << "  data_port: " << vlp16::kDefaultDataPort << "\n"
+    << "  position_port: " << vlp16::kDefaultPositionPort << "\n"
+    << "  send_latency_us: " << Vlp16Renderer::kSendLatencyNs / kNsPerUs << "\n"
+    << "  cut_azimuth_deg: " << Vlp16Renderer::kCutAzimuthDeg << "\n"
+    << "files:\n"
+    << "  pcap: vlp16.pcap\n"
+    << "  hits: vlp16_hits.bin\n"
+    << "  truth: truth.jsonl\n"
+    << "counts:\n"
+    << "  data_packets: " << data_packets_ << "\n"
+    << "  position_packets: " << position_packets_ << "\n"
+    << "  returns: " << hits_.returns() << "\n"
+    << "  revolutions: " << truth_.revolutions() << "\n"
+    << "  people: " << people << "\n"
+    << "  objects: " << world_.objects().size() - 1 << "\n";
+  std::ofstream out(join(dir_, "manifest.yaml"), std::ios::binary | std::ios::trunc);
+  out << m.str();
+  out.close();
+  if (!out) throw std::runtime_error(join(dir_, "manifest.yaml") + ": write failed");
+}
+
+}  // namespace motl::sim

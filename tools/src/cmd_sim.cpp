@@ -1,0 +1,196 @@
+// `motl sim`: render a scene into a recording directory and/or live UDP datagrams.
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "commands.hpp"
+#include "motl/sim/recording.hpp"
+#include "motl/sim/scene.hpp"
+#include "motl/sim/udp_sender.hpp"
+#include "motl/sim/vlp16_renderer.hpp"
+#include "motl/sim/world.hpp"
+
+namespace motl::tools {
+namespace {
+
+constexpr const char* kUsage = R"(usage: motl sim --scene FILE [--out DIR] [--live HOST:PORT] [options]
+
+Renders a scene (config/scenes/*.yaml) as a VLP-16 would see it from the robot, and writes a
+recording directory (vlp16.pcap, vlp16_hits.bin, truth.jsonl, manifest.yaml, scene.yaml) and/or
+sends the datagrams live. The same scene, seed and options give the same bytes.
+
+  --scene FILE          scene file (required)
+  --seed N              seed for people, bodies and sensor noise (default 1)
+  --duration SECONDS    simulated time to render (default 60)
+  --out DIR             write a recording directory
+  --live HOST:PORT      send data packets to HOST:PORT at real-time pace
+  --position-port PORT  position packets' port in live mode (default 8308)
+  --speed X             live pace: X times real time (default 1; 0 = as fast as possible)
+  --start UTC           sensor time at the start, e.g. 2026-01-01T12:00:00Z (the default)
+  --rpm RPM             override the scene's rotation speed (300..1200)
+  --quiet               no progress on stderr
+  -h, --help            this text
+)";
+
+constexpr const char* kDefaultStart = "2026-01-01T12:00:00Z";
+
+[[noreturn]] void usage_error(const std::string& message) {
+  std::fprintf(stderr, "motl sim: %s\n(run 'motl sim --help' for usage)\n", message.c_str());
+  std::exit(2);
+}
+
+double parse_number(const std::string& flag, const std::string& text, double lo, double hi) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi) {
+    std::ostringstream os;
+    os << flag << ": expected a number in [" << lo << ", " << hi << "], got '" << text << "'";
+    usage_error(os.str());
+  }
+  return v;
+}
+
+struct Args {
+  std::string scene;
+  std::uint64_t seed = 1;
+  double duration_s = 60.0;
+  std::string out;
+  std::string live_host;
+  std::uint16_t live_port = 0;
+  std::uint16_t position_port = vlp16::kDefaultPositionPort;
+  double speed = 1.0;
+  std::string start = kDefaultStart;
+  std::optional<double> rpm;
+  bool quiet = false;
+};
+
+Args parse_args(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string flag = argv[i];
+    if (flag == "-h" || flag == "--help") {
+      std::fputs(kUsage, stdout);
+      std::exit(0);
+    }
+    if (flag == "--quiet") {
+      a.quiet = true;
+      continue;
+    }
+    if (i + 1 >= argc) usage_error(flag + ": missing value");
+    const std::string value = argv[++i];
+    if (flag == "--scene") {
+      a.scene = value;
+    } else if (flag == "--seed") {
+      char* end = nullptr;
+      a.seed = std::strtoull(value.c_str(), &end, 10);
+      if (value.empty() || *end != '\0' || value[0] == '-') usage_error("--seed: expected a non-negative integer");
+    } else if (flag == "--duration") {
+      a.duration_s = parse_number(flag, value, 0.001, 1e6);
+    } else if (flag == "--out") {
+      a.out = value;
+    } else if (flag == "--live") {
+      const std::size_t colon = value.rfind(':');
+      if (colon == std::string::npos || colon == 0) usage_error("--live: expected HOST:PORT");
+      a.live_host = value.substr(0, colon);
+      a.live_port = static_cast<std::uint16_t>(parse_number(flag, value.substr(colon + 1), 1, 65535));
+    } else if (flag == "--position-port") {
+      a.position_port = static_cast<std::uint16_t>(parse_number(flag, value, 1, 65535));
+    } else if (flag == "--speed") {
+      a.speed = parse_number(flag, value, 0.0, 1000.0);
+    } else if (flag == "--start") {
+      a.start = value;
+    } else if (flag == "--rpm") {
+      a.rpm = parse_number(flag, value, 300.0, 1200.0);
+    } else {
+      usage_error("unknown option '" + flag + "'");
+    }
+  }
+  if (a.scene.empty()) usage_error("--scene is required");
+  if (a.out.empty() && a.live_host.empty()) usage_error("nothing to do: give --out DIR and/or --live HOST:PORT");
+  return a;
+}
+
+}  // namespace
+
+int cmd_sim(int argc, char** argv) {
+  const Args args = parse_args(argc, argv);
+  TimeNs start_ns = 0;
+  if (!sim::parse_utc(args.start, start_ns)) usage_error("--start: expected UTC like " + std::string(kDefaultStart));
+
+  std::ifstream in(args.scene, std::ios::binary);
+  if (!in) {
+    std::fprintf(stderr, "motl sim: %s: cannot open scene file\n", args.scene.c_str());
+    return 1;
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  sim::Scene scene;
+  try {
+    scene = sim::parse_scene(text.str(), args.scene);
+  } catch (const sim::SceneError& e) {
+    std::fprintf(stderr, "motl sim: %s\n", e.what());
+    return 1;
+  }
+  if (args.rpm) scene.vlp16.rpm = *args.rpm;
+
+  // People are planned a minute beyond the end so that nobody vanishes at the last packet.
+  const sim::World world(scene, args.seed, args.duration_s + 60.0);
+  sim::Vlp16Renderer renderer(world, scene.vlp16, start_ns, args.seed);
+  std::unique_ptr<sim::RecordingWriter> writer;
+  if (!args.out.empty()) {
+    writer = std::make_unique<sim::RecordingWriter>(
+        args.out, world, renderer,
+        sim::RecordingInfo{args.scene, text.str(), args.seed, args.duration_s, start_ns});
+  }
+  std::unique_ptr<sim::UdpSender> sender;
+  if (!args.live_host.empty()) {
+    sender = std::make_unique<sim::UdpSender>(args.live_host, args.live_port, args.position_port);
+  }
+
+  const auto total = static_cast<std::uint64_t>(
+      std::ceil(args.duration_s * 1e9 / static_cast<double>(renderer.packet_period_ns())));
+  const auto wall_start = std::chrono::steady_clock::now();
+  sim::RenderedPacket packet;
+  TimeNs first_send_ns = 0;
+  std::uint64_t next_report = 0;
+  for (std::uint64_t i = 0; i < total; ++i) {
+    renderer.render(packet);
+    if (writer) writer->add(packet);
+    if (sender) {
+      if (i == 0) first_send_ns = packet.send_ns;
+      if (args.speed > 0.0) {
+        const auto due = wall_start + std::chrono::nanoseconds(static_cast<std::int64_t>(
+                                          static_cast<double>(packet.send_ns - first_send_ns) / args.speed));
+        std::this_thread::sleep_until(due);
+      }
+      sender->send_data(packet.bytes.data(), packet.bytes.size());
+      if (packet.has_position) sender->send_position(packet.position_bytes.data(), packet.position_bytes.size());
+    }
+    if (!args.quiet && i >= next_report) {
+      const double sim_s = renderer.sim_time_s(packet.stamp_ns);
+      const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+      std::fprintf(stderr, "motl sim: %6.1f / %.1f s simulated (%.1fx real time)\n", sim_s, args.duration_s,
+                   wall_s > 0.0 ? sim_s / wall_s : 0.0);
+      next_report += std::max<std::uint64_t>(1, total / 20);
+    }
+  }
+  if (writer) writer->finish();
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  if (!args.quiet) {
+    std::fprintf(stderr, "motl sim: %llu data packets, %.1f s simulated in %.1f s (%.1fx real time)%s\n",
+                 static_cast<unsigned long long>(total), args.duration_s, wall_s,
+                 wall_s > 0.0 ? args.duration_s / wall_s : 0.0,
+                 sender && sender->failures() > 0 ? ", some datagrams could not be sent" : "");
+  }
+  return 0;
+}
+
+}  // namespace motl::tools
