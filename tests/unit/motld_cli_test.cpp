@@ -1,0 +1,109 @@
+// motld's command line, run as a real process: help, version, configuration errors and their
+// exit codes, --print-config, and a port that is already taken.
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "motl/daemon/config.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+// Runs motld with `args` (already shell-quoted where needed) and collects its output.
+Result run_motld(const std::string& args) {
+  Result r;
+  std::FILE* p = ::popen((std::string("'") + MOTLD_PATH + "' " + args + " 2>&1").c_str(), "r");
+  if (p == nullptr) return r;
+  char buffer[4096];
+  for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, p)) > 0;) r.output.append(buffer, n);
+  const int status = ::pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+class MotldCliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string pattern = (fs::temp_directory_path() / "motld-cli-XXXXXX").string();
+    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name) << text;
+    return dir_ / name;
+  }
+  fs::path dir_;
+};
+
+TEST_F(MotldCliTest, HelpAndVersionExitZero) {
+  const Result help = run_motld("--help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.output.find("--set KEY=VALUE"), std::string::npos) << help.output;
+  const Result version = run_motld("--version");
+  EXPECT_EQ(version.exit_code, 0);
+  EXPECT_EQ(version.output.rfind("motld ", 0), 0u) << version.output;
+}
+
+TEST_F(MotldCliTest, UnknownOptionExitsTwo) {
+  const Result r = run_motld("--frobnicate");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("unknown option '--frobnicate'"), std::string::npos) << r.output;
+}
+
+TEST_F(MotldCliTest, UnknownKeyInTheFileExitsTwoNamingFileLineAndKey) {
+  const fs::path config = write("motld.yaml", "status:\n  port: 0\n  log_intervall_s: 1\n");
+  const Result r = run_motld("--config '" + config.string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find(config.string() + ":3:3: unknown key 'status.log_intervall_s'"), std::string::npos)
+      << r.output;
+}
+
+TEST_F(MotldCliTest, BadSetValueExitsTwoSayingItCameFromSet) {
+  const Result r = run_motld("--set vlp16.queue_capacity=lots");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--set vlp16.queue_capacity=lots: vlp16.queue_capacity:"), std::string::npos) << r.output;
+}
+
+TEST_F(MotldCliTest, PrintConfigShowsTheEffectiveValuesAsLoadableYaml) {
+  const fs::path config = write("motld.yaml", "vlp16:\n  port: 2370\n");
+  const Result r = run_motld("--config '" + config.string() + "' --set status.port=8080 --print-config");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const motl::daemon::DaemonConfig printed = motl::daemon::parse_config(r.output, "printed");
+  EXPECT_EQ(printed.vlp16.port, 2370);
+  EXPECT_EQ(printed.status.port, 8080);
+  EXPECT_EQ(printed.vlp16.position_port, 8308);
+}
+
+TEST_F(MotldCliTest, ATakenStatusPortExitsOneWithTheReason) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  ASSERT_EQ(::listen(fd, 1), 0);
+  socklen_t size = sizeof a;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &size);
+  const Result r = run_motld("--set vlp16.port=0 --set vlp16.position_port=0 --set status.port=" +
+                             std::to_string(ntohs(a.sin_port)));
+  ::close(fd);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("status: cannot start"), std::string::npos) << r.output;
+}
+
+}  // namespace
