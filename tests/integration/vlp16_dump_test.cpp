@@ -14,13 +14,13 @@ namespace {
 const std::string kMotl = MOTL_TOOL;
 const std::string kData = MOTL_TEST_DATA_DIR;
 
-struct Run {
+struct ToolRun {
   int status = -1;
   std::string out;
 };
 
-Run run(const std::string& args) {
-  Run r;
+ToolRun run(const std::string& args) {
+  ToolRun r;
   FILE* pipe = popen((kMotl + " " + args + " 2>&1").c_str(), "r");
   if (pipe == nullptr) return r;
   std::array<char, 65536> buffer{};
@@ -32,7 +32,7 @@ Run run(const std::string& args) {
 }
 
 TEST(Vlp16DumpTest, PrintsOneCsvLinePerPointOfTheRealCapture) {
-  const Run summary = run("vlp16-dump --summary " + kData + "/vlp16_real_84packets.pcap");
+  const ToolRun summary = run("vlp16-dump --summary " + kData + "/vlp16_real_84packets.pcap");
   ASSERT_EQ(summary.status, 0) << summary.out;
   EXPECT_NE(summary.out.find("data packets: 84"), std::string::npos) << summary.out;
   EXPECT_NE(summary.out.find("product: VLP-16 (0x22)"), std::string::npos) << summary.out;
@@ -42,7 +42,7 @@ TEST(Vlp16DumpTest, PrintsOneCsvLinePerPointOfTheRealCapture) {
   ASSERT_NE(at, std::string::npos);
   const long points = std::stol(summary.out.substr(at + 8));
 
-  const Run csv = run("vlp16-dump " + kData + "/vlp16_real_84packets.pcap");
+  const ToolRun csv = run("vlp16-dump " + kData + "/vlp16_real_84packets.pcap");
   ASSERT_EQ(csv.status, 0);
   std::istringstream lines(csv.out);
   std::string line;
@@ -57,20 +57,20 @@ TEST(Vlp16DumpTest, PrintsOneCsvLinePerPointOfTheRealCapture) {
 }
 
 TEST(Vlp16DumpTest, RefusesTheHdl32eCaptureNamingTheProduct) {
-  const Run r = run("vlp16-dump --summary " + kData + "/hdl32e_real_100packets.pcap");
+  const ToolRun r = run("vlp16-dump --summary " + kData + "/hdl32e_real_100packets.pcap");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find("HDL-32E"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("unsupported_product: 84"), std::string::npos) << r.out;
 }
 
 TEST(Vlp16DumpTest, BadArgumentsAndMissingFilesFailClearly) {
-  const Run none = run("vlp16-dump");
+  const ToolRun none = run("vlp16-dump");
   EXPECT_EQ(none.status, 2);
   EXPECT_NE(none.out.find("usage"), std::string::npos);
-  const Run missing = run("vlp16-dump no-such.pcap");
+  const ToolRun missing = run("vlp16-dump no-such.pcap");
   EXPECT_EQ(missing.status, 1);
   EXPECT_NE(missing.out.find("no-such.pcap"), std::string::npos) << missing.out;
-  const Run help = run("vlp16-dump --help");
+  const ToolRun help = run("vlp16-dump --help");
   EXPECT_EQ(help.status, 0);
   EXPECT_NE(help.out.find("revolution,laser,return"), std::string::npos);
 }
