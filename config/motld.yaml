@@ -1,4 +1,4 @@
-# motld configuration: overrides only. Every key has a built-in default (daemon/CONFIG.md lists
+# motld configuration: overrides only. Every key has a built-in default (README.md lists
 # them all, `motld --print-config` prints the effective values); uncomment a line to change it.
 # Any key can also be set on the command line: motld --set vlp16.port=2368.
 # Unknown keys and bad values stop motld with the file, line and key path.

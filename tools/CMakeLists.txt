@@ -28,3 +28,5 @@ add_executable(motl
 )
 target_link_libraries(motl PRIVATE motl_sim motl_drivers motl_daemon)
 motl_warnings(motl)
+install(TARGETS motl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/scenes DESTINATION ${CMAKE_INSTALL_DATADIR}/motl)

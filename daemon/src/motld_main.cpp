@@ -21,7 +21,7 @@ constexpr const char* kUsage =
     "The MOTL daemon: receives VLP-16 data, assembles revolutions, serves GET /status.\n"
     "\n"
     "options:\n"
-    "  -c, --config FILE     YAML overrides of the built-in defaults (see CONFIG.md)\n"
+    "  -c, --config FILE     YAML overrides of the built-in defaults (see README.md)\n"
     "  -s, --set KEY=VALUE   override one key after the file, e.g. --set vlp16.port=2368;\n"
     "                        repeatable, VALUE is YAML (quote strings with spaces)\n"
     "      --print-config    print the effective configuration as YAML and exit\n"

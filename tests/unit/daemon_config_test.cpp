@@ -165,7 +165,7 @@ TEST(DaemonConfigTest, PrintedConfigParsesBackToTheSameValues) {
 }
 
 TEST(DaemonConfigTest, ConfigDocumentationMentionsEveryKey) {
-  const std::string doc = read_file(std::string(MOTL_SOURCE_DIR) + "/daemon/CONFIG.md");
+  const std::string doc = read_file(std::string(MOTL_SOURCE_DIR) + "/README.md");
   ASSERT_FALSE(doc.empty());
   for (const std::string& key : config_keys()) EXPECT_NE(doc.find("`" + key + "`"), std::string::npos) << key;
 }

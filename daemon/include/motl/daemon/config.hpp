@@ -1,7 +1,7 @@
 #pragma once
 // motld's configuration: one typed options struct per component, defaults in code. YAML (a file
 // plus `--set KEY=VALUE` overrides) is parsed and validated once, here, at the edge; everything
-// downstream receives these structs. daemon/CONFIG.md documents every key.
+// downstream receives these structs. README.md documents every key.
 //
 // Pure functions over values: thread-compatible.
 

@@ -1,6 +1,6 @@
 #pragma once
 // The daemon's counters as text: the /status JSON document, the periodic statistics line and the
-// final summary. Pure functions of snapshots (daemon/CONFIG.md documents every field).
+// final summary. Pure functions of snapshots (README.md documents every field).
 
 #include <cstdint>
 #include <string>

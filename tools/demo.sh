@@ -1,0 +1,28 @@
+#!/bin/sh
+# The newcomer's run: builds MOTL, starts motld, and feeds it the simulated atrium over real UDP
+# on localhost, so its statistics lines show packets and revolutions arriving. Ctrl-C stops both.
+#   tools/demo.sh [SECONDS]      (default 60 s of simulated time, sent at real-time pace)
+set -eu
+cd "$(dirname "$0")/.."
+duration="${1:-60}"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build -j"$(nproc)"
+ready="$(mktemp -u)"
+build/daemon/motld --config config/motld.yaml --set vlp16.bind_address=127.0.0.1 \
+  --set vlp16.port=0 --set status.port=0 --set status.log_interval_s=2 --ready-file "$ready" &
+motld=$!
+trap 'kill -TERM $motld 2>/dev/null; wait $motld 2>/dev/null' EXIT INT TERM
+i=0
+while [ ! -s "$ready" ]; do
+  i=$((i + 1))
+  [ $i -lt 100 ] || { echo "demo: motld did not start" >&2; exit 1; }
+  kill -0 $motld 2>/dev/null || { echo "demo: motld exited" >&2; exit 1; }
+  sleep 0.1
+done
+port=$(sed -n 's/^vlp16_port=//p' "$ready")
+position_port=$(sed -n 's/^vlp16_position_port=//p' "$ready")
+status_port=$(sed -n 's/^status_port=//p' "$ready")
+echo "demo: motld is up; status at http://127.0.0.1:$status_port/status"
+build/tools/motl sim --scene config/scenes/atrium.yaml --seed 1 --duration "$duration" \
+  --live "127.0.0.1:$port" --position-port "$position_port"
+echo "demo: simulation finished; stopping motld"
