@@ -27,6 +27,7 @@ function(motl_warnings target)
                                            -Wno-sign-conversion -Wnon-virtual-dtor)
 endfunction()
 
+include(GNUInstallDirs)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -34,6 +35,14 @@ find_package(Boost 1.74 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
+# PCL only inside a few core/ .cpp files (the clustering oracle); its headers are slow to compile.
+find_package(PCL 1.12 REQUIRED COMPONENTS common search kdtree segmentation)
+# libsvm ships neither a CMake config nor a pkg-config file.
+find_path(LIBSVM_INCLUDE_DIR libsvm/svm.h REQUIRED)
+find_library(LIBSVM_LIBRARY svm REQUIRED)
+add_library(motl_libsvm INTERFACE IMPORTED)
+target_include_directories(motl_libsvm INTERFACE ${LIBSVM_INCLUDE_DIR})
+target_link_libraries(motl_libsvm INTERFACE ${LIBSVM_LIBRARY})
 
 add_subdirectory(core)
 add_subdirectory(drivers)

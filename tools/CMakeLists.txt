@@ -20,13 +20,22 @@ target_include_directories(motl_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sim/inclu
 target_link_libraries(motl_sim PUBLIC motl_core motl_drivers PRIVATE yaml-cpp)
 motl_warnings(motl_sim)
 
+# Ground-truth-labelled revolutions (recordings or in-memory renders) for eval, run and bench.
+add_library(motl_tools_common STATIC src/labelled_revolutions.cpp)
+target_include_directories(motl_tools_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(motl_tools_common PUBLIC motl_sim motl_drivers)
+target_compile_definitions(motl_tools_common PRIVATE
+  MOTL_SCENES_DIR="${PROJECT_SOURCE_DIR}/config/scenes"
+  MOTL_INSTALLED_SCENES_DIR="${CMAKE_INSTALL_FULL_DATADIR}/motl/scenes")
+motl_warnings(motl_tools_common)
+
 add_executable(motl
   src/motl_main.cpp
   src/cmd_vlp16_dump.cpp
   src/cmd_replay.cpp
   src/cmd_sim.cpp
 )
-target_link_libraries(motl PRIVATE motl_sim motl_drivers motl_daemon)
+target_link_libraries(motl PRIVATE motl_tools_common motl_sim motl_drivers motl_daemon)
 motl_warnings(motl)
 install(TARGETS motl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/scenes DESTINATION ${CMAKE_INSTALL_DATADIR}/motl)

@@ -1,0 +1,43 @@
+#pragma once
+// Revolutions with the ground truth of every point: what each return hit, from a recording
+// directory (vlp16.pcap + vlp16_hits.bin, read in lockstep, streaming) or rendered in memory
+// from a scene. The decoding is motld's own (vlp16::Stream), so evaluation and benchmarks see
+// exactly the points the daemon sees.
+
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "motl/core/lidar_point.hpp"
+#include "motl/sim/object_class.hpp"
+
+namespace motl::tools {
+
+struct LabelledRevolution {
+  Revolution revolution;
+  std::vector<std::uint32_t> object_id;         // per point, sim::kNoObject for none
+  std::vector<sim::ObjectClass> object_class;   // per point
+};
+
+// Owned by one thread.
+class LabelledRevolutionSource {
+ public:
+  virtual ~LabelledRevolutionSource() = default;
+  // The next completed revolution; false at the end (the partial last revolution is dropped).
+  virtual bool next(LabelledRevolution& out) = 0;
+};
+
+// Reads DIR/vlp16.pcap and DIR/vlp16_hits.bin. Throws std::runtime_error naming the file when
+// either is missing or malformed, or when the two disagree (laser ids must match point by point).
+std::unique_ptr<LabelledRevolutionSource> open_recording(const std::string& dir);
+
+// Renders `seconds` of a scene in memory (no files).
+std::unique_ptr<LabelledRevolutionSource> render_scene(const std::string& scene_path, std::uint64_t seed,
+                                                       double seconds);
+
+// The scenes folder of the source tree or of an installation.
+std::string default_scene_path(const std::string& name);
+
+}  // namespace motl::tools
