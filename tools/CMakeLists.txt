@@ -34,6 +34,10 @@ add_executable(motl
   src/cmd_vlp16_dump.cpp
   src/cmd_replay.cpp
   src/cmd_sim.cpp
+  src/cmd_bench.cpp
+  src/bench_clustering.cpp
+  src/bench_training.cpp
+  src/bench_pipeline.cpp
 )
 target_link_libraries(motl PRIVATE motl_tools_common motl_sim motl_drivers motl_daemon)
 motl_warnings(motl)
