@@ -66,3 +66,4 @@ motl_test(NAME motld_cli_test LABELS unit SOURCES unit/motld_cli_test.cpp LIBS m
 target_compile_definitions(motld_cli_test PRIVATE MOTLD_PATH="$<TARGET_FILE:motld>")
 add_dependencies(motld_cli_test motld)
 motl_test(NAME sim_test LABELS unit SOURCES unit/sim_test.cpp LIBS motl_sim)
+motl_test(NAME average_precision_test LABELS unit SOURCES unit/average_precision_test.cpp LIBS motl_core)
