@@ -1,0 +1,93 @@
+#include "cluster_truth.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <map>
+
+namespace motl::tools {
+
+namespace {
+
+Box3 empty_box() {
+  Box3 b;
+  b.min_m.setConstant(std::numeric_limits<float>::max());
+  b.max_m.setConstant(std::numeric_limits<float>::lowest());
+  return b;
+}
+
+void grow(Box3& b, const LidarPoint& p) {
+  const Eigen::Vector3f v(p.x_m, p.y_m, p.z_m);
+  b.min_m = b.min_m.cwiseMin(v);
+  b.max_m = b.max_m.cwiseMax(v);
+}
+
+double volume(const Box3& b) {
+  const Eigen::Vector3f s = (b.max_m - b.min_m).cwiseMax(0.0f);
+  return static_cast<double>(s.x()) * s.y() * s.z();
+}
+
+}  // namespace
+
+double iou(const Box3& a, const Box3& b) {
+  Box3 inter;
+  inter.min_m = a.min_m.cwiseMax(b.min_m);
+  inter.max_m = a.max_m.cwiseMin(b.max_m);
+  const double i = volume(inter);
+  const double u = volume(a) + volume(b) - i;
+  return u > 0.0 ? i / u : 0.0;
+}
+
+std::vector<VisiblePerson> visible_people(const LabelledRevolution& r) {
+  std::map<std::uint32_t, VisiblePerson> people;
+  for (std::size_t i = 0; i < r.revolution.points.size(); ++i) {
+    if (r.object_class[i] != sim::ObjectClass::kPerson) continue;
+    auto [it, inserted] = people.try_emplace(r.object_id[i]);
+    if (inserted) {
+      it->second.object_id = r.object_id[i];
+      it->second.box = empty_box();
+    }
+    grow(it->second.box, r.revolution.points[i]);
+    ++it->second.points;
+  }
+  std::vector<VisiblePerson> out;
+  out.reserve(people.size());
+  for (auto& [id, person] : people) out.push_back(person);
+  return out;
+}
+
+ClusterTruth cluster_truth(const LabelledRevolution& r, const std::vector<std::uint32_t>& indices,
+                           const std::vector<VisiblePerson>& people) {
+  ClusterTruth t;
+  t.box = empty_box();
+  std::map<std::uint32_t, std::uint32_t> votes;
+  for (const std::uint32_t i : indices) {
+    grow(t.box, r.revolution.points[i]);
+    ++votes[r.object_id[i]];
+  }
+  std::uint32_t best_votes = 0;
+  for (const auto& [id, n] : votes) {
+    if (n > best_votes) {  // ties: the lowest id, map order
+      best_votes = n;
+      t.majority_object = id;
+    }
+  }
+  if (!indices.empty()) {
+    t.majority_fraction = static_cast<double>(best_votes) / static_cast<double>(indices.size());
+    for (const std::uint32_t i : indices) {
+      if (r.object_id[i] == t.majority_object) {
+        t.majority_class = r.object_class[i];
+        break;
+      }
+    }
+  }
+  for (const VisiblePerson& p : people) {
+    const double o = iou(t.box, p.box);
+    if (o > t.best_iou) {
+      t.best_iou = o;
+      t.best_person = p.object_id;
+    }
+  }
+  return t;
+}
+
+}  // namespace motl::tools
