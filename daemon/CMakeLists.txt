@@ -6,6 +6,8 @@ add_library(motl_daemon STATIC
   src/status_report.cpp
   src/status_server.cpp
   src/vlp16_pipeline.cpp
+  src/latency_recorder.cpp
+  src/json_sender.cpp
 )
 target_include_directories(motl_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(motl_daemon PUBLIC motl_core motl_drivers spdlog::spdlog PRIVATE yaml-cpp Boost::boost Threads::Threads)

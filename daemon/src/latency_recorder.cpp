@@ -1,0 +1,41 @@
+#include "motl/daemon/latency_recorder.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace motl::daemon {
+
+void LatencyRecorder::record(double latency_ms) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (samples_.size() < window_) {
+    samples_.push_back(latency_ms);
+  } else {
+    samples_[next_] = latency_ms;
+  }
+  next_ = (next_ + 1) % window_;
+  ++count_;
+}
+
+LatencySummary LatencyRecorder::summary() const {
+  std::vector<double> copy;
+  LatencySummary s;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    copy = samples_;
+    s.count = count_;
+  }
+  if (copy.empty()) return s;
+  std::sort(copy.begin(), copy.end());
+  // Nearest-rank percentiles.
+  auto rank = [&copy](double p) {
+    const auto n = static_cast<double>(copy.size());
+    const auto k = static_cast<std::size_t>(std::ceil(p * n));
+    return copy[std::min(copy.size() - 1, k == 0 ? 0 : k - 1)];
+  };
+  s.p50_ms = rank(0.50);
+  s.p99_ms = rank(0.99);
+  s.max_ms = copy.back();
+  return s;
+}
+
+}  // namespace motl::daemon
