@@ -58,6 +58,7 @@ struct Sample {
   std::int8_t label = 0;    // +1 human, -1 not human
   TimeNs stamp_ns = 0;
   std::uint64_t source_id = 0;  // track id (positives) or cluster id (negatives), for audits
+  std::uint64_t cluster_id = 0;  // the 3D cluster the features came from (Detection::cluster_id)
 };
 
 }  // namespace motl
