@@ -21,7 +21,7 @@ target_link_libraries(motl_sim PUBLIC motl_core motl_drivers PRIVATE yaml-cpp)
 motl_warnings(motl_sim)
 
 # Ground-truth-labelled revolutions (recordings or in-memory renders) for eval, run and bench.
-add_library(motl_tools_common STATIC src/labelled_revolutions.cpp src/cluster_truth.cpp)
+add_library(motl_tools_common STATIC src/labelled_revolutions.cpp src/cluster_truth.cpp src/svg_plot.cpp)
 target_include_directories(motl_tools_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(motl_tools_common PUBLIC motl_sim motl_drivers)
 target_compile_definitions(motl_tools_common PRIVATE
