@@ -3,7 +3,16 @@ add_library(motl_core STATIC
   src/clock_sync.cpp
   src/detection.cpp
   src/average_precision.cpp
+  src/binary_codec.cpp
+  src/feature_scaling.cpp
+  src/svm_model.cpp
+  src/svm_training.cpp
+  src/model_codec.cpp
+  src/batch_learner.cpp
+  src/learner_state_codec.cpp
 )
 target_include_directories(motl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(motl_core PUBLIC Eigen3::Eigen)
+# libsvm: the classifier (svm_model.cpp, svm_training.cpp); no core header includes it.
+target_link_libraries(motl_core PRIVATE motl_libsvm)
 motl_warnings(motl_core)

@@ -1,0 +1,144 @@
+#include "motl/core/svm_model.hpp"
+
+#include <cmath>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+#include <libsvm/svm.h>
+
+namespace motl {
+namespace {
+
+void silent_print(const char*) {}
+
+bool finite_all(const std::vector<double>& v) {
+  for (double x : v) {
+    if (!std::isfinite(x)) return false;
+  }
+  return true;
+}
+
+void validate(const ModelData& d) {
+  auto fail = [](const std::string& what) { throw std::invalid_argument("invalid SVM model: " + what); };
+  if (d.feature_definition_id != kFeatureDefinitionId) fail("feature definition id differs from this build's");
+  const bool labels_ok = (d.labels[0] == 1 && d.labels[1] == -1) || (d.labels[0] == -1 && d.labels[1] == 1);
+  if (!labels_ok) fail("labels must be {+1, -1} in some order");
+  if (d.sv_counts[0] < 0 || d.sv_counts[1] < 0) fail("negative support vector count");
+  const auto total = static_cast<std::size_t>(d.sv_counts[0]) + static_cast<std::size_t>(d.sv_counts[1]);
+  if (total == 0) fail("no support vectors");
+  if (d.sv_coef.size() != total) fail("sv_coef size does not match the support vector counts");
+  if (d.support_vectors.size() != total * kFeatureCount) fail("support vector block has the wrong size");
+  if (!(std::isfinite(d.gamma) && d.gamma > 0.0)) fail("gamma must be finite and > 0");
+  if (!(std::isfinite(d.c) && d.c > 0.0)) fail("C must be finite and > 0");
+  if (!std::isfinite(d.rho) || !std::isfinite(d.prob_a) || !std::isfinite(d.prob_b)) fail("non-finite rho or probability parameters");
+  if (!finite_all(d.sv_coef) || !finite_all(d.support_vectors)) fail("non-finite coefficients or support vectors");
+  for (std::size_t j = 0; j < kFeatureCount; ++j) {
+    if (!std::isfinite(d.scaling.min[j]) || !std::isfinite(d.scaling.max[j]) || d.scaling.min[j] > d.scaling.max[j]) {
+      fail("feature " + std::to_string(j) + " has an invalid scaling range");
+    }
+  }
+}
+
+}  // namespace
+
+void init_libsvm(void (*print)(const char*)) {
+  static std::once_flag once;
+  std::call_once(once, [print] { svm_set_print_string_function(print != nullptr ? print : &silent_print); });
+}
+
+// The svm_model libsvm predicts with points into this object's own buffers (never freed by
+// libsvm). The Impl lives on the heap and never moves, so those pointers stay valid.
+struct Model::Impl {
+  ModelData data;
+  std::vector<svm_node> nodes;   // per SV: kFeatureCount nodes + the index -1 terminator
+  std::vector<svm_node*> sv;     // SV[i] -> nodes
+  double* coef_rows[1] = {nullptr};
+  double rho[1] = {0.0};
+  double prob_a[1] = {0.0};
+  double prob_b[1] = {0.0};
+  int label[2] = {1, -1};
+  int n_sv[2] = {0, 0};
+  svm_model model{};
+  int human_index = 0;  // slot of label +1 in libsvm's probability outputs
+
+  void to_nodes(const FeatureVector& x, svm_node* out) const {
+    double scaled[kFeatureCount];
+    scale_features(data.scaling, x, scaled);
+    for (std::size_t j = 0; j < kFeatureCount; ++j) out[j] = svm_node{static_cast<int>(j) + 1, scaled[j]};
+    out[kFeatureCount] = svm_node{-1, 0.0};
+  }
+};
+
+Model::Model(ModelData data) : impl_(std::make_unique<Impl>()) {
+  validate(data);
+  Impl& m = *impl_;
+  m.data = std::move(data);
+  const std::size_t l = m.data.sv_coef.size();
+  m.nodes.resize(l * (kFeatureCount + 1));
+  m.sv.resize(l);
+  for (std::size_t i = 0; i < l; ++i) {
+    svm_node* row = &m.nodes[i * (kFeatureCount + 1)];
+    for (std::size_t j = 0; j < kFeatureCount; ++j) {
+      row[j] = svm_node{static_cast<int>(j) + 1, m.data.support_vectors[i * kFeatureCount + j]};
+    }
+    row[kFeatureCount] = svm_node{-1, 0.0};
+    m.sv[i] = row;
+  }
+  m.coef_rows[0] = m.data.sv_coef.data();
+  m.rho[0] = m.data.rho;
+  m.prob_a[0] = m.data.prob_a;
+  m.prob_b[0] = m.data.prob_b;
+  m.label[0] = m.data.labels[0];
+  m.label[1] = m.data.labels[1];
+  m.n_sv[0] = m.data.sv_counts[0];
+  m.n_sv[1] = m.data.sv_counts[1];
+
+  svm_model& s = m.model;
+  s.param.svm_type = C_SVC;
+  s.param.kernel_type = RBF;
+  s.param.gamma = m.data.gamma;
+  s.param.C = m.data.c;
+  s.param.probability = 1;
+  s.nr_class = 2;
+  s.l = static_cast<int>(l);
+  s.SV = m.sv.data();
+  s.sv_coef = m.coef_rows;
+  s.rho = m.rho;
+  s.probA = m.prob_a;
+  s.probB = m.prob_b;
+  s.sv_indices = nullptr;
+  s.label = m.label;
+  s.nSV = m.n_sv;
+  s.free_sv = 0;  // never handed to svm_free_*: documentation only
+
+  // Label order from libsvm itself, never assumed (the paper code took prob_estimates[0]).
+  int labels[2] = {0, 0};
+  svm_get_labels(&s, labels);
+  m.human_index = labels[0] == 1 ? 0 : 1;
+  if (svm_check_probability_model(&s) == 0) throw std::invalid_argument("invalid SVM model: no probability model");
+}
+
+Model::~Model() = default;
+Model::Model(Model&&) noexcept = default;
+Model& Model::operator=(Model&&) noexcept = default;
+
+double Model::predict_probability(const FeatureVector& x) const {
+  svm_node nodes[kFeatureCount + 1];
+  impl_->to_nodes(x, nodes);
+  double prob[2] = {0.0, 0.0};
+  svm_predict_probability(&impl_->model, nodes, prob);
+  return prob[impl_->human_index];
+}
+
+double Model::decision_value(const FeatureVector& x) const {
+  svm_node nodes[kFeatureCount + 1];
+  impl_->to_nodes(x, nodes);
+  double dec = 0.0;
+  svm_predict_values(&impl_->model, nodes, &dec);
+  return impl_->human_index == 0 ? dec : -dec;
+}
+
+const ModelData& Model::data() const { return impl_->data; }
+
+}  // namespace motl
