@@ -2,6 +2,18 @@
 add_library(motl_core STATIC
   src/clock_sync.cpp
   src/detection.cpp
+  src/height_filter.cpp
+  src/euclidean_clustering.cpp
+  src/euclidean_clustering_pcl.cpp
+  src/adaptive_clustering.cpp
+  src/cluster_features.cpp
+  src/volume_filter.cpp
+  src/detector3d.cpp
+  src/odometry.cpp
+  src/track_filter.cpp
+  src/assignment.cpp
+  src/tracker.cpp
+  src/track_birth.cpp
   src/average_precision.cpp
   src/binary_codec.cpp
   src/feature_scaling.cpp
@@ -16,3 +28,7 @@ target_link_libraries(motl_core PUBLIC Eigen3::Eigen)
 # libsvm: the classifier (svm_model.cpp, svm_training.cpp); no core header includes it.
 target_link_libraries(motl_core PRIVATE motl_libsvm)
 motl_warnings(motl_core)
+# PCL: only the clustering oracle (euclidean_clustering_pcl.cpp); no core header includes it.
+# SYSTEM keeps PCL's own warnings out of ours.
+target_include_directories(motl_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(motl_core PRIVATE ${PCL_LIBRARIES})
