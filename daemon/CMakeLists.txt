@@ -6,6 +6,8 @@ add_library(motl_daemon STATIC
   src/status_report.cpp
   src/status_server.cpp
   src/vlp16_pipeline.cpp
+  src/model_store.cpp
+  src/learner_thread.cpp
   src/latency_recorder.cpp
   src/json_sender.cpp
 )

@@ -1,0 +1,104 @@
+#pragma once
+// The learner thread (ARCHITECTURE.md "Data flow and threads"): the only place that trains.
+//
+//   [label generator thread] push(sample) -> SPSC queue (full: counted drop, never blocks)
+//   [learner thread]  pops into BatchLearner; when an iteration is due trains (libsvm, seconds),
+//                     publishes the new model through the ModelSlot, saves it and the sample
+//                     store (model_store.hpp)
+//
+// Priority: the thread switches itself to SCHED_IDLE (runs only when a core is otherwise idle,
+// so detection and tracking always win); if the kernel refuses, it falls back to nice 19 with
+// setpriority() on its own thread id (Linux nice values are per thread). Training cannot be
+// cancelled (libsvm): stop() waits for a training in progress to finish.
+// The sample store is saved after every iteration, every `save_every_samples` accepted samples
+// and at stop, so at most that many samples are lost on a crash.
+//
+// Thread-safety: construct, start() and stop() from one thread (the main thread). push() from
+// exactly one producer thread. stats() from any thread.
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <filesystem>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "motl/core/batch_learner.hpp"
+#include "motl/core/detection.hpp"
+#include "motl/core/model_slot.hpp"
+#include "motl/drivers/spsc_queue.hpp"
+
+namespace motl::daemon {
+
+struct LearnerThreadOptions {
+  LearnerOptions learner;
+  std::size_t queue_capacity = 8192;       // samples; minutes of labelling at realistic rates
+  std::size_t save_every_samples = 600;    // sample store save period, accepted samples
+  bool save_every_iteration = false;       // also keep model-<iteration>.bin
+  bool idle_priority = true;
+  std::chrono::milliseconds poll_period{50};  // idle wait between queue checks
+};
+
+struct LearnerStats {
+  std::uint32_t iteration = 0;
+  std::uint64_t positives = 0;          // kept in the store
+  std::uint64_t negatives = 0;
+  std::uint64_t positives_seen = 0;     // accepted ever
+  std::uint64_t negatives_seen = 0;
+  std::uint64_t samples_received = 0;   // popped from the queue
+  std::uint64_t samples_dropped = 0;    // queue full
+  std::uint64_t samples_rejected = 0;   // invalid label or non-finite features
+  std::uint64_t samples_after_halt = 0;
+  std::uint64_t training_failures = 0;
+  std::uint64_t save_failures = 0;
+  double last_training_s = 0.0;         // duration of the last training (steady clock)
+  double stability = 0.0;
+  bool training = false;
+  bool halted = false;
+  std::string model_source;             // file the model was loaded from at start, if any
+  std::string last_error;
+};
+
+class LearnerThread {
+ public:
+  LearnerThread(LearnerThreadOptions options, ModelSlot& slot, std::filesystem::path state_dir);
+  ~LearnerThread();
+  LearnerThread(const LearnerThread&) = delete;
+  LearnerThread& operator=(const LearnerThread&) = delete;
+
+  // Removes stale temp files, loads the sample store and the latest model (refused files are
+  // reported in stats().last_error and skipped), publishes the model, starts the thread.
+  void start();
+  // Drains the queue, waits for a training in progress, saves the sample store, joins.
+  void stop();
+  // Producer thread only. False (and counted as dropped) when the queue is full.
+  bool push(const Sample& sample);
+  LearnerStats stats() const;
+
+ private:
+  void run();
+  void drain();
+  void train_once();
+  void save_state();
+  void set_error(const std::string& message);
+
+  LearnerThreadOptions options_;
+  ModelSlot& slot_;
+  std::filesystem::path state_dir_;
+  SpscQueue<Sample> queue_;
+  std::atomic<std::uint64_t> dropped_{0};
+  std::unique_ptr<BatchLearner> learner_;  // learner thread only (after start())
+  std::size_t unsaved_samples_ = 0;
+
+  mutable std::mutex stats_mutex_;  // guards stats_; held only to copy
+  LearnerStats stats_;
+
+  std::mutex stop_mutex_;
+  std::condition_variable stop_cv_;
+  bool stop_requested_ = false;
+  std::thread thread_;
+};
+
+}  // namespace motl::daemon

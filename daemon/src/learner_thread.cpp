@@ -1,0 +1,222 @@
+#include "motl/daemon/learner_thread.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <spdlog/spdlog.h>
+
+#include "motl/core/svm_training.hpp"
+#include "motl/daemon/model_store.hpp"
+
+namespace motl::daemon {
+namespace {
+
+void lower_own_priority() {
+  sched_param param{};
+  param.sched_priority = 0;
+  if (pthread_setschedparam(pthread_self(), SCHED_IDLE, &param) == 0) {
+    spdlog::info("learner: training thread runs at SCHED_IDLE");
+    return;
+  }
+  const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
+  if (::setpriority(PRIO_PROCESS, tid, 19) == 0) {
+    spdlog::info("learner: training thread runs at nice 19 (SCHED_IDLE refused)");
+  } else {
+    spdlog::warn("learner: could not lower the training thread's priority");
+  }
+}
+
+}  // namespace
+
+LearnerThread::LearnerThread(LearnerThreadOptions options, ModelSlot& slot, std::filesystem::path state_dir)
+    : options_(std::move(options)), slot_(slot), state_dir_(std::move(state_dir)), queue_(options_.queue_capacity) {}
+
+LearnerThread::~LearnerThread() { stop(); }
+
+void LearnerThread::set_error(const std::string& message) {
+  spdlog::error("learner: {}", message);
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  stats_.last_error = message;
+}
+
+void LearnerThread::start() {
+  std::error_code ec;
+  std::filesystem::create_directories(state_dir_, ec);
+  if (const std::size_t stale = remove_stale_temp_files(state_dir_); stale > 0) {
+    spdlog::warn("learner: removed {} temp file(s) left by an interrupted save in {}", stale, state_dir_.string());
+  }
+  LoadedModel model = load_latest_model(state_dir_);
+  for (const std::string& refused : model.refused) set_error("refused " + refused);
+  LoadedLearnerState state = load_learner_state(state_dir_);
+  for (const std::string& refused : state.refused) set_error("refused " + refused);
+  if (state.state) {
+    // Resume; the model's iteration can be one ahead when a crash fell between the two saves.
+    if (model.model && model.model->iteration() > state.state->iteration) {
+      spdlog::warn("learner: model iteration {} is newer than the sample store's {}", model.model->iteration(),
+                   state.state->iteration);
+    }
+    learner_ = std::make_unique<BatchLearner>(options_.learner, std::move(*state.state), model.model.get());
+    spdlog::info("learner: resumed from {}: iteration {}, {} positives, {} negatives", state.path.string(),
+                 learner_->state().iteration, learner_->state().positives.size(), learner_->state().negatives.size());
+  } else {
+    learner_ = std::make_unique<BatchLearner>(options_.learner);
+  }
+  if (model.model) {
+    slot_.publish(model.model);
+    spdlog::info("learner: loaded model iteration {} from {}", model.model->iteration(), model.path.string());
+  }
+  {
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    stats_.model_source = model.model ? model.path.string() : std::string();
+    const LearnerState& s = learner_->state();
+    stats_.iteration = s.iteration;
+    stats_.positives = s.positives.size();
+    stats_.negatives = s.negatives.size();
+    stats_.positives_seen = s.positives_seen;
+    stats_.negatives_seen = s.negatives_seen;
+    stats_.halted = s.halted;
+    stats_.stability = s.stability.empty() ? 0.0 : s.stability.back();
+  }
+  stop_requested_ = false;
+  thread_ = std::thread([this] { run(); });
+}
+
+void LearnerThread::stop() {
+  if (!thread_.joinable()) return;
+  {
+    std::lock_guard<std::mutex> lock(stop_mutex_);
+    stop_requested_ = true;
+  }
+  stop_cv_.notify_all();
+  thread_.join();
+}
+
+bool LearnerThread::push(const Sample& sample) {
+  if (queue_.try_push(sample)) return true;
+  dropped_.fetch_add(1, std::memory_order_relaxed);
+  return false;
+}
+
+LearnerStats LearnerThread::stats() const {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  LearnerStats copy = stats_;
+  copy.samples_dropped = dropped_.load(std::memory_order_relaxed);
+  return copy;
+}
+
+void LearnerThread::drain() {
+  Sample sample;
+  std::uint64_t received = 0, rejected = 0, after_halt = 0;
+  while (queue_.try_pop(sample)) {
+    ++received;
+    switch (learner_->add(sample)) {
+      case AddResult::kStored:
+      case AddResult::kNotKept:
+        ++unsaved_samples_;
+        break;
+      case AddResult::kRejected:
+        ++rejected;
+        break;
+      case AddResult::kHalted:
+        ++after_halt;
+        break;
+    }
+    if (learner_->iteration_due()) break;  // train before taking more, as the synchronous mode
+  }
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  const LearnerState& s = learner_->state();
+  stats_.samples_received += received;
+  stats_.samples_rejected += rejected;
+  stats_.samples_after_halt += after_halt;
+  stats_.positives = s.positives.size();
+  stats_.negatives = s.negatives.size();
+  stats_.positives_seen = s.positives_seen;
+  stats_.negatives_seen = s.negatives_seen;
+}
+
+void LearnerThread::save_state() {
+  try {
+    save_learner_state(state_dir_, learner_->state());
+    unsaved_samples_ = 0;
+  } catch (const std::exception& e) {
+    {
+      std::lock_guard<std::mutex> lock(stats_mutex_);
+      ++stats_.save_failures;
+    }
+    set_error(std::string("sample store not saved: ") + e.what());
+  }
+}
+
+void LearnerThread::train_once() {
+  {
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    stats_.training = true;
+  }
+  const auto started = std::chrono::steady_clock::now();
+  const TrainingJob job = learner_->take_job();
+  std::shared_ptr<const Model> model;
+  try {
+    model = std::make_shared<const Model>(train_svm(job.samples, options_.learner.svm, job.iteration));
+  } catch (const std::exception& e) {
+    {
+      std::lock_guard<std::mutex> lock(stats_mutex_);
+      ++stats_.training_failures;
+      stats_.training = false;
+    }
+    set_error("iteration " + std::to_string(job.iteration) + " not trained: " + e.what());
+    return;
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const IterationReport report = learner_->complete(job, *model);
+  slot_.publish(model);  // detection picks it up at its next revolution
+  spdlog::info("learner: iteration {} trained on {} samples in {:.2f} s, {} support vectors, stability {:.4f}{}",
+               report.iteration, report.samples, seconds, model->support_vector_count(), report.stability,
+               report.halted ? " (halted)" : "");
+  try {
+    save_model(state_dir_, *model, options_.save_every_iteration);
+  } catch (const std::exception& e) {
+    {
+      std::lock_guard<std::mutex> lock(stats_mutex_);
+      ++stats_.save_failures;
+    }
+    set_error(std::string("model not saved (the previous file stays): ") + e.what());
+  }
+  save_state();
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  stats_.training = false;
+  stats_.iteration = report.iteration;
+  stats_.last_training_s = seconds;
+  stats_.stability = report.stability;
+  stats_.halted = report.halted;
+}
+
+void LearnerThread::run() {
+  if (options_.idle_priority) lower_own_priority();
+  for (;;) {
+    drain();
+    bool stopping = false;
+    {
+      std::lock_guard<std::mutex> lock(stop_mutex_);
+      stopping = stop_requested_;
+    }
+    if (!stopping && learner_->iteration_due()) {
+      train_once();
+      continue;
+    }
+    if (stopping) break;
+    if (unsaved_samples_ >= options_.save_every_samples) save_state();
+    std::unique_lock<std::mutex> lock(stop_mutex_);
+    stop_cv_.wait_for(lock, options_.poll_period, [this] { return stop_requested_; });
+  }
+  // Samples that arrived before stop: keep them (no training at stop: it could take seconds).
+  Sample sample;
+  while (queue_.try_pop(sample)) {
+    if (learner_->add(sample) != AddResult::kRejected) ++unsaved_samples_;
+  }
+  save_state();
+}
+
+}  // namespace motl::daemon
