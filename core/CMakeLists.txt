@@ -14,6 +14,7 @@ add_library(motl_core STATIC
   src/assignment.cpp
   src/tracker.cpp
   src/track_birth.cpp
+  src/label_generator.cpp
   src/average_precision.cpp
   src/binary_codec.cpp
   src/feature_scaling.cpp

@@ -1,0 +1,194 @@
+#include "motl/core/label_generator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_set>
+
+namespace motl {
+namespace {
+
+std::size_t index(DetectorId d) { return static_cast<std::size_t>(d); }
+
+// The detector's transformation (paper: 0.5 for detectors without a score); negative = none.
+double transformed(const TrackObservation& o, const LabelGeneratorOptions& options) {
+  const DetectorProbabilityOptions& d = options.detectors[index(o.detector)];
+  if (d.transform == ProbabilityTransform::kFixed) return d.fixed_probability;
+  return std::isfinite(o.probability) ? o.probability : -1.0;
+}
+
+// The distinct 3D clusters with features on the track, in history order.
+std::vector<const TrackObservation*> clusters_of(const Track& track) {
+  std::vector<const TrackObservation*> out;
+  std::unordered_set<std::uint64_t> ids;
+  std::unordered_set<const FeatureVector*> unnamed;
+  for (const TrackObservation& o : track.history) {
+    if (o.detector != DetectorId::kLidar3d || !o.features) continue;
+    const bool fresh = o.cluster_id != 0 ? ids.insert(o.cluster_id).second : unnamed.insert(o.features.get()).second;
+    if (fresh) out.push_back(&o);
+  }
+  return out;
+}
+
+}  // namespace
+
+const char* to_string(LabelMode mode) {
+  switch (mode) {
+    case LabelMode::k3dOnly: return "3d";
+    case LabelMode::k3dPlus2d: return "3d+2d";
+    case LabelMode::k3dPlusRgbd: return "3d+rgbd";
+    case LabelMode::kAll: return "all";
+  }
+  return "unknown";
+}
+
+bool uses_detector(LabelMode mode, DetectorId detector) {
+  switch (detector) {
+    case DetectorId::kLidar3d: return true;
+    case DetectorId::kLegs2d: return mode == LabelMode::k3dPlus2d || mode == LabelMode::kAll;
+    case DetectorId::kUpperBodyRgbd: return mode == LabelMode::k3dPlusRgbd || mode == LabelMode::kAll;
+  }
+  return false;
+}
+
+const char* to_string(TrajectoryDecision decision) {
+  switch (decision) {
+    case TrajectoryDecision::kHuman: return "human";
+    case TrajectoryDecision::kStatic: return "static";
+    case TrajectoryDecision::kRejected: return "rejected";
+  }
+  return "unknown";
+}
+
+const char* to_string(DecisionReason reason) {
+  switch (reason) {
+    case DecisionReason::kMotion: return "motion";
+    case DecisionReason::kProbability: return "probability";
+    case DecisionReason::kMotionNotVetoed: return "motion_not_vetoed";
+    case DecisionReason::kStaticDetector: return "static_detector";
+    case DecisionReason::kStaticTrajectory: return "static_trajectory";
+    case DecisionReason::kVetoed: return "vetoed";
+    case DecisionReason::kNoStaticDetection: return "no_static_detection";
+    case DecisionReason::kLowProbability: return "low_probability";
+    case DecisionReason::kNotHumanMotion: return "not_human_motion";
+  }
+  return "unknown";
+}
+
+TrajectoryMotion trajectory_motion(const Track& track, const HumanExpertOptions& human) {
+  TrajectoryMotion m;
+  const auto& h = track.history;
+  if (h.empty()) return m;
+  std::size_t in_range = 0;
+  double speed_sum = 0.0;
+  double variance_sum = 0.0;
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    if (i > 0) m.path_length_m += (h[i].filtered_position_m - h[i - 1].filtered_position_m).norm();
+    const double speed = h[i].filtered_velocity_mps.norm();  // the true speed, not |vx + vy|
+    speed_sum += speed;
+    variance_sum += h[i].position_variance_m2;
+    in_range += speed >= human.min_speed_mps && speed <= human.max_speed_mps ? 1 : 0;
+  }
+  const auto n = static_cast<double>(h.size());
+  m.mean_speed_mps = speed_sum / n;
+  m.mean_variance_m2 = variance_sum / n;
+  m.in_range_fraction = static_cast<double>(in_range) / n;
+  m.duration_s = static_cast<double>(h.back().stamp_ns - h.front().stamp_ns) * 1e-9;
+  return m;
+}
+
+bool moves_like_person(const TrajectoryMotion& m, const HumanExpertOptions& o) {
+  return m.path_length_m >= o.min_path_m && m.mean_speed_mps >= o.min_speed_mps &&
+         m.mean_speed_mps <= o.max_speed_mps && m.in_range_fraction >= o.min_in_range_fraction;
+}
+
+bool is_static_trajectory(const TrajectoryMotion& m, const StaticExpertOptions& o) {
+  return m.path_length_m <= o.max_path_m && m.mean_speed_mps <= o.max_speed_mps &&
+         m.mean_variance_m2 <= o.max_variance_m2;
+}
+
+TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOptions& options) {
+  TrajectoryLabels out;
+  TrajectoryDiagnostics& d = out.diagnostics;
+  d.track_id = track.id;
+  if (!track.history.empty()) {
+    d.start_ns = track.history.front().stamp_ns;
+    d.end_ns = track.history.back().stamp_ns;
+  }
+
+  // Eq. 1–3 as a sum of log-odds over every detection of the mode's detectors.
+  const double c = std::clamp(options.probability_clamp, 0.5, 1.0 - 1e-12);
+  bool classifier = false;  // some 3D detection was classified (iteration >= 1)
+  std::size_t static_detections = 0;
+  for (const TrackObservation& o : track.history) {
+    if (!uses_detector(options.mode, o.detector)) continue;
+    ++d.detections[index(o.detector)];
+    if (o.detector != DetectorId::kLidar3d) ++static_detections;
+    if (o.detector == DetectorId::kLidar3d && o.probability >= 0.0) classifier = true;
+    const double p = transformed(o, options);
+    if (p < 0.0) continue;
+    const double pc = std::clamp(p, 1.0 - c, c);
+    d.log_odds += std::log(pc / (1.0 - pc));
+    ++d.probabilities_used;
+  }
+  if (d.probabilities_used > 0) d.probability = 1.0 / (1.0 + std::exp(-d.log_odds));
+  const bool confident = d.probabilities_used > 0 && d.probability >= options.sigma_t;  // Eq. 4
+
+  d.motion = trajectory_motion(track, options.human);
+  const bool moving = moves_like_person(d.motion, options.human);
+  auto decide = [&](TrajectoryDecision decision, DecisionReason reason) {
+    d.decision = decision;
+    d.reason = reason;
+  };
+  if (options.mode == LabelMode::k3dOnly) {
+    if (!classifier) {
+      moving ? decide(TrajectoryDecision::kHuman, DecisionReason::kMotion)
+             : decide(TrajectoryDecision::kRejected, DecisionReason::kNotHumanMotion);
+    } else if (confident) {
+      decide(TrajectoryDecision::kHuman, DecisionReason::kProbability);
+    } else if (moving) {
+      d.probability >= options.motion_veto_probability
+          ? decide(TrajectoryDecision::kHuman, DecisionReason::kMotionNotVetoed)
+          : decide(TrajectoryDecision::kRejected, DecisionReason::kVetoed);
+    } else {
+      decide(TrajectoryDecision::kRejected, DecisionReason::kLowProbability);
+    }
+  } else if (static_detections < std::max<std::size_t>(options.min_static_detections, 1)) {
+    decide(TrajectoryDecision::kRejected, DecisionReason::kNoStaticDetection);
+  } else if (!classifier) {
+    decide(TrajectoryDecision::kHuman, DecisionReason::kStaticDetector);
+  } else {
+    confident ? decide(TrajectoryDecision::kHuman, DecisionReason::kProbability)
+              : decide(TrajectoryDecision::kRejected, DecisionReason::kLowProbability);
+  }
+  if (d.decision != TrajectoryDecision::kHuman && options.static_expert.enabled &&
+      is_static_trajectory(d.motion, options.static_expert)) {
+    decide(TrajectoryDecision::kStatic, DecisionReason::kStaticTrajectory);
+  }
+
+  const std::vector<const TrackObservation*> clusters = clusters_of(track);
+  d.clusters = clusters.size();
+  if (d.decision == TrajectoryDecision::kRejected) return out;
+  const bool human = d.decision == TrajectoryDecision::kHuman;
+  out.samples.reserve(clusters.size());
+  for (const TrackObservation* o : clusters) {
+    Sample s;
+    s.features = *o->features;
+    s.label = human ? std::int8_t{1} : std::int8_t{-1};
+    s.stamp_ns = o->stamp_ns;
+    s.source_id = human ? track.id : o->cluster_id;
+    out.samples.push_back(s);
+  }
+  d.samples = out.samples.size();
+  return out;
+}
+
+Sample volume_filter_negative(const FeatureVector& features, TimeNs stamp_ns, std::uint64_t cluster_id) {
+  Sample s;
+  s.features = features;
+  s.label = -1;
+  s.stamp_ns = stamp_ns;
+  s.source_id = cluster_id;
+  return s;
+}
+
+}  // namespace motl
