@@ -14,6 +14,7 @@ add_library(motl_sim STATIC
   sim/src/truth.cpp
   sim/src/recording.cpp
   sim/src/udp_sender.cpp
+  sim/src/odometry_sim.cpp
 )
 target_compile_definitions(motl_sim PRIVATE MOTL_VERSION="${PROJECT_VERSION}")
 target_include_directories(motl_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sim/include)

@@ -12,6 +12,8 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "motl/drivers/odometry_codec.hpp"
+#include "motl/sim/odometry_sim.hpp"
 #include "motl/sim/recording.hpp"
 #include "motl/sim/scene.hpp"
 #include "motl/sim/udp_sender.hpp"
@@ -24,8 +26,9 @@ namespace {
 constexpr const char* kUsage = R"(usage: motl sim --scene FILE [--out DIR] [--live HOST:PORT] [options]
 
 Renders a scene (config/scenes/*.yaml) as a VLP-16 would see it from the robot, and writes a
-recording directory (vlp16.pcap, vlp16_hits.bin, truth.jsonl, manifest.yaml, scene.yaml) and/or
-sends the datagrams live. The same scene, seed and options give the same bytes.
+recording directory (vlp16.pcap, vlp16_hits.bin, truth.jsonl, odom.csv, manifest.yaml, scene.yaml)
+and/or sends the datagrams live (VLP-16 data and position packets, and 50 Hz odometry
+datagrams). The same scene, seed and options give the same bytes.
 
   --scene FILE          scene file (required)
   --seed N              seed for people, bodies and sensor noise (default 1)
@@ -33,6 +36,7 @@ sends the datagrams live. The same scene, seed and options give the same bytes.
   --out DIR             write a recording directory
   --live HOST:PORT      send data packets to HOST:PORT at real-time pace
   --position-port PORT  position packets' port in live mode (default 8308)
+  --odom-port PORT      odometry datagrams' port in live mode (default 2370; 0 = none)
   --speed X             live pace: X times real time (default 1; 0 = as fast as possible)
   --start UTC           sensor time at the start, e.g. 2026-01-01T12:00:00Z (the default)
   --rpm RPM             override the scene's rotation speed (300..1200)
@@ -66,6 +70,7 @@ struct Args {
   std::string live_host;
   std::uint16_t live_port = 0;
   std::uint16_t position_port = vlp16::kDefaultPositionPort;
+  std::uint16_t odom_port = odometry::kDefaultPort;
   double speed = 1.0;
   std::string start = kDefaultStart;
   std::optional<double> rpm;
@@ -103,6 +108,8 @@ Args parse_args(int argc, char** argv) {
       a.live_port = static_cast<std::uint16_t>(parse_number(flag, value.substr(colon + 1), 1, 65535));
     } else if (flag == "--position-port") {
       a.position_port = static_cast<std::uint16_t>(parse_number(flag, value, 1, 65535));
+    } else if (flag == "--odom-port") {
+      a.odom_port = static_cast<std::uint16_t>(parse_number(flag, value, 0, 65535));
     } else if (flag == "--speed") {
       a.speed = parse_number(flag, value, 0.0, 1000.0);
     } else if (flag == "--start") {
@@ -151,8 +158,15 @@ int cmd_sim(int argc, char** argv) {
         sim::RecordingInfo{args.scene, text.str(), args.seed, args.duration_s, start_ns});
   }
   std::unique_ptr<sim::UdpSender> sender;
+  std::unique_ptr<sim::UdpSender> odom_sender;
+  std::unique_ptr<sim::OdometrySimulator> odom_sim;
+  std::uint32_t odom_sequence = 0;
   if (!args.live_host.empty()) {
     sender = std::make_unique<sim::UdpSender>(args.live_host, args.live_port, args.position_port);
+    if (args.odom_port != 0) {
+      odom_sender = std::make_unique<sim::UdpSender>(args.live_host, args.odom_port, args.odom_port);
+      odom_sim = std::make_unique<sim::OdometrySimulator>(world, start_ns, args.seed);
+    }
   }
 
   const auto total = static_cast<std::uint64_t>(
@@ -171,6 +185,11 @@ int cmd_sim(int argc, char** argv) {
                                           static_cast<double>(packet.send_ns - first_send_ns) / args.speed));
         std::this_thread::sleep_until(due);
       }
+      // Odometry up to this packet's time goes first: a receiver then always has the pose.
+      while (odom_sim && odom_sim->next_stamp_ns() <= packet.stamp_ns) {
+        const auto bytes = odometry::encode(odom_sim->next(), odom_sequence++);
+        odom_sender->send_data(bytes.data(), bytes.size());
+      }
       sender->send_data(packet.bytes.data(), packet.bytes.size());
       if (packet.has_position) sender->send_position(packet.position_bytes.data(), packet.position_bytes.size());
     }
@@ -188,7 +207,7 @@ int cmd_sim(int argc, char** argv) {
     std::fprintf(stderr, "motl sim: %llu data packets, %.1f s simulated in %.1f s (%.1fx real time)%s\n",
                  static_cast<unsigned long long>(total), args.duration_s, wall_s,
                  wall_s > 0.0 ? args.duration_s / wall_s : 0.0,
-                 sender && sender->failures() > 0 ? ", some datagrams could not be sent" : "");
+                 (sender && sender->failures() > 0) || (odom_sender && odom_sender->failures() > 0) ? ", some datagrams could not be sent" : "");
   }
   return 0;
 }

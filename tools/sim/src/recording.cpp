@@ -77,8 +77,12 @@ RecordingWriter::RecordingWriter(const std::string& dir, const World& world,
       pcap_(join(dir_, "vlp16.pcap")),
       hits_(join(dir_, "vlp16_hits.bin")),
       truth_file_(join(dir_, "truth.jsonl"), std::ios::binary | std::ios::trunc),
-      truth_(world, renderer, truth_file_) {
+      truth_(world, renderer, truth_file_),
+      odometry_(world, renderer.start_utc_ns(), info_.seed),
+      odom_file_(join(dir_, "odom.csv"), std::ios::binary | std::ios::trunc) {
   if (!truth_file_) throw std::runtime_error(join(dir_, "truth.jsonl") + ": cannot create");
+  if (!odom_file_) throw std::runtime_error(join(dir_, "odom.csv") + ": cannot create");
+  odom_file_ << "stamp_ns,x_m,y_m,yaw_rad,forward_mps,left_mps,yaw_rate_radps\n";
   std::filesystem::remove(join(dir_, "manifest.yaml"));
   std::ofstream scene(join(dir_, "scene.yaml"), std::ios::binary | std::ios::trunc);
   scene << info_.scene_text;
@@ -96,6 +100,15 @@ void RecordingWriter::add(const RenderedPacket& p) {
   }
   hits_.add(p);
   truth_.add(p);
+  // Odometry up to this packet's time, so the file covers the recording at 50 Hz.
+  while (odometry_.next_stamp_ns() <= p.stamp_ns) {
+    const Odometry o = odometry_.next();
+    char line[160];
+    std::snprintf(line, sizeof line, "%" PRId64 ",%.6f,%.6f,%.7f,%.5f,%.5f,%.6f\n", o.stamp_ns, o.x_m, o.y_m,
+                  o.yaw_rad, o.forward_mps, o.left_mps, o.yaw_rate_radps);
+    odom_file_ << line;
+    ++odometry_messages_;
+  }
 }
 
 void RecordingWriter::finish() {
@@ -104,6 +117,8 @@ void RecordingWriter::finish() {
   if (!truth_file_) throw std::runtime_error(join(dir_, "truth.jsonl") + ": write failed");
   pcap_.close();
   hits_.close();
+  odom_file_.close();
+  if (!odom_file_) throw std::runtime_error(join(dir_, "odom.csv") + ": write failed");
 
   std::size_t people = 0;
   for (const ObjectInfo& o : world_.objects()) people += o.object_class == ObjectClass::kPerson ? 1 : 0;
@@ -144,9 +159,11 @@ void RecordingWriter::finish() {
     << "  pcap: vlp16.pcap\n"
     << "  hits: vlp16_hits.bin\n"
     << "  truth: truth.jsonl\n"
+    << "  odometry: odom.csv\n"
     << "counts:\n"
     << "  data_packets: " << data_packets_ << "\n"
     << "  position_packets: " << position_packets_ << "\n"
+    << "  odometry: " << odometry_messages_ << "\n"
     << "  returns: " << hits_.returns() << "\n"
     << "  revolutions: " << truth_.revolutions() << "\n"
     << "  people: " << people << "\n"

@@ -1,6 +1,6 @@
 #pragma once
-// A recording directory (FORMATS.md): vlp16.pcap, vlp16_hits.bin, truth.jsonl, manifest.yaml
-// and a copy of the scene file. Owned by one thread; throws std::runtime_error on I/O failure.
+// A recording directory (FORMATS.md): vlp16.pcap, vlp16_hits.bin, truth.jsonl, odom.csv,
+// manifest.yaml and a copy of the scene file. Owned by one thread; throws std::runtime_error on I/O failure.
 
 #include <cstdint>
 #include <fstream>
@@ -9,6 +9,7 @@
 
 #include "motl/drivers/pcap_source.hpp"
 #include "motl/sim/hits_file.hpp"
+#include "motl/sim/odometry_sim.hpp"
 #include "motl/sim/truth.hpp"
 #include "motl/sim/vlp16_renderer.hpp"
 
@@ -37,6 +38,7 @@ class RecordingWriter {
 
   std::uint64_t data_packets() const { return data_packets_; }
   std::uint64_t position_packets() const { return position_packets_; }
+  std::uint64_t odometry_messages() const { return odometry_messages_; }
 
  private:
   std::string dir_;
@@ -47,6 +49,9 @@ class RecordingWriter {
   HitsWriter hits_;
   std::ofstream truth_file_;
   TruthWriter truth_;
+  OdometrySimulator odometry_;
+  std::ofstream odom_file_;
+  std::uint64_t odometry_messages_ = 0;
   std::uint64_t data_packets_ = 0;
   std::uint64_t position_packets_ = 0;
 };
