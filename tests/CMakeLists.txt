@@ -71,3 +71,21 @@ motl_test(NAME average_precision_test LABELS unit SOURCES unit/average_precision
 motl_test(NAME clustering_test LABELS unit SOURCES unit/clustering_test.cpp LIBS motl_core motl_tools_common)
 motl_test(NAME features_test LABELS unit SOURCES unit/features_test.cpp LIBS motl_core)
 motl_test(NAME detector3d_test LABELS unit SOURCES unit/detector3d_test.cpp LIBS motl_core motl_tools_common)
+# The 3D classifier and its learning loop: libsvm model, model files, model slot, Batch
+# Incremental Training, the sample store and the learner thread.
+motl_test(NAME svm_classifier_test LABELS unit SOURCES unit/svm_classifier_test.cpp LIBS motl_core)
+motl_test(NAME model_codec_test LABELS unit SOURCES unit/model_codec_test.cpp LIBS motl_core)
+target_include_directories(model_codec_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+motl_test(NAME model_slot_test LABELS unit SOURCES unit/model_slot_test.cpp LIBS motl_core)
+motl_test(NAME batch_learner_test LABELS unit SOURCES unit/batch_learner_test.cpp LIBS motl_core)
+motl_test(NAME model_store_test LABELS unit SOURCES unit/model_store_test.cpp LIBS motl_daemon)
+motl_test(NAME learner_thread_test LABELS unit SOURCES unit/learner_thread_test.cpp LIBS motl_daemon)
+# The slot under ThreadSanitizer: header-only, exercised with a fake model type, so no
+# uninstrumented code (libsvm) is involved.
+if(MOTL_SANITIZE_THREAD)
+  motl_test(NAME model_slot_tsan_test LABELS unit tsan SOURCES unit/model_slot_test.cpp)
+  target_include_directories(model_slot_tsan_test PRIVATE ${PROJECT_SOURCE_DIR}/core/include)
+  target_compile_options(model_slot_tsan_test PRIVATE -fsanitize=thread -O1 -g)
+  target_link_options(model_slot_tsan_test PRIVATE -fsanitize=thread)
+  set_tests_properties(model_slot_tsan_test PROPERTIES ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1")
+endif()

@@ -1,0 +1,113 @@
+#include <cstring>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "binary_codec.hpp"  // core/src: to craft headers with valid checksums
+#include "learning_test_data.hpp"
+#include "motl/core/model_codec.hpp"
+#include "motl/core/svm_training.hpp"
+
+namespace motl {
+namespace {
+
+// A small model (few support vectors) keeps "every offset" and "every byte" fast.
+const Model& small_model() {
+  static const Model model = train_svm(test::toy_samples(40, 21), SvmOptions{}, 3);
+  return model;
+}
+
+void set_u32(std::vector<std::uint8_t>& bytes, std::size_t offset, std::uint32_t v) {
+  std::memcpy(bytes.data() + offset, &v, 4);
+}
+void reseal_header(std::vector<std::uint8_t>& bytes) {
+  set_u32(bytes, 36, detail::crc32(bytes.data(), 36));
+}
+void reseal_payload(std::vector<std::uint8_t>& bytes) {
+  set_u32(bytes, 32, detail::crc32(bytes.data() + 40, bytes.size() - 40));
+  reseal_header(bytes);
+}
+
+TEST(ModelCodecTest, RoundTripGivesIdenticalPredictionsAndBytes) {
+  const std::vector<std::uint8_t> bytes = serialize(small_model());
+  const Model copy = deserialize(bytes);
+  EXPECT_EQ(copy.iteration(), 3U);
+  EXPECT_EQ(copy.support_vector_count(), small_model().support_vector_count());
+  for (const Sample& s : test::toy_samples(50, 22, 1, 0.5f)) {
+    EXPECT_EQ(copy.predict_probability(s.features), small_model().predict_probability(s.features));
+  }
+  EXPECT_EQ(serialize(copy), bytes);
+}
+
+TEST(ModelCodecTest, RefusesTheFileTruncatedAtEveryOffset) {
+  const std::vector<std::uint8_t> bytes = serialize(small_model());
+  for (std::size_t size = 0; size < bytes.size(); ++size) {
+    const std::vector<std::uint8_t> cut(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(size));
+    EXPECT_THROW(deserialize(cut), ModelFormatError) << "size " << size;
+  }
+  std::vector<std::uint8_t> padded = bytes;
+  padded.push_back(0);
+  EXPECT_THROW(deserialize(padded), ModelFormatError);
+}
+
+TEST(ModelCodecTest, RefusesEveryFlippedByte) {
+  const std::vector<std::uint8_t> bytes = serialize(small_model());
+  for (std::size_t i = 0; i < bytes.size(); ++i) {
+    for (std::uint8_t mask : {std::uint8_t{0x01}, std::uint8_t{0xFF}}) {
+      std::vector<std::uint8_t> bad = bytes;
+      bad[i] ^= mask;
+      EXPECT_THROW(deserialize(bad), ModelFormatError) << "byte " << i;
+    }
+  }
+}
+
+TEST(ModelCodecTest, RefusesWrongMagicVersionAndFeatureDefinitionEvenWithValidChecksums) {
+  const std::vector<std::uint8_t> bytes = serialize(small_model());
+  auto message = [](const std::vector<std::uint8_t>& b) {
+    try {
+      (void)deserialize(b);
+    } catch (const ModelFormatError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  std::vector<std::uint8_t> magic = bytes;
+  magic[0] = 'X';
+  EXPECT_NE(message(magic).find("magic"), std::string::npos);
+  std::vector<std::uint8_t> version = bytes;
+  set_u32(version, 8, kModelFormatVersion + 1);
+  reseal_header(version);
+  EXPECT_NE(message(version).find("version"), std::string::npos);
+  std::vector<std::uint8_t> feature = bytes;
+  set_u32(feature, 12, kFeatureDefinitionId + 1);
+  reseal_header(feature);
+  EXPECT_NE(message(feature).find("feature definition"), std::string::npos);
+}
+
+TEST(ModelCodecTest, RefusesAbsurdCountsAndInvalidModelsEvenWithValidChecksums) {
+  const std::vector<std::uint8_t> bytes = serialize(small_model());
+  // Payload offsets: 32 fixed + 2*61*4 ranges = 520: labels, 528: sv_counts.
+  constexpr std::size_t kLabels = 40 + 32 + 2 * 4 * kFeatureCount;
+  std::vector<std::uint8_t> counts = bytes;
+  set_u32(counts, kLabels + 8, 0x7FFFFFFF);
+  reseal_payload(counts);
+  EXPECT_THROW(deserialize(counts), ModelFormatError);
+  std::vector<std::uint8_t> negative = bytes;
+  set_u32(negative, kLabels + 8, 0xFFFFFFFF);
+  reseal_payload(negative);
+  EXPECT_THROW(deserialize(negative), ModelFormatError);
+  std::vector<std::uint8_t> labels = bytes;
+  set_u32(labels, kLabels, 2);
+  reseal_payload(labels);
+  EXPECT_THROW(deserialize(labels), ModelFormatError);
+  std::vector<std::uint8_t> gamma = bytes;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::memcpy(gamma.data() + 40 + 24, &nan, 8);
+  reseal_payload(gamma);
+  EXPECT_THROW(deserialize(gamma), ModelFormatError);
+}
+
+}  // namespace
+}  // namespace motl
