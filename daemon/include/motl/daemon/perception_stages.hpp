@@ -1,0 +1,95 @@
+#pragma once
+// The two stages of the learning loop between the VLP-16 assembler and the learner, written
+// once and used by motld's threads, `motl run` and `motl eval` alike (the same logic in one
+// place): 3D detection + classification, and tracking + labelling.
+//
+//   Detection3dStage   revolution -> clusters (core Detector3d) -> human-sized clusters
+//                      classified with the current model -> DetectionFrame (robot frame),
+//                      plus a few volume-filter negatives per revolution
+//   TrackingStage      DetectionFrame + odometry -> Tracker -> finished trajectories ->
+//                      label generator (Eq. 1-4) -> positive samples
+//
+// Thread-safety: each stage is owned by one thread.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "motl/core/detection.hpp"
+#include "motl/core/detector3d.hpp"
+#include "motl/core/label_generator.hpp"
+#include "motl/core/odometry.hpp"
+#include "motl/core/svm_model.hpp"
+#include "motl/core/tracker.hpp"
+
+namespace motl::daemon {
+
+struct Detection3dStageOptions {
+  Detection3dOptions detection;
+  // Clusters failing the volume filter become negative samples (Yan et al. §III-C). A revolution
+  // holds dozens (walls, furniture); this many per revolution, spread over them and rotating
+  // from one revolution to the next, keep the negatives varied without flooding the learner.
+  std::size_t negatives_per_revolution = 4;
+  std::uint32_t min_negative_points = 10;  // smaller clusters are mostly noise, not objects
+};
+
+struct Detection3dOutput {
+  DetectionFrame frame;            // the human-sized clusters, robot frame, at the revolution's end
+  std::vector<Sample> negatives;   // volume-filter negatives
+  std::size_t clusters = 0;        // all clusters of the revolution
+  std::int64_t model_iteration = -1;  // of the classifier used, -1 = none yet
+};
+
+class Detection3dStage {
+ public:
+  explicit Detection3dStage(Detection3dStageOptions options = {});
+  // `model` may be nullptr (no classifier yet): detections then carry probability -1.
+  void process(const Revolution& revolution, const Model* model, Detection3dOutput& out);
+  // The clusters of the last process() call (indices into that revolution's points).
+  const std::vector<Cluster3d>& clusters() const { return *clusters_; }
+  // Cluster id given to clusters()[0] in the last call; ids are consecutive in cluster order.
+  std::uint64_t first_cluster_id() const { return first_cluster_id_; }
+
+ private:
+  Detection3dStageOptions options_;
+  Detector3d detector_;
+  const std::vector<Cluster3d>* clusters_ = nullptr;
+  std::uint64_t next_cluster_id_ = 1;
+  std::uint64_t first_cluster_id_ = 1;
+  std::uint64_t revolutions_ = 0;
+};
+
+struct TrackingStageOptions {
+  TrackerOptions tracker;
+  LabelGeneratorOptions labels;
+};
+
+struct TrackingOutput {
+  std::vector<Sample> positives;                  // of the trajectories that ended
+  std::vector<TrajectoryDiagnostics> trajectories;
+};
+
+class TrackingStage {
+ public:
+  explicit TrackingStage(TrackingStageOptions options = {});
+  void add_odometry(const Odometry& odometry) { tracker_.add_odometry(odometry); }
+  // Tracks the frame; trajectories it ended are labelled into `out` (appended).
+  FrameResult process(const DetectionFrame& frame, TrackingOutput& out);
+  // Ends every live track and labels it (end of a recording, stop).
+  void finish(TrackingOutput& out);
+  const Tracker& tracker() const { return tracker_; }
+  const TrackingStageOptions& options() const { return options_; }
+
+ private:
+  void label_finished(TrackingOutput& out);
+
+  TrackingStageOptions options_;
+  Tracker tracker_;
+};
+
+// The output datagrams (README "Output"): one JSON object per line-free document.
+std::string tracks_json(const Tracker& tracker, std::int64_t model_iteration);
+std::string detections_json(const DetectionFrame& frame, std::int64_t model_iteration);
+
+}  // namespace motl::daemon
