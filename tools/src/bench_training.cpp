@@ -4,18 +4,26 @@
 // prediction time per cluster with each model, idle and while another training runs; and
 // whether two trainings on the same samples give byte-identical model files.
 //
-// Input: synthetic two-class 61-D features shaped like cluster features (per-feature scales
-// from 0.01 to hundreds, as point counts, extents and moments; the classes differ in a third
-// of the features with overlap), so figures do not depend on the 3D detector.
+// Input: the 61-D features of Detector3d's clusters on `--seconds` of the rendered scene,
+// labelled by ground truth (+1 when most of a cluster's points hit a person); when that gives
+// fewer than 300 of either class, synthetic two-class features shaped like cluster features
+// (per-feature scales from 0.01 to hundreds; the classes differ in a third of the features,
+// overlapping). The output says which.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
 #include <thread>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "bench.hpp"
+#include "labelled_revolutions.hpp"
+#include "motl/core/detector3d.hpp"
+#include "motl/sim/scene.hpp"
 #include "motl/core/model_codec.hpp"
 #include "motl/core/svm_training.hpp"
 
@@ -49,11 +57,50 @@ std::vector<Sample> synthetic_samples(std::size_t count, std::uint64_t seed) {
     s.label = i % 2 == 0 ? 1 : -1;
     for (std::size_t j = 0; j < kFeatureCount; ++j) {
       const double scale = std::pow(10.0, static_cast<double>(j % 5) - 2.0) * (j == 0 ? 300.0 : 1.0);
-      const double shift = (j % 3 == 0) ? 0.9 * static_cast<double>(s.label) : 0.0;
+      const double shift = (j % 3 == 0) ? 0.25 * static_cast<double>(s.label) : 0.0;
       s.features[j] = static_cast<float>(scale * (2.0 + shift + gaussian(rng)));
     }
   }
   return samples;
+}
+
+// Ground-truth-labelled cluster features from the rendered scene; alternating +1/-1 so any
+// prefix is balanced. Empty on failure.
+std::vector<Sample> scene_samples(const BenchOptions& options, std::string& note) {
+  std::vector<Sample> positives, negatives;
+  try {
+    const sim::MountPose m = sim::load_scene_file(options.scene).vlp16.mount;
+    Detection3dOptions detection;
+    Eigen::Isometry3f t = Eigen::Isometry3f::Identity();
+    t.translate(Eigen::Vector3f(static_cast<float>(m.x_m), static_cast<float>(m.y_m), static_cast<float>(m.z_m)));
+    t.rotate(Eigen::AngleAxisf(static_cast<float>(m.yaw_rad), Eigen::Vector3f::UnitZ()) *
+             Eigen::AngleAxisf(static_cast<float>(m.pitch_rad), Eigen::Vector3f::UnitY()) *
+             Eigen::AngleAxisf(static_cast<float>(m.roll_rad), Eigen::Vector3f::UnitX()));
+    detection.height.sensor_to_robot = t;
+    Detector3d detector(detection);
+    auto source = render_scene(options.scene, options.seed, options.seconds);
+    LabelledRevolution labelled;
+    while (source->next(labelled)) {
+      for (const Cluster3d& c : detector.detect(labelled.revolution)) {
+        std::size_t person = 0;
+        for (std::uint32_t i : c.point_indices) person += labelled.object_class[i] == sim::ObjectClass::kPerson ? 1U : 0U;
+        Sample s;
+        s.features = c.features;
+        s.label = 2 * person > c.point_indices.size() ? 1 : -1;
+        if (all_finite(s.features)) (s.label == 1 ? positives : negatives).push_back(s);
+      }
+    }
+  } catch (const std::exception& e) {
+    note = e.what();
+    return {};
+  }
+  note = std::to_string(positives.size()) + " person and " + std::to_string(negatives.size()) + " other clusters";
+  std::vector<Sample> out;
+  for (std::size_t i = 0; i < std::min(positives.size(), negatives.size()); ++i) {
+    out.push_back(positives[i]);
+    out.push_back(negatives[i]);
+  }
+  return out;
 }
 
 double predict_us(const Model& model, const std::vector<Sample>& queries) {
@@ -71,14 +118,30 @@ int bench_training(const BenchOptions& options) {
   SvmOptions svm;  // the paper code's defaults
   std::printf("motl bench training: libsvm C-SVC RBF, C=%g gamma=%g probability=1 shrinking=%d, %d repetition(s), medians\n",
               svm.c, svm.gamma, svm.shrinking ? 1 : 0, repetitions);
-  std::printf("input: SYNTHETIC 2-class 61-D features resembling cluster features (seed %llu), not detector output\n",
-              static_cast<unsigned long long>(options.seed));
-  const std::vector<Sample> all = synthetic_samples(4200, options.seed);
-  const std::vector<Sample> queries = synthetic_samples(2000, options.seed + 1);
+  std::string note;
+  std::vector<Sample> all = scene_samples(options, note);
+  std::vector<Sample> queries;
+  if (all.size() >= 1200) {
+    std::printf("input: Detector3d clusters of %.0f s of %s (seed %llu), ground-truth labels: %s\n", options.seconds,
+                options.scene.c_str(), static_cast<unsigned long long>(options.seed), note.c_str());
+    // Every 5th balanced pair is held out for prediction timing and accuracy.
+    std::vector<Sample> train;
+    for (std::size_t i = 0; i + 1 < all.size(); i += 2) {
+      std::vector<Sample>& to = (i / 2) % 5 == 4 ? queries : train;
+      to.push_back(all[i]);
+      to.push_back(all[i + 1]);
+    }
+    all = std::move(train);
+  } else {
+    std::printf("input: SYNTHETIC 2-class 61-D features resembling cluster features (seed %llu): the scene gave %s\n",
+                static_cast<unsigned long long>(options.seed), note.c_str());
+    all = synthetic_samples(4200, options.seed);
+    queries = synthetic_samples(2000, options.seed + 1);
+  }
   std::printf("%5s %9s %10s %5s %12s %16s %10s %10s\n", "iter", "samples", "train_s", "nSV", "predict_us",
               "predict_busy_us", "accuracy", "identical");
   int failures = 0;
-  for (std::size_t n = 600, iteration = 1; n <= 4200; n += 600, ++iteration) {
+  for (std::size_t n = 600, iteration = 1; n <= std::min<std::size_t>(4200, all.size()); n += 600, ++iteration) {
     const std::vector<Sample> train(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(n));
     std::vector<double> times;
     std::vector<std::uint8_t> first_bytes;

@@ -7,7 +7,8 @@
 //
 // Every file is written by write_file_atomically (reference/reliability-and-performance.md §4.5):
 // FILE.tmp.<pid> in the same directory, O_CLOEXEC, full write, fsync, checked close, rename over
-// FILE, fsync of the directory. A save first renames the current FILE to its .prev, so a crash
+// FILE, fsync of the directory. A save first renames the current FILE to its .prev (only when
+// the current FILE is itself valid, so a corrupted file never replaces a good .prev), so a crash
 // at any moment leaves FILE, or (between the two renames) only FILE.prev holding the last good
 // version: loaders fall back to .prev, so what is loaded is always old or new, never partial.
 // Bad files are refused by their envelope (checksums, lengths, versions) and never overwritten
