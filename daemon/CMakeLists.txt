@@ -11,6 +11,7 @@ add_library(motl_daemon STATIC
   src/latency_recorder.cpp
   src/json_sender.cpp
   src/perception_stages.cpp
+  src/perception_config.cpp
 )
 target_include_directories(motl_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(motl_daemon PUBLIC motl_core motl_drivers spdlog::spdlog PRIVATE yaml-cpp Boost::boost Threads::Threads)

@@ -64,6 +64,42 @@ void check_level(const std::string& s) {
   if (std::find(std::begin(kLevels), std::end(kLevels), s) == std::end(kLevels))
     throw std::invalid_argument("expected one of trace, debug, info, warn, error, critical, off");
 }
+template <typename T>
+void check_positive(const T& v) {
+  if (!(v > T{0})) throw std::invalid_argument("expected a positive value");
+}
+void check_non_negative(const double& v) {
+  if (!(v >= 0.0)) throw std::invalid_argument("expected a value >= 0");
+}
+void check_probability(const double& v) {
+  if (!(v > 0.0 && v < 1.0)) throw std::invalid_argument("expected a probability in (0, 1)");
+}
+void check_fraction(const double& v) {
+  if (!(v >= 0.0 && v <= 1.0)) throw std::invalid_argument("expected a fraction in [0, 1]");
+}
+void check_angle(const double& v) {
+  if (!(v >= -360.0 && v <= 360.0)) throw std::invalid_argument("expected degrees in [-360, 360]");
+}
+template <const char* const* kChoices, std::size_t kCount>
+void check_choice(const std::string& s) {
+  if (std::find(kChoices, kChoices + kCount, s) == kChoices + kCount) {
+    std::string list;
+    for (std::size_t i = 0; i < kCount; ++i) list += (i ? ", " : "") + std::string(kChoices[i]);
+    throw std::invalid_argument("expected one of " + list);
+  }
+}
+constexpr const char* kFilters[] = {"ukf", "ekf"};
+constexpr const char* kAssociations[] = {"optimal", "greedy"};
+constexpr const char* kObservationModels[] = {"polar", "cartesian"};
+constexpr const char* kLabelModes[] = {"3d-only", "3d+2d", "3d+rgbd", "all"};
+void check_filter(const std::string& s) { check_choice<kFilters, 2>(s); }
+void check_association(const std::string& s) { check_choice<kAssociations, 2>(s); }
+void check_observation_model(const std::string& s) { check_choice<kObservationModels, 2>(s); }
+void check_label_mode(const std::string& s) { check_choice<kLabelModes, 4>(s); }
+void check_optional_ipv4_output(const std::string& s) {
+  if (!s.empty()) check_ipv4(s);
+}
+
 void check_non_empty(const std::string& s) {
   if (s.empty()) throw std::invalid_argument("expected a non-empty path");
 }
@@ -87,6 +123,82 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("log_interval_s", c.status.log_interval_s, &check_interval);
   });
   v.section("log", [&] { v.field("level", c.log.level, &check_level); });
+  v.section("detection", [&] {
+    auto& d = c.detection;
+    v.field("sensor_x_m", d.sensor_x_m);
+    v.field("sensor_y_m", d.sensor_y_m);
+    v.field("sensor_z_m", d.sensor_z_m);
+    v.field("sensor_roll_deg", d.sensor_roll_deg, &check_angle);
+    v.field("sensor_pitch_deg", d.sensor_pitch_deg, &check_angle);
+    v.field("sensor_yaw_deg", d.sensor_yaw_deg, &check_angle);
+    v.field("z_min_m", d.z_min_m);
+    v.field("z_max_m", d.z_max_m);
+    v.field("min_range_m", d.min_range_m, &check_non_negative);
+    v.field("max_range_m", d.max_range_m, &check_positive<double>);
+    v.field("tolerance_step_m", d.tolerance_step_m, &check_positive<double>);
+    v.field("min_cluster_points", d.min_cluster_points, &check_positive<std::uint32_t>);
+    v.field("max_cluster_points", d.max_cluster_points, &check_positive<std::uint32_t>);
+    v.field("min_width_m", d.min_width_m, &check_non_negative);
+    v.field("max_width_m", d.max_width_m, &check_positive<double>);
+    v.field("min_depth_m", d.min_depth_m, &check_non_negative);
+    v.field("max_depth_m", d.max_depth_m, &check_positive<double>);
+    v.field("min_height_m", d.min_height_m, &check_non_negative);
+    v.field("max_height_m", d.max_height_m, &check_positive<double>);
+    v.field("negatives_per_revolution", d.negatives_per_revolution);
+    v.field("min_negative_points", d.min_negative_points);
+    v.field("queue_capacity", d.queue_capacity, &check_positive<std::uint32_t>);
+  });
+  v.section("tracker", [&] {
+    auto& t = c.tracker;
+    v.field("filter", t.filter, &check_filter);
+    v.field("association", t.association, &check_association);
+    v.field("accel_std_mps2", t.accel_std_mps2, &check_positive<double>);
+    v.field("std_limit_m", t.std_limit_m, &check_positive<double>);
+    v.field("lidar3d_model", t.lidar3d_model, &check_observation_model);
+    v.field("lidar3d_noise_x", t.lidar3d_noise_x, &check_positive<double>);
+    v.field("lidar3d_noise_y", t.lidar3d_noise_y, &check_positive<double>);
+    v.field("lidar3d_seq_size", t.lidar3d_seq_size, &check_positive<std::uint32_t>);
+    v.field("lidar3d_seq_time_s", t.lidar3d_seq_time_s, &check_positive<double>);
+    v.field("queue_capacity", t.queue_capacity, &check_positive<std::uint32_t>);
+  });
+  v.section("labels", [&] {
+    auto& l = c.labels;
+    v.field("mode", l.mode, &check_label_mode);
+    v.field("sigma_t", l.sigma_t, &check_probability);
+    v.field("probability_clamp", l.probability_clamp, &check_probability);
+    v.field("motion_veto_probability", l.motion_veto_probability, &check_fraction);
+    v.field("human_min_path_m", l.human_min_path_m, &check_non_negative);
+    v.field("human_min_speed_mps", l.human_min_speed_mps, &check_non_negative);
+    v.field("human_max_speed_mps", l.human_max_speed_mps, &check_positive<double>);
+    v.field("human_min_in_range_fraction", l.human_min_in_range_fraction, &check_fraction);
+    v.field("static_negatives", l.static_negatives);
+  });
+  v.section("learner", [&] {
+    auto& l = c.learner;
+    v.field("batch_positives", l.batch_positives, &check_positive<std::uint32_t>);
+    v.field("batch_negatives", l.batch_negatives, &check_positive<std::uint32_t>);
+    v.field("max_iterations", l.max_iterations, &check_positive<std::uint32_t>);
+    v.field("max_samples", l.max_samples, &check_positive<std::uint32_t>);
+    v.field("validation_per_class", l.validation_per_class);
+    v.field("halt_on_stability", l.halt_on_stability);
+    v.field("stability_min_growth", l.stability_min_growth, &check_non_negative);
+    v.field("svm_c", l.svm_c, &check_positive<double>);
+    v.field("svm_gamma", l.svm_gamma, &check_positive<double>);
+    v.field("grid_search", l.grid_search);
+    v.field("queue_capacity", l.queue_capacity, &check_positive<std::uint32_t>);
+    v.field("save_every_samples", l.save_every_samples, &check_positive<std::uint32_t>);
+    v.field("idle_priority", l.idle_priority);
+  });
+  v.section("odometry", [&] {
+    v.field("bind_address", c.odometry.bind_address, &check_ipv4);
+    v.field("port", c.odometry.port);
+    v.field("queue_capacity", c.odometry.queue_capacity, &check_positive<std::uint32_t>);
+  });
+  v.section("output", [&] {
+    v.field("address", c.output.address, &check_optional_ipv4_output);
+    v.field("port", c.output.port);
+    v.field("detections", c.output.detections);
+  });
   v.field("state_dir", c.state_dir, &check_non_empty);
 }
 
@@ -94,6 +206,8 @@ template <typename T>
 std::string describe_type() {
   if constexpr (std::is_same_v<T, std::string>) {
     return "a string";
+  } else if constexpr (std::is_same_v<T, bool>) {
+    return "true or false";
   } else if constexpr (std::is_floating_point_v<T>) {
     return "a number";
   } else {
@@ -108,6 +222,15 @@ template <typename T>
 bool parse_scalar(const std::string& text, T& out) {
   if constexpr (std::is_same_v<T, std::string>) {
     out = text;
+    return true;
+  } else if constexpr (std::is_same_v<T, bool>) {
+    if (text == "true") {
+      out = true;
+    } else if (text == "false") {
+      out = false;
+    } else {
+      return false;
+    }
     return true;
   } else if constexpr (std::is_floating_point_v<T>) {
     if (text.empty()) return false;
@@ -342,6 +465,20 @@ DaemonConfig parse_config(const std::string& yaml_text, const std::string& sourc
   if (config.vlp16.port != 0 && config.vlp16.port == config.vlp16.position_port)
     throw ConfigError(loader.location("vlp16.position_port") +
                       ": vlp16.position_port: must differ from vlp16.port (or be 0 to not listen)");
+  const auto require_order = [&loader](double low, double high, const char* low_key, const char* high_key) {
+    if (!(low < high))
+      throw ConfigError(loader.location(high_key) + ": " + high_key + ": must be greater than " + low_key);
+  };
+  const DetectionConfig& d = config.detection;
+  require_order(d.z_min_m, d.z_max_m, "detection.z_min_m", "detection.z_max_m");
+  require_order(d.min_range_m, d.max_range_m, "detection.min_range_m", "detection.max_range_m");
+  require_order(d.min_width_m, d.max_width_m, "detection.min_width_m", "detection.max_width_m");
+  require_order(d.min_depth_m, d.max_depth_m, "detection.min_depth_m", "detection.max_depth_m");
+  require_order(d.min_height_m, d.max_height_m, "detection.min_height_m", "detection.max_height_m");
+  require_order(d.min_cluster_points, d.max_cluster_points, "detection.min_cluster_points",
+                "detection.max_cluster_points");
+  require_order(config.labels.human_min_speed_mps, config.labels.human_max_speed_mps, "labels.human_min_speed_mps",
+                "labels.human_max_speed_mps");
   return config;
 }
 

@@ -34,10 +34,85 @@ struct LogConfig {
   std::string level = "info";  // trace, debug, info, warn, error, critical, off
 };
 
+// 3D detection (Detection3dStageOptions). The sensor's mounting pose on the robot base.
+struct DetectionConfig {
+  double sensor_x_m = 0.0, sensor_y_m = 0.0, sensor_z_m = 0.8;
+  double sensor_roll_deg = 0.0, sensor_pitch_deg = 0.0, sensor_yaw_deg = 0.0;
+  double z_min_m = 0.2, z_max_m = 2.0;         // robot frame, points kept between
+  double min_range_m = 0.4, max_range_m = 40.0;
+  double tolerance_step_m = 0.1;               // ring i clusters with (i+1)·step
+  std::uint32_t min_cluster_points = 5, max_cluster_points = 30000;
+  double min_width_m = 0.2, max_width_m = 1.0;  // human volume filter
+  double min_depth_m = 0.2, max_depth_m = 1.0;
+  double min_height_m = 0.2, max_height_m = 2.0;
+  std::uint32_t negatives_per_revolution = 4;
+  std::uint32_t min_negative_points = 10;
+  std::uint32_t queue_capacity = 4;            // revolutions waiting for detection
+};
+
+// The tracker (TrackerOptions); lidar3d_* is the 3D detector's observation model.
+struct TrackerConfig {
+  std::string filter = "ukf";                  // ukf | ekf
+  std::string association = "optimal";         // optimal | greedy
+  double accel_std_mps2 = 1.4;
+  double std_limit_m = 1.0;
+  std::string lidar3d_model = "polar";         // polar | cartesian
+  double lidar3d_noise_x = 0.1, lidar3d_noise_y = 0.1;  // polar: rad, m; cartesian: m, m
+  std::uint32_t lidar3d_seq_size = 4;
+  double lidar3d_seq_time_s = 0.3;
+  std::uint32_t queue_capacity = 16;           // detection frames waiting for the tracker
+};
+
+// The label generator (LabelGeneratorOptions).
+struct LabelsConfig {
+  std::string mode = "3d-only";                // 3d-only | 3d+2d | 3d+rgbd | all
+  double sigma_t = 0.7;
+  double probability_clamp = 0.99;
+  double motion_veto_probability = 0.3;
+  double human_min_path_m = 3.0, human_min_speed_mps = 0.3, human_max_speed_mps = 1.0;
+  double human_min_in_range_fraction = 0.5;
+  bool static_negatives = false;               // N-expert negatives
+};
+
+// Batch incremental training (LearnerThreadOptions).
+struct LearnerConfig {
+  std::uint32_t batch_positives = 300, batch_negatives = 300;
+  std::uint32_t max_iterations = 10;
+  std::uint32_t max_samples = 6000;
+  std::uint32_t validation_per_class = 300;
+  bool halt_on_stability = true;
+  double stability_min_growth = 0.005;
+  double svm_c = 8.0, svm_gamma = 0.02;
+  bool grid_search = false;
+  std::uint32_t queue_capacity = 8192;
+  std::uint32_t save_every_samples = 600;
+  bool idle_priority = true;
+};
+
+// Odometry datagrams from the robot base (README "Odometry input").
+struct OdometryConfig {
+  std::string bind_address = "0.0.0.0";
+  std::uint16_t port = 0;                      // 0 = no odometry: track in the robot frame
+  std::uint32_t queue_capacity = 512;
+};
+
+// Track and detection JSON datagrams (README "Output").
+struct OutputConfig {
+  std::string address;                         // empty = no output
+  std::uint16_t port = 7300;
+  bool detections = true;                      // also send each revolution's detections
+};
+
 struct DaemonConfig {
   Vlp16Config vlp16;
   StatusConfig status;
   LogConfig log;
+  DetectionConfig detection;
+  TrackerConfig tracker;
+  LabelsConfig labels;
+  LearnerConfig learner;
+  OdometryConfig odometry;
+  OutputConfig output;
   std::string state_dir = "/var/lib/motl";  // learned models and samples (next issues)
 };
 

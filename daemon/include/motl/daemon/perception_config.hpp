@@ -1,0 +1,22 @@
+#pragma once
+// From the validated configuration to the typed options of the learning loop's components.
+// Pure; thread-compatible.
+
+#include "motl/daemon/config.hpp"
+#include "motl/daemon/learner_thread.hpp"
+#include "motl/daemon/perception_stages.hpp"
+
+namespace motl::daemon {
+
+struct PerceptionOptions {
+  Detection3dStageOptions detection;
+  TrackingStageOptions tracking;
+  LearnerThreadOptions learner;
+};
+
+PerceptionOptions perception_options(const DaemonConfig& config);
+
+// "3d-only" -> LabelMode::k3dOnly, ... Throws std::invalid_argument on other text.
+LabelMode parse_label_mode(const std::string& text);
+
+}  // namespace motl::daemon

@@ -1,0 +1,100 @@
+#include "motl/daemon/perception_config.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace motl::daemon {
+
+namespace {
+
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
+Eigen::Isometry3f mounting_pose(const DetectionConfig& d) {
+  Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
+  pose.translate(Eigen::Vector3f(static_cast<float>(d.sensor_x_m), static_cast<float>(d.sensor_y_m),
+                                 static_cast<float>(d.sensor_z_m)));
+  // REP-103 fixed axes: yaw about z, then pitch about y, then roll about x.
+  pose.rotate(Eigen::AngleAxisf(static_cast<float>(d.sensor_yaw_deg * kDegToRad), Eigen::Vector3f::UnitZ()) *
+              Eigen::AngleAxisf(static_cast<float>(d.sensor_pitch_deg * kDegToRad), Eigen::Vector3f::UnitY()) *
+              Eigen::AngleAxisf(static_cast<float>(d.sensor_roll_deg * kDegToRad), Eigen::Vector3f::UnitX()));
+  return pose;
+}
+
+}  // namespace
+
+LabelMode parse_label_mode(const std::string& text) {
+  if (text == "3d-only") return LabelMode::k3dOnly;
+  if (text == "3d+2d") return LabelMode::k3dPlus2d;
+  if (text == "3d+rgbd") return LabelMode::k3dPlusRgbd;
+  if (text == "all") return LabelMode::kAll;
+  throw std::invalid_argument("unknown mode '" + text + "' (expected 3d-only, 3d+2d, 3d+rgbd or all)");
+}
+
+PerceptionOptions perception_options(const DaemonConfig& config) {
+  PerceptionOptions o;
+  const DetectionConfig& d = config.detection;
+  HeightFilterOptions& h = o.detection.detection.height;
+  h.sensor_to_robot = mounting_pose(d);
+  h.z_min_m = static_cast<float>(d.z_min_m);
+  h.z_max_m = static_cast<float>(d.z_max_m);
+  h.min_range_m = static_cast<float>(d.min_range_m);
+  h.max_range_m = static_cast<float>(d.max_range_m);
+  AdaptiveClusteringOptions& a = o.detection.detection.clustering;
+  a.tolerance_step_m = static_cast<float>(d.tolerance_step_m);
+  a.min_cluster_points = d.min_cluster_points;
+  a.max_cluster_points = d.max_cluster_points;
+  VolumeFilterOptions& v = o.detection.detection.volume;
+  v.min_width_m = static_cast<float>(d.min_width_m);
+  v.max_width_m = static_cast<float>(d.max_width_m);
+  v.min_depth_m = static_cast<float>(d.min_depth_m);
+  v.max_depth_m = static_cast<float>(d.max_depth_m);
+  v.min_height_m = static_cast<float>(d.min_height_m);
+  v.max_height_m = static_cast<float>(d.max_height_m);
+  o.detection.negatives_per_revolution = d.negatives_per_revolution;
+  o.detection.min_negative_points = d.min_negative_points;
+
+  const TrackerConfig& t = config.tracker;
+  TrackerOptions& tracker = o.tracking.tracker;
+  tracker.filter = t.filter == "ekf" ? FilterType::kEkf : FilterType::kUkf;
+  tracker.association = t.association == "greedy" ? AssociationMethod::kGreedy : AssociationMethod::kOptimal;
+  tracker.accel_std_x_mps2 = t.accel_std_mps2;
+  tracker.accel_std_y_mps2 = t.accel_std_mps2;
+  tracker.std_limit_m = t.std_limit_m;
+  DetectorTrackingOptions& lidar = tracker.detectors[static_cast<std::size_t>(DetectorId::kLidar3d)];
+  lidar.model = t.lidar3d_model == "cartesian" ? ObservationModelType::kCartesian : ObservationModelType::kPolar;
+  lidar.noise_x = t.lidar3d_noise_x;
+  lidar.noise_y = t.lidar3d_noise_y;
+  lidar.seq_size = static_cast<int>(t.lidar3d_seq_size);
+  lidar.seq_time_s = t.lidar3d_seq_time_s;
+
+  const LabelsConfig& l = config.labels;
+  LabelGeneratorOptions& labels = o.tracking.labels;
+  labels.mode = parse_label_mode(l.mode);
+  labels.sigma_t = l.sigma_t;
+  labels.probability_clamp = l.probability_clamp;
+  labels.motion_veto_probability = l.motion_veto_probability;
+  labels.human.min_path_m = l.human_min_path_m;
+  labels.human.min_speed_mps = l.human_min_speed_mps;
+  labels.human.max_speed_mps = l.human_max_speed_mps;
+  labels.human.min_in_range_fraction = l.human_min_in_range_fraction;
+  labels.static_expert.enabled = l.static_negatives;
+
+  const LearnerConfig& n = config.learner;
+  LearnerThreadOptions& learner = o.learner;
+  learner.learner.batch_positives = n.batch_positives;
+  learner.learner.batch_negatives = n.batch_negatives;
+  learner.learner.max_iterations = n.max_iterations;
+  learner.learner.max_samples = n.max_samples;
+  learner.learner.validation_per_class = n.validation_per_class;
+  learner.learner.halt_on_stability = n.halt_on_stability;
+  learner.learner.stability_min_growth = n.stability_min_growth;
+  learner.learner.svm.c = n.svm_c;
+  learner.learner.svm.gamma = n.svm_gamma;
+  learner.learner.svm.grid.enabled = n.grid_search;
+  learner.queue_capacity = n.queue_capacity;
+  learner.save_every_samples = n.save_every_samples;
+  learner.idle_priority = n.idle_priority;
+  return o;
+}
+
+}  // namespace motl::daemon
