@@ -8,6 +8,8 @@
 // x ± columns of chol((n+kappa) P), weights W0 = kappa/(n+kappa), Wi = 1/(2(n+kappa)). With the
 // linear CV model and the Cartesian model UKF, EKF and KF coincide; they differ for polar.
 
+#include <cstdint>
+
 #include <Eigen/Core>
 
 #include "motl/core/odometry.hpp"

@@ -162,7 +162,8 @@ class Tracker {
  public:
   explicit Tracker(TrackerOptions options = {});
 
-  // Feeds one odometry message. From the first accepted one on, tracking is in the odom frame.
+  // Feeds one odometry message. From the first accepted one on, tracking is in the odom frame
+  // (live tracks are carried over with that message's pose; candidate sequences are dropped).
   // Give odometry before the frames it covers (the tracker thread merges by stamp).
   void add_odometry(const Odometry& odometry);
 
