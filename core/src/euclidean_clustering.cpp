@@ -36,50 +36,60 @@ std::uint32_t EuclideanClusterer::find(std::uint32_t k) {
   return k;
 }
 
-void EuclideanClusterer::unite(std::uint32_t a, std::uint32_t b) {
-  a = find(a);
-  b = find(b);
-  if (a == b) return;
-  if (size_[a] < size_[b]) std::swap(a, b);  // union by size
-  parent_[b] = a;
-  size_[a] += size_[b];
+std::uint32_t EuclideanClusterer::link(std::uint32_t root_a, std::uint32_t root_b) {
+  if (size_[root_a] < size_[root_b]) std::swap(root_a, root_b);  // union by size
+  parent_[root_b] = root_a;
+  size_[root_a] += size_[root_b];
+  return root_a;
+}
+
+bool EuclideanClusterer::connect(const Cell& a, const Cell& b, float threshold_sq) {
+  const std::uint32_t root_a = find(a.begin);
+  const std::uint32_t root_b = find(b.begin);
+  if (root_a == root_b) return false;
+  for (std::uint32_t i = a.begin; i < a.end; ++i) {
+    const Eigen::Vector3f p(entries_[i].x, entries_[i].y, entries_[i].z);
+    for (std::uint32_t j = b.begin; j < b.end; ++j) {
+      if (squared_distance(p, Eigen::Vector3f(entries_[j].x, entries_[j].y, entries_[j].z)) < threshold_sq) {
+        link(root_a, root_b);
+        return true;
+      }
+    }
+  }
+  return false;
 }
 
 void EuclideanClusterer::cluster(const std::vector<Eigen::Vector3f>& points, const std::uint32_t* subset,
                                  std::size_t count, const EuclideanClusteringParams& params, Clusters& out) {
   if (count == 0) return;
   const float threshold_sq = neighbour_threshold_sq(params.tolerance_m);
-  // Any pair with squared_distance < threshold_sq differs by less than tolerance·(1 + 1e-6) per
-  // axis; the 1e-3 margin keeps such pairs within one column and one z window despite rounding in
-  // the column index.
-  const float window_m = params.tolerance_m * 1.001f;
 
-  float min_x = points[subset[0]].x(), max_x = min_x;
-  float min_y = points[subset[0]].y(), max_y = min_y;
+  Eigen::Vector3f lo = points[subset[0]], hi = lo;
   for (std::size_t k = 1; k < count; ++k) {
-    const Eigen::Vector3f& p = points[subset[k]];
-    min_x = std::min(min_x, p.x());
-    max_x = std::max(max_x, p.x());
-    min_y = std::min(min_y, p.y());
-    max_y = std::max(max_y, p.y());
+    lo = lo.cwiseMin(points[subset[k]]);
+    hi = hi.cwiseMax(points[subset[k]]);
   }
-  // Columns of at least window_m; coarser when the extent would need too many (still exact: a
-  // bigger cell only adds candidate pairs).
-  constexpr float kMaxColumnsPerAxis = 2048.0f;
-  const float extent_m = std::max(max_x - min_x, max_y - min_y);
-  const float cell_m = std::max(window_m, extent_m / kMaxColumnsPerAxis);
+  // Cells of side tolerance/√3 less 1 %: any two points of one cell are closer than the tolerance
+  // (the margin dwarfs float rounding for coordinates of tens of metres), so a cell is joined
+  // without a test; neighbours (|Δ| < tolerance < 2 cells per axis) are at most 2 cells apart.
+  // A coarser cell (huge extents only) is still exact: cells are then checked pair by pair.
+  constexpr float kMaxCellsPerAxis = 2048.0f;
+  const float extent_m = std::max(hi.x() - lo.x(), hi.y() - lo.y());
+  const float fine_m = params.tolerance_m * 0.99f / std::sqrt(3.0f);
+  const bool cells_are_cliques = extent_m / fine_m < kMaxCellsPerAxis;
+  const float cell_m = cells_are_cliques ? fine_m : extent_m / kMaxCellsPerAxis;
   const float inv_cell = 1.0f / cell_m;
-  const auto nx = static_cast<std::uint32_t>((max_x - min_x) * inv_cell) + 1;
-  const auto ny = static_cast<std::uint32_t>((max_y - min_y) * inv_cell) + 1;
+  const auto nx = static_cast<std::uint32_t>((hi.x() - lo.x()) * inv_cell) + 1;
+  const auto ny = static_cast<std::uint32_t>((hi.y() - lo.y()) * inv_cell) + 1;
   const std::size_t columns = static_cast<std::size_t>(nx) * ny;
 
-  // Counting sort of the points by column (column = ix·ny + iy).
+  // Counting sort of the points by column (column = ix·ny + iy), then each column by z.
   column_of_.resize(count);
   column_start_.assign(columns + 1, 0);
   for (std::size_t k = 0; k < count; ++k) {
     const Eigen::Vector3f& p = points[subset[k]];
-    const auto ix = std::min(nx - 1, static_cast<std::uint32_t>((p.x() - min_x) * inv_cell));
-    const auto iy = std::min(ny - 1, static_cast<std::uint32_t>((p.y() - min_y) * inv_cell));
+    const auto ix = std::min(nx - 1, static_cast<std::uint32_t>((p.x() - lo.x()) * inv_cell));
+    const auto iy = std::min(ny - 1, static_cast<std::uint32_t>((p.y() - lo.y()) * inv_cell));
     column_of_[k] = ix * ny + iy;
     ++column_start_[column_of_[k] + 1];
   }
@@ -97,46 +107,69 @@ void EuclideanClusterer::cluster(const std::vector<Eigen::Vector3f>& points, con
     }
   }
 
-  parent_.resize(count);
-  std::iota(parent_.begin(), parent_.end(), std::uint32_t{0});
-  size_.assign(count, 1);
+  // Cells: runs of equal z cell index inside each column (CSR over columns).
+  cells_.clear();
+  cell_start_.resize(columns + 1);
+  for (std::size_t c = 0; c < columns; ++c) {
+    cell_start_[c] = static_cast<std::uint32_t>(cells_.size());
+    for (std::uint32_t i = column_start_[c]; i < column_start_[c + 1]; ++i) {
+      const auto iz = static_cast<std::int32_t>((entries_[i].z - lo.z()) * inv_cell);
+      if (cells_.empty() || i == column_start_[c] || cells_.back().iz != iz) {
+        cells_.push_back(Cell{i, i + 1, iz});
+      } else {
+        cells_.back().end = i + 1;
+      }
+    }
+  }
+  cell_start_[columns] = static_cast<std::uint32_t>(cells_.size());
 
-  const auto close = [threshold_sq](const Entry& a, const Entry& b) {
-    return squared_distance(Eigen::Vector3f(a.x, a.y, a.z), Eigen::Vector3f(b.x, b.y, b.z)) < threshold_sq;
-  };
-  // Column a against a different column b, both sorted by z: a sliding z window over b.
+  // Union-find over sorted positions; each cell starts as one component when it is a clique.
+  parent_.resize(count);
+  size_.resize(count);
+  for (const Cell& cell : cells_) {
+    for (std::uint32_t i = cell.begin; i < cell.end; ++i) {
+      parent_[i] = cells_are_cliques ? cell.begin : i;
+      size_[i] = 1;
+    }
+    if (cells_are_cliques) {
+      size_[cell.begin] = cell.end - cell.begin;
+    } else {
+      for (std::uint32_t i = cell.begin; i < cell.end; ++i) {
+        for (std::uint32_t j = i + 1; j < cell.end; ++j) connect(Cell{i, i + 1, 0}, Cell{j, j + 1, 0}, threshold_sq);
+      }
+    }
+  }
+
+  // Cells of column ca against cells of column cb within 2 z cells (same column: only higher ones).
   const auto sweep = [&](std::uint32_t ca, std::uint32_t cb) {
-    std::uint32_t lo = column_start_[cb];
-    const std::uint32_t end_b = column_start_[cb + 1];
-    if (lo == end_b) return;
-    for (std::uint32_t i = column_start_[ca]; i < column_start_[ca + 1]; ++i) {
-      const Entry& a = entries_[i];
-      while (lo < end_b && entries_[lo].z < a.z - window_m) ++lo;
-      for (std::uint32_t j = lo; j < end_b && entries_[j].z <= a.z + window_m; ++j) {
-        if (close(a, entries_[j])) unite(a.k, entries_[j].k);
+    std::uint32_t first = cell_start_[cb];
+    const std::uint32_t end_b = cell_start_[cb + 1];
+    for (std::uint32_t a = cell_start_[ca]; a < cell_start_[ca + 1] && first < end_b; ++a) {
+      const std::int32_t iz = cells_[a].iz;
+      while (first < end_b && cells_[first].iz < iz - 2) ++first;
+      for (std::uint32_t b = first; b < end_b && cells_[b].iz <= iz + 2; ++b) {
+        if (ca != cb || cells_[b].iz > iz) connect(cells_[a], cells_[b], threshold_sq);
       }
     }
   };
   for (std::uint32_t ix = 0; ix < nx; ++ix) {
     for (std::uint32_t iy = 0; iy < ny; ++iy) {
       const std::uint32_t c = ix * ny + iy;
-      const std::uint32_t begin = column_start_[c];
-      const std::uint32_t end = column_start_[c + 1];
-      if (begin == end) continue;
-      for (std::uint32_t i = begin; i < end; ++i) {
-        for (std::uint32_t j = i + 1; j < end && entries_[j].z <= entries_[i].z + window_m; ++j) {
-          if (close(entries_[i], entries_[j])) unite(entries_[i].k, entries_[j].k);
+      if (cell_start_[c] == cell_start_[c + 1]) continue;
+      // Forward half of the 5×5 column neighbourhood; the rest see this column as forward.
+      sweep(c, c);
+      for (std::uint32_t dy = 1; dy <= 2 && iy + dy < ny; ++dy) sweep(c, c + dy);
+      for (std::uint32_t dx = 1; dx <= 2 && ix + dx < nx; ++dx) {
+        for (std::int32_t dy = -2; dy <= 2; ++dy) {
+          const std::int64_t jy = static_cast<std::int64_t>(iy) + dy;
+          if (jy < 0 || jy >= static_cast<std::int64_t>(ny)) continue;
+          sweep(c, (ix + dx) * ny + static_cast<std::uint32_t>(jy));
         }
-      }
-      // Forward half of the 8-neighbourhood; the other half sees this column as its forward one.
-      if (iy + 1 < ny) sweep(c, c + 1);
-      if (ix + 1 < nx) {
-        if (iy > 0) sweep(c, c + ny - 1);
-        sweep(c, c + ny);
-        if (iy + 1 < ny) sweep(c, c + ny + 1);
       }
     }
   }
+  sorted_pos_.resize(count);
+  for (std::uint32_t i = 0; i < count; ++i) sorted_pos_[entries_[i].k] = i;
 
   // Emit the components in the order of their first subset position, points in subset order.
   constexpr std::uint32_t kNone = 0xFFFFFFFFu;
@@ -144,7 +177,7 @@ void EuclideanClusterer::cluster(const std::vector<Eigen::Vector3f>& points, con
   fill_.clear();  // reused: output position per new cluster
   std::size_t next = out.indices.size();
   for (std::size_t k = 0; k < count; ++k) {
-    const std::uint32_t r = find(static_cast<std::uint32_t>(k));
+    const std::uint32_t r = find(sorted_pos_[k]);
     if (label_[r] != kNone || size_[r] < params.min_points || size_[r] > params.max_points) continue;
     label_[r] = static_cast<std::uint32_t>(fill_.size());
     fill_.push_back(static_cast<std::uint32_t>(next));
@@ -153,7 +186,7 @@ void EuclideanClusterer::cluster(const std::vector<Eigen::Vector3f>& points, con
   }
   out.indices.resize(next);
   for (std::size_t k = 0; k < count; ++k) {
-    const std::uint32_t label = label_[find(static_cast<std::uint32_t>(k))];
+    const std::uint32_t label = label_[find(sorted_pos_[k])];
     if (label != kNone) out.indices[fill_[label]++] = subset[k];
   }
 }

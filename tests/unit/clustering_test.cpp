@@ -206,6 +206,17 @@ TEST(EuclideanClusteringTest, RandomCloudsOfManyDensitiesMatchPcl) {
   }
 }
 
+TEST(EuclideanClusteringTest, HugeExtentsWithCoarseCellsStillMatchPcl) {
+  // 2 km across at a 0.1 m tolerance: too many fine cells, so cells are coarse and not cliques.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-0.3f, 0.3f);
+  Cloud cloud;
+  for (int k = 0; k < 300; ++k) cloud.push_back({u(rng), u(rng), u(rng)});
+  cloud.push_back({2000.0f, 0.0f, 0.0f});
+  const EuclideanClusteringParams params{0.1f, 1, 30000};
+  EXPECT_EQ(grid_clusters(cloud, params), pcl_clusters(cloud, params));
+}
+
 TEST(EuclideanClusteringTest, SubsetValuesAreReported) {
   const Cloud cloud{{0, 0, 0}, {50, 50, 50}, {0.05f, 0, 0}, {50, 50, 50}, {0.1f, 0, 0}};
   const std::vector<std::uint32_t> subset{0, 2, 4};

@@ -94,8 +94,8 @@ TEST(VolumeFilterTest, BoundingBoxIsTheMinAndMaxOfThePoints) {
   EXPECT_EQ(bounding_box(pts.data(), 0).size_m(), Eigen::Vector3f::Zero());
 }
 
-// A revolution holding a person-like cylinder at (4, 1) and a 6 m wall at x = 8.5 m (all in the 8-11 m ring), sensor frame
-// with the default 0.8 m mount, plus floor points and noise far away.
+// A revolution holding a person-like half cylinder at (4, 1) and a 6 m wall at x = 8.5 m (all of
+// it in the 8-11 m ring), sensor frame with the default 0.8 m mount, after 30 floor points.
 Revolution person_and_wall() {
   Revolution rev;
   for (int k = 0; k < 30; ++k) rev.points.push_back(point(2.0f + 0.1f * static_cast<float>(k), -2.0f, -0.8f));  // floor

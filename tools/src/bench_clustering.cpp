@@ -1,13 +1,111 @@
-// PLACEHOLDER: replaced by the real 'clustering' benchmark within this milestone.
+// `motl bench clustering`: the adaptive clustering of the 3D pipeline, the fast grid clusterer
+// against the PCL reference (pcl::EuclideanClusterExtraction per ring, as the paper's code), on
+// the same height-filtered revolutions in the same process. Prints per-revolution median and p99
+// of each, their ratio, and whether every revolution's clusters are identical (exit 1 if not).
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
+#include <exception>
+#include <vector>
+
+#include <Eigen/Geometry>
 
 #include "bench.hpp"
+#include "labelled_revolutions.hpp"
+#include "motl/core/adaptive_clustering.hpp"
+#include "motl/core/height_filter.hpp"
+#include "motl/sim/scene.hpp"
 
 namespace motl::tools {
+namespace {
 
-int bench_clustering(const BenchOptions&) {
-  std::fprintf(stderr, "motl bench clustering: not built yet\n");
-  return 2;
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// Nearest-rank percentile.
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const auto rank = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5);
+  return v[std::min(rank, v.size() - 1)];
+}
+
+// The scene's VLP-16 mount as the height filter's sensor_to_robot (R = Rz·Ry·Rx, REP-103).
+Eigen::Isometry3f mount_of(const std::string& scene_path) {
+  const sim::MountPose m = sim::load_scene_file(scene_path).vlp16.mount;
+  Eigen::Isometry3f t = Eigen::Isometry3f::Identity();
+  t.translate(Eigen::Vector3f(static_cast<float>(m.x_m), static_cast<float>(m.y_m), static_cast<float>(m.z_m)));
+  t.rotate(Eigen::AngleAxisf(static_cast<float>(m.yaw_rad), Eigen::Vector3f::UnitZ()) *
+           Eigen::AngleAxisf(static_cast<float>(m.pitch_rad), Eigen::Vector3f::UnitY()) *
+           Eigen::AngleAxisf(static_cast<float>(m.roll_rad), Eigen::Vector3f::UnitX()));
+  return t;
+}
+
+}  // namespace
+
+int bench_clustering(const BenchOptions& options) {
+  std::vector<Revolution> revolutions;
+  HeightFilterOptions height;
+  try {
+    height.sensor_to_robot = mount_of(options.scene);
+    auto source = render_scene(options.scene, options.seed, options.seconds);
+    LabelledRevolution labelled;
+    while (source->next(labelled)) revolutions.push_back(std::move(labelled.revolution));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "motl bench clustering: %s\n", e.what());
+    return 1;
+  }
+  if (revolutions.empty()) {
+    std::fprintf(stderr, "motl bench clustering: no complete revolution in %.1f s\n", options.seconds);
+    return 1;
+  }
+
+  FilteredCloud filtered;
+  AdaptiveClusterer clusterer;
+  Clusters grid, reference;
+  std::vector<double> filter_ms, grid_ms, pcl_ms, ratio;
+  std::vector<double> points, kept, clusters;
+  std::size_t identical = 0;
+  for (int rep = 0; rep < options.repetitions; ++rep) {
+    for (const Revolution& rev : revolutions) {
+      auto start = Clock::now();
+      filter_height(rev, height, filtered);
+      filter_ms.push_back(ms_since(start));
+      start = Clock::now();
+      clusterer.cluster(filtered.sensor_m, grid, ClusteringMethod::kGrid);
+      grid_ms.push_back(ms_since(start));
+      start = Clock::now();
+      clusterer.cluster(filtered.sensor_m, reference, ClusteringMethod::kPclReference);
+      pcl_ms.push_back(ms_since(start));
+      ratio.push_back(pcl_ms.back() / std::max(grid_ms.back(), 1e-6));
+      if (rep == 0) {
+        identical += grid == reference;
+        points.push_back(static_cast<double>(rev.points.size()));
+        kept.push_back(static_cast<double>(filtered.size()));
+        clusters.push_back(static_cast<double>(grid.size()));
+      }
+    }
+  }
+
+  std::printf("motl bench clustering: %s, seed %llu, %.1f s: %zu revolutions x %d repetitions\n",
+              options.scene.c_str(), static_cast<unsigned long long>(options.seed), options.seconds,
+              revolutions.size(), options.repetitions);
+  std::printf("per revolution (median): %.0f points, %.0f after the height filter, %.0f clusters\n",
+              percentile(points, 0.5), percentile(kept, 0.5), percentile(clusters, 0.5));
+  std::printf("%-34s %10s %10s\n", "stage (ms per revolution)", "median", "p99");
+  std::printf("%-34s %10.3f %10.3f\n", "height filter", percentile(filter_ms, 0.5), percentile(filter_ms, 0.99));
+  std::printf("%-34s %10.3f %10.3f\n", "adaptive clustering, grid", percentile(grid_ms, 0.5), percentile(grid_ms, 0.99));
+  std::printf("%-34s %10.3f %10.3f\n", "adaptive clustering, PCL reference", percentile(pcl_ms, 0.5),
+              percentile(pcl_ms, 0.99));
+  std::printf("ratio PCL / grid: %.1fx (ratio of medians), %.1fx (median of per-revolution ratios); goal >= 20x\n",
+              percentile(pcl_ms, 0.5) / std::max(percentile(grid_ms, 0.5), 1e-6), percentile(ratio, 0.5));
+  const bool all_identical = identical == revolutions.size();
+  std::printf("identical clusters: %s (%zu of %zu revolutions)\n", all_identical ? "yes" : "NO", identical,
+              revolutions.size());
+  return all_identical ? 0 : 1;
 }
 
 }  // namespace motl::tools

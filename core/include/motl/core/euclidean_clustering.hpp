@@ -70,11 +70,13 @@ struct EuclideanClusteringParams {
   std::uint32_t max_points = 30000;
 };
 
-// The fast clusterer: points are binned into vertical columns of a uniform x-y grid whose cell is
-// a little larger than the tolerance (so neighbours are in the same or the 8 adjacent columns),
-// each column is sorted by z, and each column is swept against itself and 4 forward neighbours
-// within a z window; neighbour pairs are joined in a union-find. O(n log k) for columns of k
-// points, no PCL, no allocation once the scratch buffers have grown.
+// The fast clusterer: a uniform grid of cubic cells of side tolerance/√3 (less a margin), so all
+// points of one cell are neighbours and start as one union-find component without a test; points
+// are counting-sorted into x-y columns and sorted by z inside each, so a cell is a run of entries.
+// Each cell is then compared with the cells at most 2 cells away (forward half only), skipping
+// pairs already in one component and stopping at the first neighbour pair found. Dense surfaces
+// thus cost about one test per cell pair instead of one per point pair. No PCL, no allocation once
+// the scratch buffers have grown.
 //
 // Thread-compatible: owns scratch buffers; use one instance per thread.
 class EuclideanClusterer {
@@ -90,13 +92,22 @@ class EuclideanClusterer {
     float x, y, z;
     std::uint32_t k;  // position in the subset
   };
+  struct Cell {
+    std::uint32_t begin, end;  // range of entries_ (one column, one z cell)
+    std::int32_t iz;
+  };
   std::uint32_t find(std::uint32_t k);
-  void unite(std::uint32_t a, std::uint32_t b);
+  // Joins the components of two cells if any of their points are neighbours.
+  bool connect(const Cell& a, const Cell& b, float threshold_sq);
+  std::uint32_t link(std::uint32_t root_a, std::uint32_t root_b);  // returns the new root
 
   std::vector<Entry> entries_;
   std::vector<std::uint32_t> column_of_;
   std::vector<std::uint32_t> column_start_;
-  std::vector<std::uint32_t> parent_;
+  std::vector<Cell> cells_;
+  std::vector<std::uint32_t> cell_start_;  // cells of column c: cells_[cell_start_[c], cell_start_[c+1])
+  std::vector<std::uint32_t> sorted_pos_;  // per subset position
+  std::vector<std::uint32_t> parent_;      // union-find over sorted positions
   std::vector<std::uint32_t> size_;
   std::vector<std::uint32_t> label_;
   std::vector<std::uint32_t> fill_;
