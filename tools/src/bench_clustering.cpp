@@ -1,7 +1,8 @@
 // `motl bench clustering`: the adaptive clustering of the 3D pipeline, the fast grid clusterer
 // against the PCL reference (pcl::EuclideanClusterExtraction per ring, as the paper's code), on
 // the same height-filtered revolutions in the same process. Prints per-revolution median and p99
-// of each, their ratio, and whether every revolution's clusters are identical (exit 1 if not).
+// of each, their ratio, and whether every revolution's clusters are identical (exit 1 if not);
+// also the whole Detector3d::detect (filter, clustering, boxes, features; no classifier).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include "bench.hpp"
 #include "labelled_revolutions.hpp"
 #include "motl/core/adaptive_clustering.hpp"
+#include "motl/core/detector3d.hpp"
 #include "motl/core/height_filter.hpp"
 #include "motl/sim/scene.hpp"
 
@@ -69,6 +71,11 @@ int bench_clustering(const BenchOptions& options) {
   std::vector<double> filter_ms, grid_ms, pcl_ms, ratio;
   std::vector<double> points, kept, clusters;
   std::size_t identical = 0;
+  // The whole detection stage as the 3D thread runs it (filter, grid clustering, boxes, features).
+  Detection3dOptions detection;
+  detection.height = height;
+  Detector3d detector(detection);
+  std::vector<double> detect_ms;
   for (int rep = 0; rep < options.repetitions; ++rep) {
     for (const Revolution& rev : revolutions) {
       auto start = Clock::now();
@@ -80,6 +87,9 @@ int bench_clustering(const BenchOptions& options) {
       start = Clock::now();
       clusterer.cluster(filtered.sensor_m, reference, ClusteringMethod::kPclReference);
       pcl_ms.push_back(ms_since(start));
+      start = Clock::now();
+      detector.detect(rev);
+      detect_ms.push_back(ms_since(start));
       ratio.push_back(pcl_ms.back() / std::max(grid_ms.back(), 1e-6));
       if (rep == 0) {
         identical += grid == reference;
@@ -100,6 +110,8 @@ int bench_clustering(const BenchOptions& options) {
   std::printf("%-34s %10.3f %10.3f\n", "adaptive clustering, grid", percentile(grid_ms, 0.5), percentile(grid_ms, 0.99));
   std::printf("%-34s %10.3f %10.3f\n", "adaptive clustering, PCL reference", percentile(pcl_ms, 0.5),
               percentile(pcl_ms, 0.99));
+  std::printf("%-34s %10.3f %10.3f\n", "Detector3d::detect (all of it)", percentile(detect_ms, 0.5),
+              percentile(detect_ms, 0.99));
   std::printf("ratio PCL / grid: %.1fx (ratio of medians), %.1fx (median of per-revolution ratios); goal >= 20x\n",
               percentile(pcl_ms, 0.5) / std::max(percentile(grid_ms, 0.5), 1e-6), percentile(ratio, 0.5));
   const bool all_identical = identical == revolutions.size();
