@@ -12,6 +12,7 @@ add_library(motl_daemon STATIC
   src/json_sender.cpp
   src/perception_stages.cpp
   src/perception_config.cpp
+  src/perception_pipeline.cpp
 )
 target_include_directories(motl_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(motl_daemon PUBLIC motl_core motl_drivers spdlog::spdlog PRIVATE yaml-cpp Boost::boost Threads::Threads)

@@ -67,6 +67,7 @@ target_compile_definitions(motld_cli_test PRIVATE MOTLD_PATH="$<TARGET_FILE:motl
 add_dependencies(motld_cli_test motld)
 motl_test(NAME sim_test LABELS unit SOURCES unit/sim_test.cpp LIBS motl_sim)
 motl_test(NAME average_precision_test LABELS unit SOURCES unit/average_precision_test.cpp LIBS motl_core)
+motl_test(NAME daemon_output_test LABELS unit SOURCES unit/daemon_output_test.cpp LIBS motl_daemon)
 # 3D detection: height filter, adaptive clustering (grid vs the PCL oracle), features, volume filter.
 motl_test(NAME clustering_test LABELS unit SOURCES unit/clustering_test.cpp LIBS motl_core motl_tools_common)
 motl_test(NAME features_test LABELS unit SOURCES unit/features_test.cpp LIBS motl_core)

@@ -1,15 +1,18 @@
 #!/bin/sh
-# The newcomer's run: builds MOTL, starts motld, and feeds it the simulated atrium over real UDP
-# on localhost, so its statistics lines show packets and revolutions arriving. Ctrl-C stops both.
-#   tools/demo.sh [SECONDS]      (default 60 s of simulated time, sent at real-time pace)
+# The newcomer's run: builds MOTL, starts motld, and feeds it the simulated atrium (VLP-16 and
+# odometry) over real UDP on localhost, so its statistics lines show people being tracked and the
+# classifier learning (state in build/demo-state). Ctrl-C stops both.
+#   tools/demo.sh [SECONDS]      (default 300 s of simulated time, sent at real-time pace)
 set -eu
 cd "$(dirname "$0")/.."
-duration="${1:-60}"
+duration="${1:-300}"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j"$(nproc)"
 ready="$(mktemp -u)"
+mkdir -p build/demo-state
 build/daemon/motld --config config/motld.yaml --set vlp16.bind_address=127.0.0.1 \
-  --set vlp16.port=0 --set status.port=0 --set status.log_interval_s=2 --ready-file "$ready" &
+  --set vlp16.port=0 --set status.port=0 --set odometry.enabled=true --set odometry.port=0 --set status.log_interval_s=2 \
+  --set state_dir=build/demo-state --ready-file "$ready" &
 motld=$!
 trap 'kill -TERM $motld 2>/dev/null; wait $motld 2>/dev/null' EXIT INT TERM
 i=0
@@ -22,7 +25,8 @@ done
 port=$(sed -n 's/^vlp16_port=//p' "$ready")
 position_port=$(sed -n 's/^vlp16_position_port=//p' "$ready")
 status_port=$(sed -n 's/^status_port=//p' "$ready")
+odometry_port=$(sed -n 's/^odometry_port=//p' "$ready")
 echo "demo: motld is up; status at http://127.0.0.1:$status_port/status"
 build/tools/motl sim --scene config/scenes/atrium.yaml --seed 1 --duration "$duration" \
-  --live "127.0.0.1:$port" --position-port "$position_port"
+  --live "127.0.0.1:$port" --position-port "$position_port" --odom-port "$odometry_port"
 echo "demo: simulation finished; stopping motld"

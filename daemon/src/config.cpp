@@ -190,6 +190,7 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("idle_priority", l.idle_priority);
   });
   v.section("odometry", [&] {
+    v.field("enabled", c.odometry.enabled);
     v.field("bind_address", c.odometry.bind_address, &check_ipv4);
     v.field("port", c.odometry.port);
     v.field("queue_capacity", c.odometry.queue_capacity, &check_positive<std::uint32_t>);

@@ -16,6 +16,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "motl/daemon/perception_pipeline.hpp"
 #include "motl/daemon/sd_notify.hpp"
 #include "motl/daemon/status_report.hpp"
 #include "motl/daemon/status_server.hpp"
@@ -54,8 +55,9 @@ bool write_ready_file(const std::string& path, const DaemonInfo& info) {
   const std::string temp = path + ".tmp";
   std::FILE* f = std::fopen(temp.c_str(), "w");
   if (f == nullptr) return false;
-  std::fprintf(f, "pid=%ld\nstatus_port=%u\nvlp16_port=%u\nvlp16_position_port=%u\n", static_cast<long>(::getpid()),
-               info.status_port, info.vlp16_port, info.vlp16_position_port);
+  std::fprintf(f, "pid=%ld\nstatus_port=%u\nvlp16_port=%u\nvlp16_position_port=%u\nodometry_port=%u\n",
+               static_cast<long>(::getpid()), info.status_port, info.vlp16_port, info.vlp16_position_port,
+               info.odometry_port);
   const bool ok = std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
   return std::fclose(f) == 0 && ok && std::rename(temp.c_str(), path.c_str()) == 0;
 }
@@ -85,7 +87,25 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
   info.version = options.version;
   std::atomic<double> revolution_rate_hz{0.0};
 
-  // Module 1: the VLP-16 receive path.
+  // Module 1: the learning loop (detection, tracking, labelling, learner), the consumer of
+  // module 2, so it starts first and stops last.
+  std::unique_ptr<PerceptionPipeline> perception;
+  try {
+    perception = std::make_unique<PerceptionPipeline>(config, config.state_dir);
+    perception->start();
+    info.odometry_port = perception->odometry_port();
+    const PerceptionSnapshot p = perception->snapshot();
+    spdlog::info("learning: state {} model iteration {}{}{}", config.state_dir, p.model_iteration,
+                 p.learner.model_source.empty() ? "" : " from " + p.learner.model_source,
+                 info.odometry_port ? fmt::format(", odometry on port {}", info.odometry_port) : ", no odometry");
+    if (!p.learner.last_error.empty()) spdlog::warn("learning: {}", p.learner.last_error);
+  } catch (const std::exception& e) {
+    spdlog::critical("learning: cannot start: {}", e.what());
+    sd_notify(std::string("STATUS=failed: ") + e.what());
+    return 1;
+  }
+
+  // Module 2: the VLP-16 receive path.
   std::unique_ptr<Vlp16Pipeline> vlp16;
   try {
     UdpSourceOptions udp;
@@ -112,25 +132,28 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
     pipeline.data_port = info.vlp16_port;
     pipeline.position_port = info.vlp16_position_port;
     pipeline.cut_azimuth_deg = config.vlp16.cut_azimuth_deg;
-    // The 3D detection stage (next issue) plugs in here, as the revolution sink.
-    vlp16 = std::make_unique<Vlp16Pipeline>(std::move(source), pipeline);
+    PerceptionPipeline* sink = perception.get();
+    vlp16 = std::make_unique<Vlp16Pipeline>(std::move(source), pipeline,
+                                            [sink](Revolution&& r) { sink->on_revolution(std::move(r)); });
     vlp16->start();
   } catch (const std::exception& e) {
     spdlog::critical("vlp16: cannot start: {}", e.what());
     sd_notify(std::string("STATUS=failed: ") + e.what());
+    perception->stop();
     return 1;
   }
 
-  // Module 2: the status endpoint.
+  // Module 3: the status endpoint.
   std::unique_ptr<StatusServer> status;
   try {
     StatusServerOptions server;
     server.bind_address = config.status.bind_address;
     server.port = config.status.port;
     const Vlp16Pipeline* pipeline = vlp16.get();
-    status = std::make_unique<StatusServer>(server, [pipeline, &info, &revolution_rate_hz, started] {
+    const PerceptionPipeline* learning = perception.get();
+    status = std::make_unique<StatusServer>(server, [pipeline, learning, &info, &revolution_rate_hz, started] {
       return status_json(info, seconds_between(started, Clock::now()), revolution_rate_hz.load(),
-                         pipeline->snapshot());
+                         pipeline->snapshot(), perception_status_json(learning->snapshot()));
     });
     info.status_port = status->port();
     status->start();
@@ -139,6 +162,7 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
     spdlog::critical("status: cannot start: {}", e.what());
     sd_notify(std::string("STATUS=failed: ") + e.what());
     vlp16->stop();
+    perception->stop();
     return 1;
   }
 
@@ -175,8 +199,10 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
     if (watchdog && now - last_ping >= ping_interval) {
       last_ping = now;
       const std::int64_t deadline_ns = steady_ns() - std::chrono::nanoseconds(kStageDeadline).count();
-      const bool alive = vlp16->finished() ||
-                         (vlp16->receiver_heartbeat_ns() > deadline_ns && vlp16->assembly_heartbeat_ns() > deadline_ns);
+      const bool alive = (vlp16->finished() || (vlp16->receiver_heartbeat_ns() > deadline_ns &&
+                                                vlp16->assembly_heartbeat_ns() > deadline_ns)) &&
+                         perception->detection_heartbeat_ns() > deadline_ns &&
+                         perception->tracker_heartbeat_ns() > deadline_ns;
       if (alive) sd_notify("WATCHDOG=1");
       if (alive == watchdog_stalled) {
         watchdog_stalled = !alive;
@@ -191,6 +217,7 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
                                                       interval_s
                                                 : 0.0);
       spdlog::info("{}", stats_line(current, previous, interval_s));
+      spdlog::info("{}", perception_stats_line(perception->snapshot()));
       sd_notify("STATUS=" + status_text(current, previous, interval_s));
       previous = current;
       previous_at = now;
@@ -202,10 +229,12 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
   // Reverse order of start.
   status->stop();
   vlp16->stop();
+  perception->stop();
   const Vlp16Snapshot last = vlp16->snapshot();
   const double uptime_s = seconds_between(started, Clock::now());
   spdlog::info("summary after {:.1f} s: {} flushed_partial_revolutions {}", uptime_s,
                stats_line(last, Vlp16Snapshot{}, uptime_s), last.flushed_revolutions);
+  spdlog::info("summary: {}", perception_stats_line(perception->snapshot()));
   if (options.ready_file) std::remove(options.ready_file->c_str());
   spdlog::info("motld stopped");
   return 0;

@@ -67,7 +67,8 @@ std::uint64_t total_drops(const Vlp16Snapshot& s) {
   return total;
 }
 
-std::string status_json(const DaemonInfo& info, double uptime_s, double revolution_rate_hz, const Vlp16Snapshot& s) {
+std::string status_json(const DaemonInfo& info, double uptime_s, double revolution_rate_hz, const Vlp16Snapshot& s,
+                        const std::string& perception_json) {
   std::string drops = fmt::format("\"total\":{}", total_drops(s));
   for_each_drop(s, [&](const char* name, std::uint64_t n) { drops += fmt::format(",\"{}\":{}", name, n); });
   const auto& a = s.stream.assembler;
@@ -90,8 +91,9 @@ std::string status_json(const DaemonInfo& info, double uptime_s, double revoluti
   v += fmt::format("\"last_revolution\":{{\"completeness\":{:.4f},\"points\":{},\"end_ns\":{}}},",
                    s.last_completeness, s.last_revolution_points, s.last_revolution_end_ns);
   v += fmt::format("\"last_error\":{},\"source_error\":{}", json_string(s.last_error), json_string(s.source.error));
-  return fmt::format("{{\"version\":{},\"status_port\":{},\"uptime_s\":{:.3f},\"vlp16\":{{{}}}}}\n",
-                     json_string(info.version), info.status_port, uptime_s, v);
+  return fmt::format("{{\"version\":{},\"status_port\":{},\"uptime_s\":{:.3f},\"vlp16\":{{{}}}{}}}\n",
+                     json_string(info.version), info.status_port, uptime_s, v,
+                     perception_json.empty() ? "" : ",\"perception\":" + perception_json);
 }
 
 std::string stats_line(const Vlp16Snapshot& c, const Vlp16Snapshot& p, double interval_s) {

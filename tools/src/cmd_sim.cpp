@@ -11,6 +11,8 @@
 #include <string>
 #include <thread>
 
+#include <time.h>
+
 #include "commands.hpp"
 #include "motl/drivers/odometry_codec.hpp"
 #include "motl/sim/odometry_sim.hpp"
@@ -185,9 +187,15 @@ int cmd_sim(int argc, char** argv) {
                                           static_cast<double>(packet.send_ns - first_send_ns) / args.speed));
         std::this_thread::sleep_until(due);
       }
-      // Odometry up to this packet's time goes first: a receiver then always has the pose.
+      // Odometry up to this packet's time goes first: a receiver then always has the pose. Live
+      // datagrams are stamped with this host's clock at sending, as a robot base on the robot PC
+      // stamps them: the clock motld maps the VLP-16's time onto (recordings keep sensor time).
       while (odom_sim && odom_sim->next_stamp_ns() <= packet.stamp_ns) {
-        const auto bytes = odometry::encode(odom_sim->next(), odom_sequence++);
+        Odometry odometry = odom_sim->next();
+        timespec now{};
+        clock_gettime(CLOCK_REALTIME, &now);
+        odometry.stamp_ns = static_cast<TimeNs>(now.tv_sec) * kNsPerS + now.tv_nsec;
+        const auto bytes = odometry::encode(odometry, odom_sequence++);
         odom_sender->send_data(bytes.data(), bytes.size());
       }
       sender->send_data(packet.bytes.data(), packet.bytes.size());

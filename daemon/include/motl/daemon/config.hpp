@@ -91,8 +91,9 @@ struct LearnerConfig {
 
 // Odometry datagrams from the robot base (README "Odometry input").
 struct OdometryConfig {
+  bool enabled = false;                        // false: no odometry, track in the robot frame
   std::string bind_address = "0.0.0.0";
-  std::uint16_t port = 0;                      // 0 = no odometry: track in the robot frame
+  std::uint16_t port = 2370;                   // 0 = an ephemeral port (tests; see --ready-file)
   std::uint32_t queue_capacity = 512;
 };
 

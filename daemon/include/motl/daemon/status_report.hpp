@@ -14,6 +14,7 @@ struct DaemonInfo {
   std::uint16_t vlp16_port = 0;           // as bound
   std::uint16_t vlp16_position_port = 0;  // as bound, 0 = not listening
   std::uint16_t status_port = 0;          // as bound
+  std::uint16_t odometry_port = 0;        // as bound, 0 = not listening
 };
 
 // Every datagram that did not become a decoded packet (kernel drops are separate: the kernel
@@ -21,7 +22,9 @@ struct DaemonInfo {
 std::uint64_t total_drops(const Vlp16Snapshot& s);
 
 // GET /status. `revolution_rate_hz` is measured by the caller over its last interval.
-std::string status_json(const DaemonInfo& info, double uptime_s, double revolution_rate_hz, const Vlp16Snapshot& s);
+// `perception_json`, when not empty, is added as the "perception" object.
+std::string status_json(const DaemonInfo& info, double uptime_s, double revolution_rate_hz, const Vlp16Snapshot& s,
+                        const std::string& perception_json = "");
 
 // One line: totals, rates over the interval since `previous`, drops by reason.
 std::string stats_line(const Vlp16Snapshot& current, const Vlp16Snapshot& previous, double interval_s);

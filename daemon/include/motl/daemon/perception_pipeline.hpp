@@ -1,0 +1,135 @@
+#pragma once
+// motld's learning loop (ARCHITECTURE.md "Data flow and threads"), after the VLP-16 assembler:
+//
+//   [assembly thread]   on_revolution() -> revolution queue (SPSC; full: counted drop)
+//   [3D detection]      model snapshot once per revolution -> Detection3dStage -> bundle queue
+//   [odometry rx]       UDP odometry datagrams -> odometry queue            (when a port is set)
+//   [tracker + labels]  odometry, then frames -> TrackingStage -> samples -> learner queue;
+//                       tracks and detections as JSON datagrams             (when configured)
+//   [learner]           LearnerThread: background retraining, model slot, state directory
+//
+// Every queue is a bounded SpscQueue with exactly one producer and one consumer thread; nothing
+// on the sensor path waits for training: the detection thread reads the model slot, the
+// learner writes it.
+//
+// Thread-safety: construct, start(), stop() from the main thread; on_revolution() from the one
+// assembly thread; snapshot() and the heartbeats from any thread.
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "motl/core/model_slot.hpp"
+#include "motl/daemon/config.hpp"
+#include "motl/daemon/json_sender.hpp"
+#include "motl/daemon/latency_recorder.hpp"
+#include "motl/daemon/learner_thread.hpp"
+#include "motl/daemon/perception_config.hpp"
+#include "motl/drivers/spsc_queue.hpp"
+#include "motl/drivers/udp_source.hpp"
+
+namespace motl::daemon {
+
+struct PerceptionSnapshot {
+  // 3D detection thread.
+  std::uint64_t revolutions_received = 0;
+  std::uint64_t revolutions_dropped = 0;   // revolution queue full
+  std::uint64_t revolutions_processed = 0;
+  std::uint64_t clusters = 0;
+  std::uint64_t detections = 0;            // human-sized clusters sent to the tracker
+  std::uint64_t negatives = 0;             // volume-filter negatives sent to the learner
+  std::uint64_t frames_dropped = 0;        // frame queue full
+  LatencySummary detection_latency;        // per revolution: filter, cluster, features, classify
+  LatencySummary revolution_age;           // revolution end -> detections ready (host clock)
+  std::size_t revolution_queue_depth = 0, revolution_queue_capacity = 0;
+  std::size_t frame_queue_depth = 0, frame_queue_capacity = 0;
+  // Tracker + label generator thread.
+  std::uint64_t frames_tracked = 0;
+  TrackerCounters tracker;
+  std::size_t live_tracks = 0;
+  std::uint64_t trajectories = 0;
+  std::uint64_t human_trajectories = 0;
+  std::uint64_t positives = 0;
+  std::uint64_t samples_dropped = 0;       // learner queue full
+  LatencySummary tracking_latency;
+  // Odometry.
+  bool odometry_enabled = false;
+  std::uint16_t odometry_port = 0;
+  std::uint64_t odometry_received = 0;
+  std::uint64_t odometry_refused = 0;      // malformed datagrams
+  std::uint64_t odometry_dropped = 0;      // odometry queue full
+  // Output and learner.
+  JsonSenderCounters output;
+  bool output_enabled = false;
+  LearnerStats learner;
+  std::int64_t model_iteration = -1;       // of the model in the slot, -1 = none
+};
+
+class PerceptionPipeline {
+ public:
+  PerceptionPipeline(const DaemonConfig& config, std::filesystem::path state_dir);
+  ~PerceptionPipeline();
+  PerceptionPipeline(const PerceptionPipeline&) = delete;
+  PerceptionPipeline& operator=(const PerceptionPipeline&) = delete;
+
+  // Loads the learner's state and model, binds the odometry socket, starts the threads. Throws
+  // std::runtime_error when a socket cannot be set up.
+  void start();
+  // Stops in reverse order: detection drains its queue, the tracker flushes its tracks into
+  // labels, the learner saves. Idempotent.
+  void stop();
+
+  // The assembly thread's revolution sink. Never blocks.
+  void on_revolution(Revolution&& revolution);
+
+  PerceptionSnapshot snapshot() const;
+  std::int64_t detection_heartbeat_ns() const { return detection_heartbeat_ns_.load(std::memory_order_relaxed); }
+  std::int64_t tracker_heartbeat_ns() const { return tracker_heartbeat_ns_.load(std::memory_order_relaxed); }
+  std::uint16_t odometry_port() const { return odometry_port_; }
+
+ private:
+  struct Bundle {
+    Detection3dOutput detection;
+  };
+  void detection_loop();
+  void odometry_loop();
+  void tracker_loop();
+
+  PerceptionOptions options_;
+  OdometryConfig odometry_config_;
+  OutputConfig output_config_;
+  ModelSlot slot_;
+  LearnerThread learner_;
+  std::unique_ptr<JsonSender> output_;
+  std::unique_ptr<UdpSource> odometry_source_;
+  std::uint16_t odometry_port_ = 0;
+
+  SpscQueue<Revolution> revolutions_;
+  SpscQueue<Bundle> frames_;
+  SpscQueue<Odometry> odometry_;
+
+  std::atomic<bool> stop_detection_{false}, stop_tracker_{false}, stop_odometry_{false};
+  std::atomic<bool> detection_done_{false};
+  std::atomic<std::uint64_t> revolutions_received_{0}, revolutions_dropped_{0}, frames_dropped_{0};
+  std::atomic<std::uint64_t> odometry_received_{0}, odometry_refused_{0}, odometry_dropped_{0};
+  std::atomic<std::int64_t> detection_heartbeat_ns_{0}, tracker_heartbeat_ns_{0};
+  LatencyRecorder detection_latency_, revolution_age_, tracking_latency_;
+
+  mutable std::mutex snapshot_mutex_;  // guards the two published parts below; held only to copy
+  PerceptionSnapshot detection_part_;  // written by the detection thread
+  PerceptionSnapshot tracker_part_;    // written by the tracker thread
+
+  std::thread detection_thread_, tracker_thread_, odometry_thread_;
+  bool started_ = false;
+};
+
+// The "perception" object of GET /status.
+std::string perception_status_json(const PerceptionSnapshot& s);
+// The periodic statistics line of the learning loop.
+std::string perception_stats_line(const PerceptionSnapshot& s);
+
+}  // namespace motl::daemon

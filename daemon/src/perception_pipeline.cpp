@@ -1,0 +1,271 @@
+#include "motl/daemon/perception_pipeline.hpp"
+
+#include <time.h>
+
+#include <chrono>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "motl/drivers/odometry_codec.hpp"
+
+namespace motl::daemon {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr auto kIdleWait = std::chrono::milliseconds(1);
+constexpr auto kReadTimeout = std::chrono::milliseconds(200);
+
+std::int64_t steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+}
+
+TimeNs realtime_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<TimeNs>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
+}
+
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+}  // namespace
+
+PerceptionPipeline::PerceptionPipeline(const DaemonConfig& config, std::filesystem::path state_dir)
+    : options_(perception_options(config)),
+      odometry_config_(config.odometry),
+      output_config_(config.output),
+      learner_(options_.learner, slot_, std::move(state_dir)),
+      revolutions_(config.detection.queue_capacity),
+      frames_(config.tracker.queue_capacity),
+      odometry_(config.odometry.queue_capacity) {}
+
+PerceptionPipeline::~PerceptionPipeline() { stop(); }
+
+void PerceptionPipeline::start() {
+  if (started_) return;
+  if (!output_config_.address.empty()) output_ = std::make_unique<JsonSender>(output_config_.address, output_config_.port);
+  if (odometry_config_.enabled) {
+    UdpSourceOptions udp;
+    udp.bind_address = odometry_config_.bind_address;
+    udp.ports = {odometry_config_.port};
+    udp.rcvbuf_bytes = 256 * 1024;
+    odometry_source_ = std::make_unique<UdpSource>(udp);
+    odometry_port_ = odometry_source_->bound_ports().at(0);
+  }
+  learner_.start();
+  const std::int64_t now = steady_ns();
+  detection_heartbeat_ns_ = now;
+  tracker_heartbeat_ns_ = now;
+  detection_thread_ = std::thread([this] { detection_loop(); });
+  tracker_thread_ = std::thread([this] { tracker_loop(); });
+  if (odometry_source_) odometry_thread_ = std::thread([this] { odometry_loop(); });
+  started_ = true;
+}
+
+void PerceptionPipeline::stop() {
+  if (!started_) return;
+  started_ = false;
+  stop_detection_ = true;
+  if (detection_thread_.joinable()) detection_thread_.join();
+  stop_odometry_ = true;
+  if (odometry_thread_.joinable()) odometry_thread_.join();
+  stop_tracker_ = true;
+  if (tracker_thread_.joinable()) tracker_thread_.join();
+  learner_.stop();
+}
+
+void PerceptionPipeline::on_revolution(Revolution&& revolution) {
+  revolutions_received_.fetch_add(1, std::memory_order_relaxed);
+  if (!revolutions_.try_push(std::move(revolution))) revolutions_dropped_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void PerceptionPipeline::detection_loop() {
+  Detection3dStage stage(options_.detection);
+  PerceptionSnapshot part;
+  while (true) {
+    detection_heartbeat_ns_.store(steady_ns(), std::memory_order_relaxed);
+    Revolution* revolution = revolutions_.front();
+    if (revolution == nullptr) {
+      if (stop_detection_.load()) break;
+      std::this_thread::sleep_for(kIdleWait);
+      continue;
+    }
+    // One model snapshot per revolution (ARCHITECTURE.md): training never blocks this thread.
+    const std::shared_ptr<const Model> model = slot_.snapshot();
+    const Clock::time_point started = Clock::now();
+    Bundle bundle;
+    stage.process(*revolution, model.get(), bundle.detection);
+    detection_latency_.record(ms_since(started));
+    revolution_age_.record(static_cast<double>(realtime_ns() - revolution->end_ns) / 1e6);
+    revolutions_.pop();
+    ++part.revolutions_processed;
+    part.clusters += bundle.detection.clusters;
+    part.detections += bundle.detection.frame.detections.size();
+    part.negatives += bundle.detection.negatives.size();
+    if (!frames_.try_push(std::move(bundle))) frames_dropped_.fetch_add(1, std::memory_order_relaxed);
+    std::lock_guard<std::mutex> lock(snapshot_mutex_);
+    detection_part_ = part;
+  }
+  detection_done_ = true;
+}
+
+void PerceptionPipeline::odometry_loop() {
+  Datagram datagram;
+  while (!stop_odometry_.load()) {
+    if (odometry_source_->read(datagram, kReadTimeout) != ReadResult::kDatagram) continue;
+    odometry::Datagram decoded;
+    if (odometry::decode(datagram.bytes.data(), datagram.size, decoded) != odometry::DecodeError::kNone) {
+      odometry_refused_.fetch_add(1, std::memory_order_relaxed);
+      continue;
+    }
+    odometry_received_.fetch_add(1, std::memory_order_relaxed);
+    if (!odometry_.try_push(decoded.odometry)) odometry_dropped_.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+void PerceptionPipeline::tracker_loop() {
+  TrackingStage stage(options_.tracking);
+  PerceptionSnapshot part;
+  auto hand_over = [this, &part](const std::vector<Sample>& samples) {
+    for (const Sample& s : samples) {
+      if (!learner_.push(s)) ++part.samples_dropped;
+    }
+  };
+  auto account = [&part](const TrackingOutput& out) {
+    part.trajectories += out.trajectories.size();
+    for (const TrajectoryDiagnostics& t : out.trajectories) {
+      if (t.decision == TrajectoryDecision::kHuman) ++part.human_trajectories;
+    }
+    part.positives += out.positives.size();
+  };
+  auto publish = [this, &part, &stage] {
+    part.tracker = stage.tracker().counters();
+    part.live_tracks = stage.tracker().tracks().size();
+    std::lock_guard<std::mutex> lock(snapshot_mutex_);
+    tracker_part_ = part;
+  };
+  while (true) {
+    tracker_heartbeat_ns_.store(steady_ns(), std::memory_order_relaxed);
+    // Odometry first: it covers the frames that follow (the tracker interpolates the pose).
+    Odometry odometry;
+    while (odometry_.try_pop(odometry)) stage.add_odometry(odometry);
+    Bundle* bundle = frames_.front();
+    if (bundle == nullptr) {
+      if (stop_tracker_.load() && detection_done_.load()) break;
+      std::this_thread::sleep_for(kIdleWait);
+      continue;
+    }
+    const Clock::time_point started = Clock::now();
+    TrackingOutput out;
+    stage.process(bundle->detection.frame, out);
+    tracking_latency_.record(ms_since(started));
+    hand_over(bundle->detection.negatives);
+    hand_over(out.positives);
+    account(out);
+    if (output_) {
+      if (output_config_.detections)
+        output_->send(detections_json(bundle->detection.frame, bundle->detection.model_iteration));
+      output_->send(tracks_json(stage.tracker(), bundle->detection.model_iteration));
+    }
+    frames_.pop();
+    ++part.frames_tracked;
+    publish();
+  }
+  // Stop: the live tracks end here, and what they taught is not lost.
+  TrackingOutput out;
+  stage.finish(out);
+  hand_over(out.positives);
+  account(out);
+  publish();
+}
+
+PerceptionSnapshot PerceptionPipeline::snapshot() const {
+  PerceptionSnapshot s;
+  {
+    std::lock_guard<std::mutex> lock(snapshot_mutex_);
+    s = tracker_part_;
+    const PerceptionSnapshot& d = detection_part_;
+    s.revolutions_processed = d.revolutions_processed;
+    s.clusters = d.clusters;
+    s.detections = d.detections;
+    s.negatives = d.negatives;
+  }
+  s.revolutions_received = revolutions_received_.load();
+  s.revolutions_dropped = revolutions_dropped_.load();
+  s.frames_dropped = frames_dropped_.load();
+  s.detection_latency = detection_latency_.summary();
+  s.revolution_age = revolution_age_.summary();
+  s.tracking_latency = tracking_latency_.summary();
+  s.revolution_queue_depth = revolutions_.size();
+  s.revolution_queue_capacity = revolutions_.capacity();
+  s.frame_queue_depth = frames_.size();
+  s.frame_queue_capacity = frames_.capacity();
+  s.odometry_enabled = odometry_config_.enabled;
+  s.odometry_port = odometry_port_;
+  s.odometry_received = odometry_received_.load();
+  s.odometry_refused = odometry_refused_.load();
+  s.odometry_dropped = odometry_dropped_.load();
+  s.output_enabled = output_ != nullptr;
+  if (output_) s.output = output_->counters();
+  s.learner = learner_.stats();
+  const std::shared_ptr<const Model> model = slot_.snapshot();
+  s.model_iteration = model ? static_cast<std::int64_t>(model->iteration()) : -1;
+  return s;
+}
+
+namespace {
+
+std::string latency_json(const LatencySummary& l) {
+  return fmt::format("{{\"count\":{},\"p50_ms\":{:.3f},\"p99_ms\":{:.3f},\"max_ms\":{:.3f}}}", l.count, l.p50_ms,
+                     l.p99_ms, l.max_ms);
+}
+
+}  // namespace
+
+std::string perception_status_json(const PerceptionSnapshot& s) {
+  const LearnerStats& l = s.learner;
+  std::string d = fmt::format(
+      "\"detection\":{{\"revolutions_received\":{},\"revolutions_processed\":{},\"revolutions_dropped\":{},"
+      "\"clusters\":{},\"detections\":{},\"negatives\":{},\"frames_dropped\":{},\"queue_depth\":{},"
+      "\"queue_capacity\":{},\"latency\":{},\"revolution_age\":{}}}",
+      s.revolutions_received, s.revolutions_processed, s.revolutions_dropped, s.clusters, s.detections, s.negatives,
+      s.frames_dropped, s.revolution_queue_depth, s.revolution_queue_capacity, latency_json(s.detection_latency),
+      latency_json(s.revolution_age));
+  std::string t = fmt::format(
+      "\"tracking\":{{\"frames\":{},\"queue_depth\":{},\"queue_capacity\":{},\"live_tracks\":{},\"tracks_born\":{},"
+      "\"tracks_lost\":{},\"out_of_order_frames\":{},\"duplicate_detections\":{},\"trajectories\":{},"
+      "\"human_trajectories\":{},\"positives\":{},\"samples_dropped\":{},\"latency\":{}}}",
+      s.frames_tracked, s.frame_queue_depth, s.frame_queue_capacity, s.live_tracks, s.tracker.tracks_born,
+      s.tracker.tracks_lost, s.tracker.out_of_order_frames, s.tracker.duplicate_detections, s.trajectories,
+      s.human_trajectories, s.positives, s.samples_dropped, latency_json(s.tracking_latency));
+  std::string o = fmt::format(
+      "\"odometry\":{{\"enabled\":{},\"port\":{},\"received\":{},\"refused\":{},\"dropped\":{},\"frames_without_pose\":{}}}",
+      s.odometry_enabled, s.odometry_port, s.odometry_received, s.odometry_refused, s.odometry_dropped,
+      s.tracker.frames_without_pose);
+  std::string n = fmt::format(
+      "\"learner\":{{\"model_iteration\":{},\"iteration\":{},\"positives\":{},\"negatives\":{},\"positives_seen\":{},"
+      "\"negatives_seen\":{},\"samples_received\":{},\"samples_dropped\":{},\"samples_rejected\":{},"
+      "\"training\":{},\"halted\":{},\"last_training_s\":{:.3f},\"stability\":{:.5f},\"training_failures\":{},"
+      "\"save_failures\":{}}}",
+      s.model_iteration, l.iteration, l.positives, l.negatives, l.positives_seen, l.negatives_seen,
+      l.samples_received, l.samples_dropped, l.samples_rejected, l.training, l.halted, l.last_training_s, l.stability,
+      l.training_failures, l.save_failures);
+  std::string out = fmt::format("\"output\":{{\"enabled\":{},\"sent\":{},\"failed\":{},\"oversize\":{}}}",
+                                s.output_enabled, s.output.sent, s.output.failed, s.output.oversize);
+  return "{" + d + "," + t + "," + o + "," + n + "," + out + "}";
+}
+
+std::string perception_stats_line(const PerceptionSnapshot& s) {
+  return fmt::format(
+      "learning: revolutions {} (dropped {}) detection p50 {:.2f} ms p99 {:.2f} ms, tracks {} live {} born, "
+      "trajectories {} human {}, samples +{} -{} (dropped {}), model iteration {}{}",
+      s.revolutions_processed, s.revolutions_dropped, s.detection_latency.p50_ms, s.detection_latency.p99_ms,
+      s.live_tracks, s.tracker.tracks_born, s.trajectories, s.human_trajectories, s.learner.positives_seen,
+      s.learner.negatives_seen, s.samples_dropped + s.learner.samples_dropped, s.model_iteration,
+      s.learner.training ? " (training)" : "");
+}
+
+}  // namespace motl::daemon
