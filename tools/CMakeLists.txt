@@ -22,9 +22,10 @@ target_link_libraries(motl_sim PUBLIC motl_core motl_drivers PRIVATE yaml-cpp)
 motl_warnings(motl_sim)
 
 # Ground-truth-labelled revolutions (recordings or in-memory renders) for eval, run and bench.
-add_library(motl_tools_common STATIC src/labelled_revolutions.cpp src/cluster_truth.cpp src/svg_plot.cpp)
+add_library(motl_tools_common STATIC src/labelled_revolutions.cpp src/cluster_truth.cpp src/svg_plot.cpp
+  src/offline_run.cpp src/run_report.cpp)
 target_include_directories(motl_tools_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(motl_tools_common PUBLIC motl_sim motl_drivers)
+target_link_libraries(motl_tools_common PUBLIC motl_sim motl_drivers motl_daemon)
 target_compile_definitions(motl_tools_common PRIVATE
   MOTL_SCENES_DIR="${PROJECT_SOURCE_DIR}/config/scenes"
   MOTL_INSTALLED_SCENES_DIR="${CMAKE_INSTALL_FULL_DATADIR}/motl/scenes")
@@ -36,6 +37,7 @@ add_executable(motl
   src/cmd_replay.cpp
   src/cmd_sim.cpp
   src/cmd_bench.cpp
+  src/cmd_run.cpp
   src/bench_clustering.cpp
   src/bench_training.cpp
   src/bench_pipeline.cpp

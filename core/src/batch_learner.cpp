@@ -35,14 +35,16 @@ AddResult BatchLearner::add(const Sample& sample) {
   if (state_.halted) return AddResult::kHalted;
   if ((sample.label != 1 && sample.label != -1) || !all_finite(sample.features)) return AddResult::kRejected;
   const bool positive = sample.label == 1;
+  std::uint64_t& batch = positive ? state_.batch_positives : state_.batch_negatives;
+  if (batch >= (positive ? options_.batch_positives : options_.batch_negatives)) return AddResult::kQuotaFull;
+  std::vector<Sample>& store = positive ? state_.positives : state_.negatives;
+  std::uint64_t& seen = positive ? state_.positives_seen : state_.negatives_seen;
+  ++seen;
+  ++batch;
   // Validation set: the first samples of each class, frozen at the first iteration.
   if (state_.iteration == 0 && count_label(state_.validation, sample.label) < options_.validation_per_class) {
     state_.validation.push_back(sample);
   }
-  std::vector<Sample>& store = positive ? state_.positives : state_.negatives;
-  std::uint64_t& seen = positive ? state_.positives_seen : state_.negatives_seen;
-  ++seen;
-  ++(positive ? state_.batch_positives : state_.batch_negatives);
   // Algorithm R: the n-th sample replaces a uniformly chosen slot with probability capacity/n.
   const std::size_t capacity = options_.max_samples / 2;
   if (store.size() < capacity) {

@@ -176,6 +176,7 @@ TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOption
     s.label = human ? std::int8_t{1} : std::int8_t{-1};
     s.stamp_ns = o->stamp_ns;
     s.source_id = human ? track.id : o->cluster_id;
+    s.cluster_id = o->cluster_id;
     out.samples.push_back(s);
   }
   d.samples = out.samples.size();
@@ -188,6 +189,7 @@ Sample volume_filter_negative(const FeatureVector& features, TimeNs stamp_ns, st
   s.label = -1;
   s.stamp_ns = stamp_ns;
   s.source_id = cluster_id;
+  s.cluster_id = cluster_id;
   return s;
 }
 

@@ -117,6 +117,8 @@ void LearnerThread::drain() {
       case AddResult::kNotKept:
         ++unsaved_samples_;
         break;
+      case AddResult::kQuotaFull:
+        break;
       case AddResult::kRejected:
         ++rejected;
         break;

@@ -52,7 +52,6 @@ void Detection3dStage::process(const Revolution& revolution, const Model* model,
       const std::size_t i = negative_candidates[offset + k * stride];
       out.negatives.push_back(
           volume_filter_negative(clusters[i].features, revolution.end_ns, first_cluster_id_ + i));
-      out.negatives.back().cluster_id = first_cluster_id_ + i;
     }
   }
   ++revolutions_;

@@ -28,13 +28,17 @@ TEST(BatchLearnerTest, IterationIsDueOnlyWhenBothClassQuotasAreMet) {
   BatchLearner learner(small_options());
   std::mt19937 rng(1);
   add_n(learner, 1, 29, rng);
-  add_n(learner, -1, 100, rng);
+  add_n(learner, -1, 20, rng);
+  // The batch has its 20 negatives: more wait for the next batch (1:1 quotas, not 1:5).
+  EXPECT_EQ(learner.add(test::toy_sample(-1, rng)), AddResult::kQuotaFull);
+  EXPECT_EQ(learner.state().negatives_seen, 20U);
   EXPECT_FALSE(learner.iteration_due());
   add_n(learner, 1, 1, rng);
   EXPECT_TRUE(learner.iteration_due());
+  EXPECT_EQ(learner.add(test::toy_sample(1, rng)), AddResult::kQuotaFull);
   const TrainingJob job = learner.take_job();
   EXPECT_EQ(job.iteration, 1U);
-  EXPECT_EQ(job.samples.size(), 130U);
+  EXPECT_EQ(job.samples.size(), 50U);
   EXPECT_FALSE(learner.iteration_due());  // a new batch starts
   add_n(learner, -1, 20, rng);
   EXPECT_FALSE(learner.iteration_due());
@@ -86,7 +90,9 @@ TEST(BatchLearnerTest, HaltsAfterMaxIterations) {
 
 TEST(BatchLearnerTest, HaltsWhenStabilityStopsGrowing) {
   LearnerOptions o = small_options();
-  o.max_samples = 100;  // 50 per class: full after the first batch of positives
+  o.max_samples = 100;  // 50 per class: full after the first batch
+  o.batch_positives = 50;
+  o.batch_negatives = 50;
   BatchLearner learner(o);
   std::mt19937 rng(4);
   add_n(learner, 1, 50, rng);
@@ -96,8 +102,8 @@ TEST(BatchLearnerTest, HaltsWhenStabilityStopsGrowing) {
   EXPECT_FALSE(first.halted);
   // Identical training set (the reservoir keeps what it has with probability 50/n; force it by
   // sending samples that change nothing: same blobs, well separated) -> tiny change.
-  add_n(learner, 1, 30, rng);
-  add_n(learner, -1, 20, rng);
+  add_n(learner, 1, 50, rng);
+  add_n(learner, -1, 50, rng);
   IterationReport second;
   learner.run_iteration(&second);
   ASSERT_TRUE(second.delta.has_value());
@@ -116,6 +122,7 @@ TEST(BatchLearnerTest, StoreIsBoundedPerClassAndEvictionIsDeterministic) {
       Sample s = test::toy_sample(i % 3 == 0 ? -1 : 1, rng);
       s.source_id = static_cast<std::uint64_t>(i);
       learner.add(s);
+      if (learner.iteration_due()) learner.take_job();  // start the next batch, no training
     }
     return learner.state();
   };
@@ -123,7 +130,11 @@ TEST(BatchLearnerTest, StoreIsBoundedPerClassAndEvictionIsDeterministic) {
   const LearnerState b = run();
   EXPECT_EQ(a.positives.size(), 20U);
   EXPECT_EQ(a.negatives.size(), 20U);
-  EXPECT_EQ(a.positives_seen + a.negatives_seen, 500U);
+  // Negatives are the scarcer class here (1 in 3) and all fit their quotas; positives beyond a
+  // batch's quota waited for negatives and were not used.
+  EXPECT_EQ(a.negatives_seen, 167U);
+  EXPECT_LT(a.positives_seen, 333U);
+  EXPECT_GE(a.positives_seen, 240U);
   EXPECT_EQ(serialize_learner_state(a), serialize_learner_state(b));
   // A uniform reservoir keeps late samples too, not only the first 20.
   std::uint64_t latest = 0;

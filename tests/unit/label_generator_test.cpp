@@ -55,16 +55,18 @@ TEST(LabelGeneratorTest, AWalkingPersonGivesOnePositivePerCluster) {
     EXPECT_EQ(l.samples[i].source_id, 7u);
     EXPECT_EQ(l.samples[i].features[0], static_cast<float>(i));
     EXPECT_EQ(l.samples[i].stamp_ns, t.history[i].stamp_ns);
+    EXPECT_EQ(l.samples[i].cluster_id, t.history[i].cluster_id);  // for label audits
   }
   EXPECT_EQ(l.diagnostics.samples, l.samples.size());
 }
 
 TEST(LabelGeneratorTest, TheTrueSpeedCountsNotVxPlusVy) {
-  // 0.9 m/s diagonally: |vx + vy| = 1.27 would fail the original's test, ‖v‖ = 0.9 passes.
-  const double c = 0.9 / std::sqrt(2.0);
+  // 1.4 m/s diagonally: |vx + vy| = 1.98 would fail the original's test, ‖v‖ = 1.4 passes.
+  const double c = 1.4 / std::sqrt(2.0);
   EXPECT_EQ(label_trajectory(scripted(6.0, {c, c}, -1.0), {}).diagnostics.decision, TrajectoryDecision::kHuman);
-  // Too fast (1.5 m/s) and too short (2 m) are not people.
-  EXPECT_EQ(label_trajectory(scripted(6.0, {1.5, 0.0}, -1.0), {}).diagnostics.decision,
+  // A person walking along x at 1.5 m/s passes; running (2.5 m/s) and too short (2 m) do not.
+  EXPECT_EQ(label_trajectory(scripted(6.0, {1.5, 0.0}, -1.0), {}).diagnostics.decision, TrajectoryDecision::kHuman);
+  EXPECT_EQ(label_trajectory(scripted(8.0, {2.5, 0.0}, -1.0), {}).diagnostics.decision,
             TrajectoryDecision::kRejected);
   EXPECT_EQ(label_trajectory(scripted(2.5, {0.8, 0.0}, -1.0), {}).diagnostics.decision,
             TrajectoryDecision::kRejected);

@@ -7,5 +7,6 @@ int cmd_sim(int argc, char** argv);
 int cmd_vlp16_dump(int argc, char** argv);
 int cmd_replay(int argc, char** argv);
 int cmd_bench(int argc, char** argv);
+int cmd_run(int argc, char** argv);
 
 }  // namespace motl::tools

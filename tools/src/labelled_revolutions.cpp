@@ -1,5 +1,6 @@
 #include "labelled_revolutions.hpp"
 
+#include <cerrno>
 #include <cstring>
 #include <deque>
 #include <filesystem>
@@ -27,6 +28,8 @@ struct Hit {
 // points with the hits in the same global order.
 class Pairer {
  public:
+  explicit Pairer(bool labelled = true) : labelled_(labelled) {}
+
   // Returns the number of revolutions appended to `out`.
   void add(const Datagram& datagram, std::vector<Hit>&& hits, std::deque<LabelledRevolution>& out) {
     const std::uint64_t reordered = stream_.counters().assembler.reordered;
@@ -36,6 +39,12 @@ class Pairer {
     }
     pending_.insert(pending_.end(), hits.begin(), hits.end());
     for (Revolution& r : completed_) {
+      if (!labelled_) {
+        LabelledRevolution l;
+        l.revolution = std::move(r);
+        out.push_back(std::move(l));
+        continue;
+      }
       if (r.points.size() > pending_.size()) throw std::runtime_error("hits file has fewer returns than the pcap");
       LabelledRevolution l;
       l.object_id.reserve(r.points.size());
@@ -57,6 +66,7 @@ class Pairer {
   vlp16::Stream stream_;
   std::vector<Revolution> completed_;
   std::deque<Hit> pending_;
+  bool labelled_;
 };
 
 std::uint32_t read_u32(const std::uint8_t* p) {
@@ -66,9 +76,13 @@ std::uint32_t read_u32(const std::uint8_t* p) {
 
 class RecordingSource final : public LabelledRevolutionSource {
  public:
-  explicit RecordingSource(const std::string& dir)
+  RecordingSource(const std::string& dir, bool require_hits)
       : hits_path_(dir + "/vlp16_hits.bin"), pcap_(PcapSourceOptions{dir + "/vlp16.pcap", {vlp16::kDefaultDataPort}}) {
     hits_ = std::fopen(hits_path_.c_str(), "rb");
+    if (hits_ == nullptr && !require_hits && errno == ENOENT) {
+      pairer_ = Pairer(false);  // a real capture: no truth
+      return;
+    }
     if (hits_ == nullptr) throw std::runtime_error("cannot open " + hits_path_ + ": " + std::strerror(errno));
     std::uint8_t header[sim::kHitsHeaderBytes];
     if (std::fread(header, 1, sizeof header, hits_) != sizeof header || std::memcmp(header, sim::kHitsMagic, 8) != 0 ||
@@ -77,7 +91,9 @@ class RecordingSource final : public LabelledRevolutionSource {
       throw std::runtime_error(hits_path_ + ": not a version-1 hits file");
     }
   }
-  ~RecordingSource() override { std::fclose(hits_); }
+  ~RecordingSource() override {
+    if (hits_ != nullptr) std::fclose(hits_);
+  }
 
   bool next(LabelledRevolution& out) override {
     while (ready_.empty()) {
@@ -86,7 +102,7 @@ class RecordingSource final : public LabelledRevolutionSource {
         if (!pcap_.stats().error.empty()) throw std::runtime_error(pcap_.stats().error);
         return false;
       }
-      pairer_.add(d, read_packet_hits(), ready_);
+      pairer_.add(d, hits_ != nullptr ? read_packet_hits() : std::vector<Hit>{}, ready_);
     }
     out = std::move(ready_.front());
     ready_.pop_front();
@@ -162,8 +178,8 @@ class RenderedSource final : public LabelledRevolutionSource {
 
 }  // namespace
 
-std::unique_ptr<LabelledRevolutionSource> open_recording(const std::string& dir) {
-  return std::make_unique<RecordingSource>(dir);
+std::unique_ptr<LabelledRevolutionSource> open_recording(const std::string& dir, bool require_hits) {
+  return std::make_unique<RecordingSource>(dir, require_hits);
 }
 
 std::unique_ptr<LabelledRevolutionSource> render_scene(const std::string& scene_path, std::uint64_t seed,

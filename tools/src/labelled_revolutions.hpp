@@ -19,6 +19,7 @@ struct LabelledRevolution {
   Revolution revolution;
   std::vector<std::uint32_t> object_id;         // per point, sim::kNoObject for none
   std::vector<sim::ObjectClass> object_class;   // per point
+  bool labelled() const { return !revolution.points.empty() && object_id.size() == revolution.points.size(); }
 };
 
 // Owned by one thread.
@@ -30,8 +31,9 @@ class LabelledRevolutionSource {
 };
 
 // Reads DIR/vlp16.pcap and DIR/vlp16_hits.bin. Throws std::runtime_error naming the file when
-// either is missing or malformed, or when the two disagree (laser ids must match point by point).
-std::unique_ptr<LabelledRevolutionSource> open_recording(const std::string& dir);
+// either is malformed, or when the two disagree (laser ids must match point by point). Without
+// a hits file (a real capture) the revolutions come unlabelled, unless `require_hits`.
+std::unique_ptr<LabelledRevolutionSource> open_recording(const std::string& dir, bool require_hits = true);
 
 // Renders `seconds` of a scene in memory (no files).
 std::unique_ptr<LabelledRevolutionSource> render_scene(const std::string& scene_path, std::uint64_t seed,

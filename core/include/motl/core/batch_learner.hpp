@@ -2,7 +2,10 @@
 // Batch Incremental Training (ARCHITECTURE.md "Learning"; Yan et al. 2018 §III): samples from
 // the label generator are collected; every `batch_positives` new positives AND
 // `batch_negatives` new negatives (1:1 by default) an iteration is due, and the SVM is retrained
-// on all samples kept so far. Learning halts after `max_iterations`, or when the stability of
+// on all samples kept so far. Each batch takes exactly its quota of each class (as the paper's
+// code): negatives arrive far faster than positives (every revolution has clutter), and without
+// the quota the training set would be mostly negatives; with it iteration I trains on
+// I·batch_positives + I·batch_negatives samples (2,100 + 2,100 at I = 7). Learning halts after `max_iterations`, or when the stability of
 // the classifier stops growing (below).
 //
 // Stability (the reference documents give the definition only as ARCHITECTURE.md's
@@ -64,7 +67,9 @@ struct LearnerState {
   std::vector<double> stability;        // stability(I) after iteration I, at index I-1
 };
 
-enum class AddResult { kStored, kNotKept, kRejected, kHalted };
+// kQuotaFull: the current batch already holds its quota of this class (the paper's 1:1 batches:
+// the surplus of the more frequent class waits for the next batch, i.e. is not used).
+enum class AddResult { kStored, kNotKept, kQuotaFull, kRejected, kHalted };
 
 struct TrainingJob {
   std::uint32_t iteration = 0;          // the iteration this job produces
@@ -87,7 +92,8 @@ class BatchLearner {
   BatchLearner(LearnerOptions options, LearnerState state, const Model* model);
 
   // Refuses labels other than +/-1 and non-finite features (kRejected); after halting every
-  // sample is kHalted. kNotKept: counted, but the reservoir did not keep it.
+  // sample is kHalted. kNotKept: counted, but the reservoir did not keep it. kQuotaFull: the
+  // batch already has batch_positives (batch_negatives) of the sample's class.
   AddResult add(const Sample& sample);
   bool iteration_due() const;
   // Precondition: iteration_due(). Copies the store and starts a new batch.

@@ -66,7 +66,11 @@ struct DetectorProbabilityOptions {
 struct HumanExpertOptions {  // P-expert
   double min_path_m = 3.0;
   double min_speed_mps = 0.3;
-  double max_speed_mps = 1.0;
+  // The original's 1.0 m/s bounded |vx + vy|, not the speed: for a person walking at 1.4 m/s
+  // that quantity ranges from 1.4 (along an axis) to 2.0 (diagonally) or 0 (the other diagonal).
+  // With the true speed, 1.0 m/s rejects most ordinary walkers (1.0–1.6 m/s) and keeps the slow
+  // machines; 1.8 m/s keeps walking and rejects running and vehicles.
+  double max_speed_mps = 1.8;
   double min_in_range_fraction = 0.5;
 };
 

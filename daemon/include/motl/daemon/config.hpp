@@ -69,7 +69,7 @@ struct LabelsConfig {
   double sigma_t = 0.7;
   double probability_clamp = 0.99;
   double motion_veto_probability = 0.3;
-  double human_min_path_m = 3.0, human_min_speed_mps = 0.3, human_max_speed_mps = 1.0;
+  double human_min_path_m = 3.0, human_min_speed_mps = 0.3, human_max_speed_mps = 1.8;
   double human_min_in_range_fraction = 0.5;
   bool static_negatives = false;               // N-expert negatives
 };

@@ -1,0 +1,201 @@
+#include "offline_run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+#include <unordered_map>
+
+#include "cluster_truth.hpp"
+#include "motl/core/batch_learner.hpp"
+#include "motl/core/model_slot.hpp"
+#include "motl/daemon/learner_thread.hpp"
+#include "motl/daemon/model_store.hpp"
+#include "motl/daemon/perception_stages.hpp"
+
+namespace motl::tools {
+
+namespace fs = std::filesystem;
+
+std::vector<Odometry> read_odometry_csv(const fs::path& path) {
+  std::vector<Odometry> out;
+  std::ifstream in(path);
+  if (!in) return out;
+  std::string line;
+  std::size_t number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (number == 1 || line.empty()) continue;  // header
+    Odometry o;
+    char comma = 0;
+    std::istringstream s(line);
+    s >> o.stamp_ns >> comma >> o.x_m >> comma >> o.y_m >> comma >> o.yaw_rad >> comma >> o.forward_mps >> comma >>
+        o.left_mps >> comma >> o.yaw_rate_radps;
+    if (!s) throw std::runtime_error(path.string() + ":" + std::to_string(number) + ": malformed odometry line");
+    o.has_velocity = true;
+    out.push_back(o);
+  }
+  return out;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// What each cluster that became a sample really was.
+class LabelAudit {
+ public:
+  void record(std::uint64_t cluster_id, bool person) { person_[cluster_id] = person; }
+  // Counts wrong labels among `samples` (+1 on a non-person, -1 on a person).
+  std::size_t wrong(const std::vector<Sample>& samples, std::int8_t label) const {
+    std::size_t n = 0;
+    for (const Sample& s : samples) {
+      const auto it = person_.find(s.cluster_id);
+      if (it == person_.end()) continue;
+      if ((label > 0) != it->second) ++n;
+    }
+    return n;
+  }
+
+ private:
+  std::unordered_map<std::uint64_t, bool> person_;
+};
+
+void print_progress(double fraction, const OfflineRunResult& r) {
+  const int width = 30;
+  const int filled = static_cast<int>(fraction * width);
+  std::fprintf(stderr, "\r[%.*s%*s] %5.1f%%  revolutions %llu  trajectories %llu  samples +%llu -%llu  iteration %u",
+               filled, "==============================", width - filled, "", 100.0 * fraction,
+               static_cast<unsigned long long>(r.revolutions), static_cast<unsigned long long>(r.trajectories),
+               static_cast<unsigned long long>(r.positives_seen), static_cast<unsigned long long>(r.negatives_seen),
+               r.final_iteration);
+}
+
+}  // namespace
+
+OfflineRunResult run_recording(const std::string& recording_dir, const OfflineRunOptions& options,
+                               const ClusterObserver& observer) {
+  OfflineRunResult result;
+  std::unique_ptr<LabelledRevolutionSource> source = open_recording(recording_dir, /*require_hits=*/false);
+  const std::vector<Odometry> odometry =
+      options.use_odometry ? read_odometry_csv(fs::path(recording_dir) / "odom.csv") : std::vector<Odometry>{};
+  std::size_t next_odometry = 0;
+  std::uintmax_t pcap_bytes = 0;
+  {
+    std::error_code ec;
+    pcap_bytes = fs::file_size(fs::path(recording_dir) / "vlp16.pcap", ec);
+  }
+  // Each data packet is ~1.26 kB on disk and a revolution ~75 packets: enough for a progress bar.
+  const double expected_revolutions = std::max(1.0, static_cast<double>(pcap_bytes) / (1264.0 * 75.4));
+
+  daemon::Detection3dStage detection(options.perception.detection);
+  daemon::TrackingStage tracking(options.perception.tracking);
+  LearnerOptions learner_options = options.perception.learner.learner;
+  BatchLearner learner(learner_options);
+  ModelSlot slot;
+  std::unique_ptr<daemon::LearnerThread> learner_thread;
+  if (!options.deterministic) {
+    daemon::LearnerThreadOptions thread_options = options.perception.learner;
+    thread_options.save_every_iteration = true;
+    learner_thread = std::make_unique<daemon::LearnerThread>(thread_options, slot, options.out_dir);
+    learner_thread->start();
+  }
+  std::shared_ptr<const Model> model;
+  LabelAudit audit;
+  TimeNs first_ns = 0;
+
+  auto add_samples = [&](const std::vector<Sample>& samples, TimeNs now_ns) {
+    for (const Sample& s : samples) {
+      if (learner_thread) {
+        while (!learner_thread->push(s)) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        continue;
+      }
+      learner.add(s);
+      if (!learner.iteration_due()) continue;
+      if (options.stop_after_iterations != 0 && learner.state().iteration >= options.stop_after_iterations) continue;
+      const Clock::time_point started = Clock::now();
+      IterationReport report;
+      model = learner.run_iteration(&report);
+      IterationRecord record;
+      record.iteration = report.iteration;
+      record.positives = learner.state().positives.size();
+      record.negatives = learner.state().negatives.size();
+      record.wrong_positives = audit.wrong(learner.state().positives, 1);
+      record.wrong_negatives = audit.wrong(learner.state().negatives, -1);
+      record.stability = report.stability;
+      record.training_s = std::chrono::duration<double>(Clock::now() - started).count();
+      record.recording_s = static_cast<double>(now_ns - first_ns) / 1e9;
+      record.model = model;
+      if (!options.out_dir.empty()) daemon::save_model(options.out_dir, *model, /*keep_iteration_copy=*/true);
+      result.iterations.push_back(record);
+    }
+  };
+
+  LabelledRevolution labelled;
+  daemon::Detection3dOutput detected;
+  while (source->next(labelled)) {
+    const Revolution& revolution = labelled.revolution;
+    if (result.revolutions == 0) first_ns = revolution.start_ns;
+    result.has_truth = result.has_truth || labelled.labelled();
+    // Odometry up to this revolution (plus a little: the tracker interpolates at its end).
+    while (next_odometry < odometry.size() && odometry[next_odometry].stamp_ns <= revolution.end_ns + 50 * kNsPerMs) {
+      tracking.add_odometry(odometry[next_odometry++]);
+      ++result.odometry_messages;
+    }
+    if (learner_thread) model = slot.snapshot();
+    detection.process(revolution, model.get(), detected);
+    if (observer) observer(labelled, detection.clusters());
+    if (labelled.labelled()) {
+      const std::vector<VisiblePerson> people = visible_people(labelled);
+      const auto& clusters = detection.clusters();
+      for (std::size_t i = 0; i < clusters.size(); ++i) {
+        const ClusterTruth truth = cluster_truth(labelled, clusters[i].point_indices, people);
+        audit.record(detection.first_cluster_id() + i, truth.majority_class == sim::ObjectClass::kPerson);
+      }
+    }
+    daemon::TrackingOutput tracked;
+    tracking.process(detected.frame, tracked);
+    ++result.revolutions;
+    result.clusters += detected.clusters;
+    result.detections += detected.frame.detections.size();
+    result.trajectories += tracked.trajectories.size();
+    for (const TrajectoryDiagnostics& t : tracked.trajectories) {
+      if (t.decision == TrajectoryDecision::kHuman) ++result.human_trajectories;
+    }
+    result.negatives_seen += detected.negatives.size();
+    result.positives_seen += tracked.positives.size();
+    // The order motld's tracker thread uses: the revolution's negatives, then the positives.
+    add_samples(detected.negatives, revolution.end_ns);
+    add_samples(tracked.positives, revolution.end_ns);
+    result.final_iteration = learner_thread ? learner_thread->stats().iteration : learner.state().iteration;
+    if (options.progress && result.revolutions % 50 == 0) {
+      print_progress(std::min(1.0, static_cast<double>(result.revolutions) / expected_revolutions), result);
+    }
+    if (options.stop_after_iterations != 0 && result.final_iteration >= options.stop_after_iterations) break;
+  }
+  daemon::TrackingOutput tracked;
+  tracking.finish(tracked);
+  add_samples(tracked.positives, labelled.revolution.end_ns);
+  result.positives_seen += tracked.positives.size();
+  if (learner_thread) {
+    learner_thread->stop();
+    model = slot.snapshot();
+    result.halted = learner_thread->stats().halted;
+    result.final_iteration = learner_thread->stats().iteration;
+  } else {
+    result.halted = learner.state().halted;
+    result.final_iteration = learner.state().iteration;
+    if (!options.out_dir.empty()) daemon::save_learner_state(options.out_dir, learner.state());
+  }
+  result.final_model = model;
+  if (options.progress) {
+    print_progress(1.0, result);
+    std::fputc('\n', stderr);
+  }
+  return result;
+}
+
+}  // namespace motl::tools
