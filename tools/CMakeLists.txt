@@ -23,7 +23,7 @@ motl_warnings(motl_sim)
 
 # Ground-truth-labelled revolutions (recordings or in-memory renders) for eval, run and bench.
 add_library(motl_tools_common STATIC src/labelled_revolutions.cpp src/cluster_truth.cpp src/svg_plot.cpp
-  src/offline_run.cpp src/run_report.cpp)
+  src/offline_run.cpp src/run_report.cpp src/evaluation.cpp)
 target_include_directories(motl_tools_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(motl_tools_common PUBLIC motl_sim motl_drivers motl_daemon)
 target_compile_definitions(motl_tools_common PRIVATE
@@ -38,6 +38,7 @@ add_executable(motl
   src/cmd_sim.cpp
   src/cmd_bench.cpp
   src/cmd_run.cpp
+  src/cmd_eval.cpp
   src/bench_clustering.cpp
   src/bench_training.cpp
   src/bench_pipeline.cpp

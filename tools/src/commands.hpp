@@ -8,5 +8,6 @@ int cmd_vlp16_dump(int argc, char** argv);
 int cmd_replay(int argc, char** argv);
 int cmd_bench(int argc, char** argv);
 int cmd_run(int argc, char** argv);
+int cmd_eval(int argc, char** argv);
 
 }  // namespace motl::tools

@@ -20,6 +20,7 @@ constexpr Command kCommands[] = {
     {"replay", motl::tools::cmd_replay, "send a recording's datagrams to a running motld"},
     {"vlp16-dump", motl::tools::cmd_vlp16_dump, "print the decoded points of a VLP-16 pcap as CSV"},
     {"run", motl::tools::cmd_run, "run the learning loop on a recording, as fast as possible"},
+    {"eval", motl::tools::cmd_eval, "online learning vs an offline baseline: AP per iteration"},
     {"bench", motl::tools::cmd_bench, "benchmark one pipeline stage on simulated revolutions"},
 };
 
