@@ -12,6 +12,7 @@ ready="$(mktemp -u)"
 mkdir -p build/demo-state
 build/daemon/motld --config config/motld.yaml --set vlp16.bind_address=127.0.0.1 \
   --set vlp16.port=0 --set status.port=0 --set odometry.enabled=true --set odometry.port=0 --set status.log_interval_s=2 \
+  --set detection.sensor_x_m=0.1 --set detection.sensor_z_m=0.85 \
   --set state_dir=build/demo-state --ready-file "$ready" &
 motld=$!
 trap 'kill -TERM $motld 2>/dev/null; wait $motld 2>/dev/null' EXIT INT TERM

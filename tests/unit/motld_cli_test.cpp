@@ -99,8 +99,8 @@ TEST_F(MotldCliTest, ATakenStatusPortExitsOneWithTheReason) {
   ASSERT_EQ(::listen(fd, 1), 0);
   socklen_t size = sizeof a;
   ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &size);
-  const Result r = run_motld("--set vlp16.port=0 --set vlp16.position_port=0 --set status.port=" +
-                             std::to_string(ntohs(a.sin_port)));
+  const Result r = run_motld("--set vlp16.port=0 --set vlp16.position_port=0 --set state_dir='" +
+                             (dir_ / "state").string() + "' --set status.port=" + std::to_string(ntohs(a.sin_port)));
   ::close(fd);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("status: cannot start"), std::string::npos) << r.output;

@@ -12,7 +12,9 @@
 #include <Eigen/Geometry>
 
 #include "bench.hpp"
+#include "bench_util.hpp"
 #include "labelled_revolutions.hpp"
+#include "scene_mount.hpp"
 #include "motl/core/adaptive_clustering.hpp"
 #include "motl/core/detector3d.hpp"
 #include "motl/core/height_filter.hpp"
@@ -21,30 +23,7 @@
 namespace motl::tools {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double ms_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
-// Nearest-rank percentile.
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const auto rank = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5);
-  return v[std::min(rank, v.size() - 1)];
-}
-
-// The scene's VLP-16 mount as the height filter's sensor_to_robot (R = Rz·Ry·Rx, REP-103).
-Eigen::Isometry3f mount_of(const std::string& scene_path) {
-  const sim::MountPose m = sim::load_scene_file(scene_path).vlp16.mount;
-  Eigen::Isometry3f t = Eigen::Isometry3f::Identity();
-  t.translate(Eigen::Vector3f(static_cast<float>(m.x_m), static_cast<float>(m.y_m), static_cast<float>(m.z_m)));
-  t.rotate(Eigen::AngleAxisf(static_cast<float>(m.yaw_rad), Eigen::Vector3f::UnitZ()) *
-           Eigen::AngleAxisf(static_cast<float>(m.pitch_rad), Eigen::Vector3f::UnitY()) *
-           Eigen::AngleAxisf(static_cast<float>(m.roll_rad), Eigen::Vector3f::UnitX()));
-  return t;
-}
+using Clock = BenchClock;
 
 }  // namespace
 
@@ -52,7 +31,7 @@ int bench_clustering(const BenchOptions& options) {
   std::vector<Revolution> revolutions;
   HeightFilterOptions height;
   try {
-    height.sensor_to_robot = mount_of(options.scene);
+    height.sensor_to_robot = scene_mount(options.scene);
     auto source = render_scene(options.scene, options.seed, options.seconds);
     LabelledRevolution labelled;
     while (source->next(labelled)) revolutions.push_back(std::move(labelled.revolution));

@@ -21,6 +21,8 @@
 #include <Eigen/Geometry>
 
 #include "bench.hpp"
+#include "bench_util.hpp"
+#include "scene_mount.hpp"
 #include "labelled_revolutions.hpp"
 #include "motl/core/detector3d.hpp"
 #include "motl/sim/scene.hpp"
@@ -36,10 +38,7 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
+double median(std::vector<double> v) { return percentile(std::move(v), 0.5); }
 
 // Deterministic normal variates (std::normal_distribution is not specified across libraries).
 double gaussian(std::mt19937_64& rng) {
@@ -69,14 +68,8 @@ std::vector<Sample> synthetic_samples(std::size_t count, std::uint64_t seed) {
 std::vector<Sample> scene_samples(const BenchOptions& options, std::string& note) {
   std::vector<Sample> positives, negatives;
   try {
-    const sim::MountPose m = sim::load_scene_file(options.scene).vlp16.mount;
     Detection3dOptions detection;
-    Eigen::Isometry3f t = Eigen::Isometry3f::Identity();
-    t.translate(Eigen::Vector3f(static_cast<float>(m.x_m), static_cast<float>(m.y_m), static_cast<float>(m.z_m)));
-    t.rotate(Eigen::AngleAxisf(static_cast<float>(m.yaw_rad), Eigen::Vector3f::UnitZ()) *
-             Eigen::AngleAxisf(static_cast<float>(m.pitch_rad), Eigen::Vector3f::UnitY()) *
-             Eigen::AngleAxisf(static_cast<float>(m.roll_rad), Eigen::Vector3f::UnitX()));
-    detection.height.sensor_to_robot = t;
+    detection.height.sensor_to_robot = scene_mount(options.scene);
     Detector3d detector(detection);
     auto source = render_scene(options.scene, options.seed, options.seconds);
     LabelledRevolution labelled;

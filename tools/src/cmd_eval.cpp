@@ -125,6 +125,7 @@ int cmd_eval(int argc, char** argv) {
   std::filesystem::create_directories(out);
   OfflineRunOptions run;
   run.perception = daemon::perception_options(config);
+  use_recording_mount(train, config, run.perception);  // both recordings come from the same robot
   run.deterministic = true;
   run.out_dir = std::filesystem::path(out) / "models";
   run.stop_after_iterations = iterations;

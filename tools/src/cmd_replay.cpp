@@ -4,6 +4,7 @@
 #include <netdb.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -16,16 +17,19 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "commands.hpp"
+#include "motl/drivers/odometry_codec.hpp"
 #include "motl/drivers/pcap_source.hpp"
 #include "motl/drivers/vlp16_wire.hpp"
+#include "offline_run.hpp"
 
 namespace motl::tools {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: motl replay FILE.pcap|DIR --to HOST:PORT [--speed X] [--position-port PORT]\n"
+    "usage: motl replay FILE.pcap|DIR --to HOST:PORT [--speed X] [--position-port PORT] [--odom-port PORT]\n"
     "\n"
     "Sends the UDP datagrams of a pcap (DIR means DIR/vlp16.pcap, a `motl sim` recording) to HOST,\n"
     "at the recorded pace: record times relative to the first record, divided by X, on a monotonic\n"
@@ -38,6 +42,9 @@ constexpr const char* kUsage =
     "                        0 = as fast as possible\n"
     "  --position-port PORT  destination of position packets (default PORT + 5940, which is\n"
     "                        8308 when PORT is 2368)\n"
+    "  --odom-port PORT      also send DIR/odom.csv as odometry datagrams (README \"Odometry\n"
+    "                        input\") to this port, interleaved by time and stamped with this host's\n"
+    "                        clock at sending, as a robot base would\n"
     "  --quiet               no progress lines on stderr\n"
     "  -h, --help            print this help\n"
     "\n"
@@ -51,6 +58,7 @@ struct ReplayArgs {
   std::string host;
   int data_port = 0;
   int position_port = -1;  // -1: data_port + kPositionPortOffset
+  int odom_port = 0;       // 0: no odometry
   double speed = 1.0;
   bool quiet = false;
 };
@@ -89,6 +97,8 @@ ReplayArgs parse(int argc, char** argv, bool& help) {
         throw std::invalid_argument("--speed must be a number >= 0, got '" + text + "'");
     } else if (arg == "--position-port") {
       a.position_port = parse_port(value(), "--position-port");
+    } else if (arg == "--odom-port") {
+      a.odom_port = parse_port(value(), "--odom-port");
     } else if (arg == "--quiet") {
       a.quiet = true;
     } else if (!arg.empty() && arg[0] == '-') {
@@ -165,7 +175,34 @@ int cmd_replay(int argc, char** argv) {
   using Clock = std::chrono::steady_clock;
   const Clock::time_point started = Clock::now();
   Clock::time_point next_progress = started + kProgressInterval;
-  std::uint64_t data = 0, position = 0, other = 0, skipped = 0, failed = 0;
+  std::uint64_t data = 0, position = 0, other = 0, skipped = 0, failed = 0, odometry_sent = 0;
+  std::vector<Odometry> odometry;
+  if (args.odom_port != 0) {
+    struct stat st{};
+    const std::string dir = ::stat(args.input.c_str(), &st) == 0 && S_ISDIR(st.st_mode) ? args.input : std::string();
+    if (dir.empty()) throw std::runtime_error("--odom-port needs a recording directory with odom.csv");
+    odometry = read_odometry_csv(dir + "/odom.csv");
+    if (odometry.empty()) throw std::runtime_error(dir + "/odom.csv: missing or empty");
+  }
+  std::size_t next_odometry = 0;
+  std::uint32_t odometry_sequence = 0;
+  // Odometry recorded up to `until_ns` goes out before the datagram of that time.
+  auto send_odometry_until = [&](TimeNs until_ns) {
+    for (; next_odometry < odometry.size() && odometry[next_odometry].stamp_ns <= until_ns; ++next_odometry) {
+      Odometry o = odometry[next_odometry];
+      timespec now{};
+      clock_gettime(CLOCK_REALTIME, &now);
+      o.stamp_ns = static_cast<TimeNs>(now.tv_sec) * kNsPerS + now.tv_nsec;
+      const auto bytes = odometry::encode(o, odometry_sequence++);
+      address->sin_port = htons(static_cast<std::uint16_t>(args.odom_port));
+      if (::sendto(destination.fd, bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&destination.address),
+                   destination.address_size) == static_cast<ssize_t>(bytes.size())) {
+        ++odometry_sent;
+      } else {
+        ++failed;
+      }
+    }
+  };
   TimeNs first_ns = 0;
   bool first = true;
   Datagram datagram{};
@@ -178,6 +215,7 @@ int cmd_replay(int argc, char** argv) {
       const double offset_ns = static_cast<double>(datagram.host_stamp_ns - first_ns) / args.speed;
       std::this_thread::sleep_until(started + std::chrono::nanoseconds(static_cast<std::int64_t>(offset_ns)));
     }
+    send_odometry_until(datagram.host_stamp_ns);
     int port = 0;
     std::uint64_t* counter = &other;
     if (datagram.dst_port == vlp16::kDefaultDataPort) {
@@ -210,9 +248,10 @@ int cmd_replay(int argc, char** argv) {
   }
   const SourceStats stats = source.stats();
   const double elapsed_s = std::chrono::duration<double>(Clock::now() - started).count();
-  std::printf("sent %llu datagrams (data %llu, position %llu, other %llu) in %.2f s\n",
+  std::printf("sent %llu datagrams (data %llu, position %llu, other %llu, odometry %llu) in %.2f s\n",
               static_cast<unsigned long long>(data + position + other), static_cast<unsigned long long>(data),
-              static_cast<unsigned long long>(position), static_cast<unsigned long long>(other), elapsed_s);
+              static_cast<unsigned long long>(position), static_cast<unsigned long long>(other),
+              static_cast<unsigned long long>(odometry_sent), elapsed_s);
   if (skipped + failed + stats.truncated + stats.malformed > 0)
     std::fprintf(stderr,
                  "motl replay: not sent: %llu failed, %llu without a port mapping; %llu truncated and %llu malformed "

@@ -22,7 +22,8 @@ constexpr const char* kUsage =
     "\n"
     "Runs motld's learning loop (3D detection, tracking, labelling, batch incremental training) on a\n"
     "recording directory (vlp16.pcap, and odom.csv and vlp16_hits.bin when present) as fast as the\n"
-    "machine allows, with a progress bar. Writes to --out: model-<i>.bin for every iteration,\n"
+    "machine allows, with a progress bar. A simulated recording's own sensor mount (scene.yaml) is used\n"
+    "unless the configuration sets detection.sensor_*. Writes to --out: model-<i>.bin for every iteration,\n"
     "model.bin (the last), samples.bin (the learner's state) and iterations.csv (training-set size,\n"
     "wrong labels against the ground truth when the recording has it, stability, training time).\n"
     "\n"
@@ -78,6 +79,8 @@ int cmd_run(int argc, char** argv) {
   init_libsvm();
   OfflineRunOptions options;
   options.perception = daemon::perception_options(config);
+  if (use_recording_mount(recording, config, options.perception) && !quiet)
+    std::fprintf(stderr, "motl run: sensor mount from %s/scene.yaml\n", recording.c_str());
   options.deterministic = deterministic;
   options.use_odometry = odometry;
   options.out_dir = out;

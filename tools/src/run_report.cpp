@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "scene_mount.hpp"
+
 namespace motl::tools {
 
 bool ConfigArgs::take(int argc, char** argv, int& i) {
@@ -15,6 +17,21 @@ bool ConfigArgs::take(int argc, char** argv, int& i) {
   } else {
     overrides.push_back(value);
   }
+  return true;
+}
+
+bool use_recording_mount(const std::string& recording_dir, const daemon::DaemonConfig& config,
+                         daemon::PerceptionOptions& options) {
+  const daemon::DetectionConfig defaults;
+  const daemon::DetectionConfig& d = config.detection;
+  const bool default_pose = d.sensor_x_m == defaults.sensor_x_m && d.sensor_y_m == defaults.sensor_y_m &&
+                            d.sensor_z_m == defaults.sensor_z_m && d.sensor_roll_deg == defaults.sensor_roll_deg &&
+                            d.sensor_pitch_deg == defaults.sensor_pitch_deg &&
+                            d.sensor_yaw_deg == defaults.sensor_yaw_deg;
+  if (!default_pose) return false;
+  const std::optional<Eigen::Isometry3f> mount = recording_mount(recording_dir);
+  if (!mount) return false;
+  options.detection.detection.height.sensor_to_robot = *mount;
   return true;
 }
 

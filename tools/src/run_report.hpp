@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "motl/daemon/config.hpp"
 #include "offline_run.hpp"
 
 namespace motl::tools {
@@ -17,6 +18,12 @@ struct ConfigArgs {
   // Consumes argv[i] (and its value) when it is one of the two flags; false otherwise.
   bool take(int argc, char** argv, int& i);
 };
+
+// Recordings of the simulator carry their scene: unless the configuration moves the sensor from
+// the built-in default pose (detection.sensor_*), the scene's mount is used. Returns true when it
+// did so.
+bool use_recording_mount(const std::string& recording_dir, const daemon::DaemonConfig& config,
+                         daemon::PerceptionOptions& options);
 
 // iteration,positives,negatives,wrong_positives,wrong_negatives,stability,training_s,recording_s
 std::string iterations_csv(const OfflineRunResult& result);

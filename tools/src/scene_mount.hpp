@@ -1,0 +1,19 @@
+#pragma once
+// The VLP-16 mounting pose of a scene (or of a recording, which keeps its scene as scene.yaml),
+// as the height filter's sensor_to_robot: the tools evaluate a recording with the pose it was
+// rendered with, unless the configuration sets detection.sensor_* explicitly.
+
+#include <optional>
+#include <string>
+
+#include <Eigen/Geometry>
+
+namespace motl::tools {
+
+// p_robot = mount · p_sensor (REP-103: R = Rz(yaw)·Ry(pitch)·Rx(roll)). Throws on a bad scene.
+Eigen::Isometry3f scene_mount(const std::string& scene_path);
+
+// The mount of DIR/scene.yaml, or nothing when the recording has no scene (a real capture).
+std::optional<Eigen::Isometry3f> recording_mount(const std::string& recording_dir);
+
+}  // namespace motl::tools
