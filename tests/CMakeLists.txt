@@ -63,6 +63,10 @@ if(TARGET motl)
   target_compile_definitions(learning_loop_test PRIVATE
     MOTLD_PATH="$<TARGET_FILE:motld>" MOTL_TOOL_PATH="$<TARGET_FILE:motl>")
   add_dependencies(learning_loop_test motld motl)
+  motl_test(NAME offline_determinism_test LABELS integration TIMEOUT 900
+            SOURCES integration/offline_determinism_test.cpp)
+  target_compile_definitions(offline_determinism_test PRIVATE MOTL_TOOL_PATH="$<TARGET_FILE:motl>")
+  add_dependencies(offline_determinism_test motl)
 endif()
 motl_test(NAME vlp16_pipeline_test LABELS unit SOURCES unit/vlp16_pipeline_test.cpp LIBS motl_daemon)
 motl_test(NAME sd_notify_test LABELS unit SOURCES unit/sd_notify_test.cpp LIBS motl_daemon)

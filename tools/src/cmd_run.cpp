@@ -25,7 +25,8 @@ constexpr const char* kUsage =
     "machine allows, with a progress bar. A simulated recording's own sensor mount (scene.yaml) is used\n"
     "unless the configuration sets detection.sensor_*. Writes to --out: model-<i>.bin for every iteration,\n"
     "model.bin (the last), samples.bin (the learner's state) and iterations.csv (training-set size,\n"
-    "wrong labels against the ground truth when the recording has it, stability, training time).\n"
+    "wrong labels against the ground truth when the recording has it, stability) and timing.csv\n"
+    "(training time per iteration).\n"
     "\n"
     "  --deterministic     train synchronously at each iteration boundary: two runs give identical\n"
     "                      models (otherwise training runs in the background, as in motld)\n"
@@ -93,6 +94,9 @@ int cmd_run(int argc, char** argv) {
     std::ofstream csv(std::filesystem::path(out) / "iterations.csv");
     csv << iterations_csv(result);
     if (!csv) throw std::runtime_error(out + "/iterations.csv: write failed");
+    std::ofstream timing(std::filesystem::path(out) / "timing.csv");
+    timing << timing_csv(result);
+    if (!timing) throw std::runtime_error(out + "/timing.csv: write failed");
   }
   std::printf("motl run: %llu revolutions, %llu trajectories (%llu human), samples +%llu -%llu, %u iterations%s, "
               "%.1f s wall\n",
@@ -102,6 +106,7 @@ int cmd_run(int argc, char** argv) {
               static_cast<unsigned long long>(result.negatives_seen), result.final_iteration,
               result.halted ? " (halted)" : "", wall_s);
   if (!result.iterations.empty()) std::fputs(iterations_csv(result).c_str(), stdout);
+  if (!result.iterations.empty()) std::fputs(timing_csv(result).c_str(), stdout);
   return 0;
 }
 

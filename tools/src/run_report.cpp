@@ -36,11 +36,21 @@ bool use_recording_mount(const std::string& recording_dir, const daemon::DaemonC
 }
 
 std::string iterations_csv(const OfflineRunResult& result) {
-  std::string s = "iteration,positives,negatives,wrong_positives,wrong_negatives,stability,training_s,recording_s\n";
+  std::string s = "iteration,positives,negatives,wrong_positives,wrong_negatives,stability,recording_s\n";
   for (const IterationRecord& r : result.iterations) {
     char line[256];
-    std::snprintf(line, sizeof line, "%u,%zu,%zu,%zu,%zu,%.6f,%.3f,%.1f\n", r.iteration, r.positives, r.negatives,
-                  r.wrong_positives, r.wrong_negatives, r.stability, r.training_s, r.recording_s);
+    std::snprintf(line, sizeof line, "%u,%zu,%zu,%zu,%zu,%.6f,%.1f\n", r.iteration, r.positives, r.negatives,
+                  r.wrong_positives, r.wrong_negatives, r.stability, r.recording_s);
+    s += line;
+  }
+  return s;
+}
+
+std::string timing_csv(const OfflineRunResult& result) {
+  std::string s = "iteration,samples,training_s\n";
+  for (const IterationRecord& r : result.iterations) {
+    char line[96];
+    std::snprintf(line, sizeof line, "%u,%zu,%.3f\n", r.iteration, r.positives + r.negatives, r.training_s);
     s += line;
   }
   return s;

@@ -25,7 +25,10 @@ struct ConfigArgs {
 bool use_recording_mount(const std::string& recording_dir, const daemon::DaemonConfig& config,
                          daemon::PerceptionOptions& options);
 
-// iteration,positives,negatives,wrong_positives,wrong_negatives,stability,training_s,recording_s
+// iteration,positives,negatives,wrong_positives,wrong_negatives,stability,recording_s: the same
+// for every deterministic run of the same recording.
 std::string iterations_csv(const OfflineRunResult& result);
+// iteration,samples,training_s: wall-clock training time, which of course varies.
+std::string timing_csv(const OfflineRunResult& result);
 
 }  // namespace motl::tools

@@ -1,0 +1,84 @@
+// `motl run --deterministic` and `motl eval` as users run them: the same recording gives the
+// same models, byte for byte, and the same tables, run after run.
+
+#include <gtest/gtest.h>
+
+#include "process_util.hpp"
+
+namespace {
+
+using namespace motl::test;
+
+class OfflineDeterminismTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::string pattern = (fs::temp_directory_path() / "motl-determinism-XXXXXX").string();
+    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+    render("train", "1", "30");
+    render("test", "2", "10");
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+
+  static void render(const std::string& name, const std::string& seed, const std::string& seconds) {
+    ASSERT_EQ(run({MOTL_TOOL_PATH, "sim", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/atrium.yaml",
+                   "--seed", seed, "--duration", seconds, "--out", (dir_ / name).string(), "--quiet"},
+                  name + "-sim"),
+              0);
+  }
+
+  // Runs a command to completion; its exit code (-1 on timeout or signal).
+  static int run(const std::vector<std::string>& args, const std::string& log) {
+    const pid_t pid = spawn(args, dir_ / (log + ".out"), dir_ / (log + ".err"));
+    const int status = wait_for(pid, std::chrono::seconds(600));
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+  static fs::path dir_;
+};
+
+fs::path OfflineDeterminismTest::dir_;
+
+TEST_F(OfflineDeterminismTest, TwoDeterministicRunsGiveIdenticalModels) {
+  for (const char* out : {"run-a", "run-b"}) {
+    ASSERT_EQ(run({MOTL_TOOL_PATH, "run", "--recording", (dir_ / "train").string(), "--out", (dir_ / out).string(),
+                   "--deterministic", "--quiet", "--set", "learner.batch_positives=100", "--set",
+                   "learner.batch_negatives=100"},
+                  out),
+              0)
+        << read_text(dir_ / (std::string(out) + ".err"));
+  }
+  std::size_t models = 0;
+  for (const auto& entry : fs::directory_iterator(dir_ / "run-a")) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("model-", 0) != 0) continue;
+    ++models;
+    EXPECT_EQ(read_text(entry.path()), read_text(dir_ / "run-b" / name)) << name;
+  }
+  EXPECT_GE(models, 2u);  // at least two iterations in 30 s
+  EXPECT_EQ(read_text(dir_ / "run-a" / "iterations.csv"), read_text(dir_ / "run-b" / "iterations.csv"));
+  EXPECT_EQ(read_text(dir_ / "run-a" / "samples.bin"), read_text(dir_ / "run-b" / "samples.bin"));
+}
+
+TEST_F(OfflineDeterminismTest, TwoEvaluationsGiveIdenticalTables) {
+  for (const char* out : {"eval-a", "eval-b"}) {
+    ASSERT_EQ(run({MOTL_TOOL_PATH, "eval", "--train", (dir_ / "train").string(), "--test", (dir_ / "test").string(),
+                   "--out", (dir_ / out).string(), "--iterations", "2", "--test-frames", "20", "--baseline-samples",
+                   "300", "--quiet", "--set", "learner.batch_positives=100", "--set", "learner.batch_negatives=100"},
+                  out),
+              0)
+        << read_text(dir_ / (std::string(out) + ".err"));
+  }
+  for (const char* file : {"results.csv", "results.md", "pr_online.csv", "pr_offline.csv", "ap.svg", "pr.svg"}) {
+    const std::string a = read_text(dir_ / "eval-a" / file);
+    EXPECT_FALSE(a.empty()) << file;
+    EXPECT_EQ(a, read_text(dir_ / "eval-b" / file)) << file;
+  }
+  // The table has the two online iterations and the offline baseline, with APs in [0, 1].
+  const std::string csv = read_text(dir_ / "eval-a" / "results.csv");
+  EXPECT_NE(csv.find("\nonline,1,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\nonline,2,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\noffline,0,300,300,"), std::string::npos) << csv;
+}
+
+}  // namespace
