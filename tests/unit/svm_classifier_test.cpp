@@ -31,6 +31,24 @@ TEST(SvmClassifierTest, LearnsASeparableToyProblem) {
   EXPECT_EQ(model.iteration(), 1U);
 }
 
+TEST(SvmClassifierTest, DenseFastPathGivesLibsvmsProbabilities) {
+  // Overlapping classes (separation 0.5), so probabilities spread over (0, 1) and the pairwise
+  // coupling's stopping rule matters; queries from a different draw, some far outside.
+  const Model model = train_svm(toy_samples(400, 11, 1, 0.5f), SvmOptions{}, 1);
+  std::vector<Sample> queries = toy_samples(300, 12, 1, 0.5f);
+  const std::vector<Sample> far = toy_samples(20, 13, 1, 8.0f);
+  queries.insert(queries.end(), far.begin(), far.end());
+  double lowest = 1.0, highest = 0.0;
+  for (const Sample& q : queries) {
+    const double fast = model.predict_probability(q.features);
+    EXPECT_NEAR(fast, model.reference_probability(q.features), 1e-9);
+    lowest = std::min(lowest, fast);
+    highest = std::max(highest, fast);
+  }
+  EXPECT_LT(lowest, 0.1);
+  EXPECT_GT(highest, 0.9);
+}
+
 TEST(SvmClassifierTest, HumanProbabilityIsThatOfLabelPlusOneWhicheverSampleComesFirst) {
   const std::vector<Sample> held_out = toy_samples(40, 3);
   for (std::int8_t first : {std::int8_t{-1}, std::int8_t{1}}) {
@@ -69,6 +87,7 @@ TEST(SvmClassifierTest, HumanProbabilityFollowsTheLabelOrderStoredInTheModel) {
   const Model reordered(std::move(swapped));
   for (const Sample& s : toy_samples(40, 6)) {
     EXPECT_NEAR(reordered.predict_probability(s.features), model.predict_probability(s.features), 1e-9);
+    EXPECT_NEAR(reordered.reference_probability(s.features), model.reference_probability(s.features), 1e-9);
     EXPECT_NEAR(reordered.decision_value(s.features), model.decision_value(s.features), 1e-9);
   }
 }

@@ -63,8 +63,11 @@ class Model {
   Model(const Model&) = delete;
   Model& operator=(const Model&) = delete;
 
-  // P(human | x): scales x with the stored ranges, then libsvm's probability of label +1.
+  // P(human | x): scales x with the stored ranges, then libsvm's probability of label +1,
+  // computed with a dense kernel evaluation that gives libsvm's numbers (to rounding).
   double predict_probability(const FeatureVector& x) const;
+  // The same through libsvm's own svm_predict_probability: the oracle of the fast path.
+  double reference_probability(const FeatureVector& x) const;
   // The SVM decision value oriented so that > 0 means human.
   double decision_value(const FeatureVector& x) const;
 
