@@ -63,6 +63,9 @@ if(TARGET motl)
   target_compile_definitions(learning_loop_test PRIVATE
     MOTLD_PATH="$<TARGET_FILE:motld>" MOTL_TOOL_PATH="$<TARGET_FILE:motl>")
   add_dependencies(learning_loop_test motld motl)
+  # Both time real UDP traffic against motld's threads: alone on the machine, a loaded CI box
+  # cannot starve the receiver into kernel drops.
+  set_tests_properties(daemon_replay_test learning_loop_test PROPERTIES RUN_SERIAL TRUE)
   motl_test(NAME offline_determinism_test LABELS integration TIMEOUT 900
             SOURCES integration/offline_determinism_test.cpp)
   target_compile_definitions(offline_determinism_test PRIVATE MOTL_TOOL_PATH="$<TARGET_FILE:motl>")

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -45,8 +44,12 @@ void validate(const ModelData& d) {
 }  // namespace
 
 void init_libsvm(void (*print)(const char*)) {
-  static std::once_flag once;
-  std::call_once(once, [print] { svm_set_print_string_function(print != nullptr ? print : &silent_print); });
+  // A function-local static is initialised exactly once, even with concurrent first calls.
+  static const bool installed = [print] {
+    svm_set_print_string_function(print != nullptr ? print : &silent_print);
+    return true;
+  }();
+  (void)installed;
 }
 
 // The svm_model libsvm predicts with points into this object's own buffers (never freed by

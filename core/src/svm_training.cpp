@@ -3,19 +3,12 @@
 #include <cmath>
 #include <cstdlib>
 #include <memory>
-#include <mutex>
 #include <string>
 
 #include <libsvm/svm.h>
 
 namespace motl {
 namespace {
-
-// Serialises libsvm's global rand() use (see header) across every training in the process.
-std::mutex& libsvm_mutex() {
-  static std::mutex m;
-  return m;
-}
 
 // A scaled training problem. Nodes are one contiguous block that outlives every libsvm call
 // made on it; svm_train's model points into it until train_svm has copied what it needs.
@@ -148,11 +141,8 @@ GridSearchResult grid_search(const std::vector<Sample>& samples, const SvmOption
       const double gamma = std::exp2(lg);
       const svm_parameter param = make_parameter(options, c, gamma, false);
       check_parameter(p, param);
-      {
-        std::lock_guard<std::mutex> lock(libsvm_mutex());
-        std::srand(options.random_seed);
-        svm_cross_validation(&p.problem, &param, g.folds, target.data());
-      }
+      std::srand(options.random_seed);
+      svm_cross_validation(&p.problem, &param, g.folds, target.data());
       std::size_t correct = 0;
       for (std::size_t i = 0; i < samples.size(); ++i) correct += target[i] == p.labels[i] ? 1U : 0U;
       const double accuracy = static_cast<double>(correct) / static_cast<double>(samples.size());
@@ -175,11 +165,8 @@ Model train_svm(const std::vector<Sample>& samples, const SvmOptions& options, s
   const svm_parameter param = make_parameter(options, c, gamma, true);
   check_parameter(p, param);
   std::unique_ptr<svm_model, ModelDeleter> trained;
-  {
-    std::lock_guard<std::mutex> lock(libsvm_mutex());
-    std::srand(options.random_seed);
-    trained.reset(svm_train(&p.problem, &param));
-  }
+  std::srand(options.random_seed);
+  trained.reset(svm_train(&p.problem, &param));
   if (!trained) throw TrainingError("libsvm returned no model");
   // free_sv == 0: destroying `trained` frees libsvm's arrays, not our nodes in `p`.
   return Model(copy_model(*trained, p, c, gamma, iteration));

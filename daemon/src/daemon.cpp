@@ -16,6 +16,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "motl/core/svm_model.hpp"
 #include "motl/daemon/perception_pipeline.hpp"
 #include "motl/daemon/sd_notify.hpp"
 #include "motl/daemon/status_report.hpp"
@@ -83,6 +84,10 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
   ::signal(SIGPIPE, SIG_IGN);
 
   spdlog::info("motld {} starting (pid {})", options.version, static_cast<long>(::getpid()));
+  // libsvm's one global, its print hook, is set once before any thread trains: its chatter goes
+  // to the debug log (libsvm's other global, setlocale in its model I/O, is never reached: MOTL
+  // serialises models itself).
+  init_libsvm([](const char* text) { spdlog::debug("libsvm: {}", text); });
   DaemonInfo info;
   info.version = options.version;
   std::atomic<double> revolution_rate_hz{0.0};

@@ -5,12 +5,13 @@
 //
 // Determinism: with probability = 1, svm_train shuffles with the C library's rand() for its
 // internal 5-fold Platt calibration, and svm_cross_validation shuffles with rand() too. Every
-// libsvm call here runs under one process-wide mutex and is preceded by srand(random_seed), so
-// the same samples and options give the same model, byte for byte. Side effect: rand()'s
-// sequence is reset for the whole process (nothing else in MOTL uses rand()).
+// libsvm call here is preceded by srand(random_seed), so the same samples and options give the
+// same model, byte for byte. Side effect: rand()'s sequence is reset for the whole process
+// (nothing else in MOTL uses rand()).
 //
-// Thread-safety: train_svm and grid_search may be called from any thread; concurrent calls are
-// serialised on the libsvm mutex.
+// Thread-safety: not reentrant, because of that global rand(): train from one thread at a time.
+// MOTL trains only in the learner thread (motld) or synchronously (motl run, motl eval);
+// prediction (Model::predict_probability) is safe from any number of threads meanwhile.
 
 #include <cstdint>
 #include <stdexcept>
