@@ -2,16 +2,10 @@
 
 #include <cmath>
 
+#include "motl/core/splitmix64.hpp"
+
 namespace motl {
 namespace {
-
-// splitmix64 (Steele, Lea, Flood 2014): one 64-bit word of state, so it persists trivially.
-std::uint64_t next_random(std::uint64_t& state) {
-  std::uint64_t z = (state += 0x9E3779B97F4A7C15ULL);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
 
 std::size_t count_label(const std::vector<Sample>& samples, std::int8_t label) {
   std::size_t n = 0;
@@ -51,7 +45,7 @@ AddResult BatchLearner::add(const Sample& sample) {
     store.push_back(sample);
     return AddResult::kStored;
   }
-  const std::uint64_t j = next_random(state_.rng_state) % seen;
+  const std::uint64_t j = splitmix64(state_.rng_state) % seen;
   if (j < capacity) {
     store[static_cast<std::size_t>(j)] = sample;
     return AddResult::kStored;

@@ -5,18 +5,12 @@
 #include <stdexcept>
 
 #include "cluster_truth.hpp"
+#include "motl/core/splitmix64.hpp"
 #include "motl/core/svm_training.hpp"
 
 namespace motl::tools {
 
 namespace {
-
-std::uint64_t splitmix64(std::uint64_t& state) {
-  std::uint64_t z = (state += 0x9E3779B97F4A7C15ULL);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
 
 // Algorithm R over a stream of samples.
 class Reservoir {
