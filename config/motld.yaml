@@ -23,3 +23,76 @@ log:
   # level: info                  # trace, debug, info, warn, error, critical, off
 
 # state_dir: /var/lib/motl       # learned models and samples (systemd StateDirectory=motl)
+
+detection:
+  # sensor_x_m: 0.0              # VLP-16 position on the robot base (base_link on the floor)
+  # sensor_y_m: 0.0
+  # sensor_z_m: 0.8
+  # sensor_roll_deg: 0           # orientation: yaw, then pitch, then roll (fixed axes)
+  # sensor_pitch_deg: 0
+  # sensor_yaw_deg: 0
+  # z_min_m: 0.2                 # height filter, robot frame: ground and ceiling removal
+  # z_max_m: 2.0
+  # min_range_m: 0.4             # nearer points are the robot itself
+  # max_range_m: 40              # the outer ring of the adaptive clustering
+  # tolerance_step_m: 0.1        # ring i clusters with tolerance (i+1)·step
+  # min_cluster_points: 5
+  # max_cluster_points: 30000
+  # min_width_m: 0.2             # human volume filter (robot-frame box)
+  # max_width_m: 1.0
+  # min_depth_m: 0.2
+  # max_depth_m: 1.0
+  # min_height_m: 0.2
+  # max_height_m: 2.0
+  # negatives_per_revolution: 4  # volume-filter negatives handed to the learner
+  # min_negative_points: 10
+  # queue_capacity: 4            # revolutions waiting for the detection thread
+
+tracker:
+  # filter: ukf                  # ukf | ekf
+  # association: optimal         # optimal (Hungarian) | greedy
+  # accel_std_mps2: 1.4          # constant-velocity model noise
+  # std_limit_m: 1.0             # delete a track when var(x) + var(y) > std_limit²
+  # lidar3d_model: polar         # polar (about the robot) | cartesian
+  # lidar3d_noise_x: 0.1         # polar: bearing σ (rad); cartesian: x σ (m)
+  # lidar3d_noise_y: 0.1         # polar: range σ (m); cartesian: y σ (m)
+  # lidar3d_seq_size: 4          # detections to start a track ...
+  # lidar3d_seq_time_s: 0.3      # ... each within this time of the previous
+  # queue_capacity: 16
+
+labels:
+  # mode: 3d-only                # 3d-only | 3d+2d | 3d+rgbd | all
+  # sigma_t: 0.7                 # Eq. 4 threshold on P(Y_T | X_T, D)
+  # probability_clamp: 0.99
+  # motion_veto_probability: 0.3
+  # human_min_path_m: 3.0        # P-expert: moves like a person
+  # human_min_speed_mps: 0.3
+  # human_max_speed_mps: 1.8
+  # human_min_in_range_fraction: 0.5
+  # static_negatives: false      # N-expert negatives from static trajectories
+
+learner:
+  # batch_positives: 300         # one iteration per 300 new positives and 300 new negatives
+  # batch_negatives: 300
+  # max_iterations: 10
+  # max_samples: 6000            # sample store bound, half per class
+  # validation_per_class: 300
+  # halt_on_stability: true
+  # stability_min_growth: 0.005
+  # svm_c: 8
+  # svm_gamma: 0.02
+  # grid_search: false           # cross-validate C and gamma before each training (slow)
+  # queue_capacity: 8192
+  # save_every_samples: 600
+  # idle_priority: true          # train under SCHED_IDLE
+
+odometry:
+  # enabled: false               # receive odometry datagrams; track in the odometry frame
+  # bind_address: 0.0.0.0
+  # port: 2370
+  # queue_capacity: 512
+
+output:
+  # address: ""                  # where track and detection JSON datagrams go; empty = none
+  # port: 7300
+  # detections: true

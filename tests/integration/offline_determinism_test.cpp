@@ -60,6 +60,22 @@ TEST_F(OfflineDeterminismTest, TwoDeterministicRunsGiveIdenticalModels) {
   EXPECT_EQ(read_text(dir_ / "run-a" / "samples.bin"), read_text(dir_ / "run-b" / "samples.bin"));
 }
 
+TEST_F(OfflineDeterminismTest, BackgroundTrainingAlsoLearnsAndSavesItsState) {
+  // Without --deterministic the learner thread trains while detection goes on, as in motld.
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "run", "--recording", (dir_ / "train").string(), "--out",
+                 (dir_ / "run-bg").string(), "--quiet", "--set", "learner.batch_positives=100", "--set",
+                 "learner.batch_negatives=100"},
+                "run-bg"),
+            0)
+      << read_text(dir_ / "run-bg.err");
+  EXPECT_TRUE(fs::exists(dir_ / "run-bg" / "model.bin"));
+  EXPECT_TRUE(fs::exists(dir_ / "run-bg" / "model-1.bin"));
+  EXPECT_TRUE(fs::exists(dir_ / "run-bg" / "samples.bin"));
+  const std::string out = read_text(dir_ / "run-bg.out");
+  EXPECT_NE(out.find(" iterations"), std::string::npos) << out;
+  EXPECT_EQ(out.find(", 0 iterations"), std::string::npos) << out;
+}
+
 TEST_F(OfflineDeterminismTest, TwoEvaluationsGiveIdenticalTables) {
   for (const char* out : {"eval-a", "eval-b"}) {
     ASSERT_EQ(run({MOTL_TOOL_PATH, "eval", "--train", (dir_ / "train").string(), "--test", (dir_ / "test").string(),
