@@ -63,6 +63,9 @@ if(TARGET motl)
   target_compile_definitions(learning_loop_test PRIVATE
     MOTLD_PATH="$<TARGET_FILE:motld>" MOTL_TOOL_PATH="$<TARGET_FILE:motl>")
   add_dependencies(learning_loop_test motld motl)
+  motl_test(NAME motld_fault_test LABELS integration SOURCES integration/motld_fault_test.cpp LIBS motl_drivers)
+  target_compile_definitions(motld_fault_test PRIVATE MOTLD_PATH="$<TARGET_FILE:motld>")
+  add_dependencies(motld_fault_test motld)
   # Both time real UDP traffic against motld's threads: alone on the machine, a loaded CI box
   # cannot starve the receiver into kernel drops.
   set_tests_properties(daemon_replay_test learning_loop_test PROPERTIES RUN_SERIAL TRUE)
