@@ -38,6 +38,7 @@ detection:
   # tolerance_step_m: 0.1        # ring i clusters with tolerance (i+1)·step
   # min_cluster_points: 5
   # max_cluster_points: 30000
+  # merge_ring_splits: false     # join clusters that a ring boundary cut in two
   # min_width_m: 0.2             # human volume filter (robot-frame box)
   # max_width_m: 1.0
   # min_depth_m: 0.2

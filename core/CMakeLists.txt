@@ -6,6 +6,7 @@ add_library(motl_core STATIC
   src/euclidean_clustering.cpp
   src/euclidean_clustering_pcl.cpp
   src/adaptive_clustering.cpp
+  src/ring_merge.cpp
   src/cluster_features.cpp
   src/volume_filter.cpp
   src/detector3d.cpp

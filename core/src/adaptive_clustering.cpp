@@ -71,6 +71,7 @@ void AdaptiveClusterer::cluster(const std::vector<Eigen::Vector3f>& points, Clus
     out.indices.insert(out.indices.end(), unordered_.begin(k), unordered_.end(k));
     out.offsets.push_back(static_cast<std::uint32_t>(out.indices.size()));
   }
+  if (options_.merge_ring_splits) merge_ring_splits(points, out);
 }
 
 }  // namespace motl

@@ -138,6 +138,7 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("tolerance_step_m", d.tolerance_step_m, &check_positive<double>);
     v.field("min_cluster_points", d.min_cluster_points, &check_positive<std::uint32_t>);
     v.field("max_cluster_points", d.max_cluster_points, &check_positive<std::uint32_t>);
+    v.field("merge_ring_splits", d.merge_ring_splits);
     v.field("min_width_m", d.min_width_m, &check_non_negative);
     v.field("max_width_m", d.max_width_m, &check_positive<double>);
     v.field("min_depth_m", d.min_depth_m, &check_non_negative);

@@ -43,6 +43,7 @@ PerceptionOptions perception_options(const DaemonConfig& config) {
   a.tolerance_step_m = static_cast<float>(d.tolerance_step_m);
   a.min_cluster_points = d.min_cluster_points;
   a.max_cluster_points = d.max_cluster_points;
+  a.merge_ring_splits = d.merge_ring_splits;
   VolumeFilterOptions& v = o.detection.detection.volume;
   v.min_width_m = static_cast<float>(d.min_width_m);
   v.max_width_m = static_cast<float>(d.max_width_m);

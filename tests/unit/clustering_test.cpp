@@ -255,6 +255,25 @@ TEST(AdaptiveClusteringTest, AnObjectOnARingBoundaryIsSplitInTwo) {
   EXPECT_EQ(grid, reference);
 }
 
+TEST(AdaptiveClusteringTest, TheOptionalMergeJoinsWhatTheBoundarySplitAndNothingElse) {
+  Cloud cloud;
+  // The same row across the 5 m boundary, plus two objects in rings 1 and 2 a metre apart.
+  for (int k = 0; k <= 20; ++k) cloud.push_back({4.5f + 0.05f * static_cast<float>(k), 0.0f, 0.0f});
+  for (int k = 0; k < 8; ++k) cloud.push_back({0.0f, 4.4f + 0.05f * static_cast<float>(k), 0.0f});   // ring 1
+  for (int k = 0; k < 8; ++k) cloud.push_back({0.0f, 5.75f + 0.05f * static_cast<float>(k), 0.0f});  // ring 2
+  AdaptiveClusteringOptions options;
+  options.merge_ring_splits = true;
+  AdaptiveClusterer merging(options);
+  Clusters merged;
+  merging.cluster(cloud, merged);
+  ASSERT_EQ(sizes(merged), (std::vector<std::size_t>{21, 8, 8}));
+  for (std::size_t i = 1; i < merged.points(0); ++i) EXPECT_LT(merged.begin(0)[i - 1], merged.begin(0)[i]);
+  // Off (the default), the row stays cut, as in the paper's code.
+  Clusters plain;
+  AdaptiveClusterer().cluster(cloud, plain);
+  EXPECT_EQ(sizes(plain), (std::vector<std::size_t>{11, 10, 8, 8}));
+}
+
 TEST(AdaptiveClusteringTest, ClustersOfAllRingsAreInCanonicalOrder) {
   Cloud cloud;
   // Interleave points of three far-apart objects in different rings.

@@ -28,6 +28,11 @@ struct AdaptiveClusteringOptions {
   float tolerance_step_m = 0.1f;       // ring i: (i+1)·step
   std::uint32_t min_cluster_points = 5;
   std::uint32_t max_cluster_points = 30000;
+  // Off by default, as the paper's code: when on, two clusters of adjacent rings whose closest
+  // points are nearer than the outer ring's tolerance are merged into one (a person standing on
+  // a ring boundary is otherwise cut in two; yzrobot/adaptive_clustering's devel branch merges
+  // the same way). Merged clusters larger than max_cluster_points are not merged.
+  bool merge_ring_splits = false;
 };
 
 enum class ClusteringMethod {
@@ -52,6 +57,9 @@ class AdaptiveClusterer {
   const AdaptiveClusteringOptions& options() const { return options_; }
 
  private:
+  // Post-pass of cluster() when options_.merge_ring_splits (ring_merge.cpp).
+  void merge_ring_splits(const std::vector<Eigen::Vector3f>& points, Clusters& clusters) const;
+
   AdaptiveClusteringOptions options_;
   std::vector<float> boundaries_sq_;  // outer boundary of each ring, squared
   EuclideanClusterer clusterer_;

@@ -42,6 +42,7 @@ struct DetectionConfig {
   double min_range_m = 0.4, max_range_m = 40.0;
   double tolerance_step_m = 0.1;               // ring i clusters with (i+1)·step
   std::uint32_t min_cluster_points = 5, max_cluster_points = 30000;
+  bool merge_ring_splits = false;              // join clusters a ring boundary cut in two
   double min_width_m = 0.2, max_width_m = 1.0;  // human volume filter
   double min_depth_m = 0.2, max_depth_m = 1.0;
   double min_height_m = 0.2, max_height_m = 2.0;
