@@ -7,7 +7,7 @@ set -eu
 cd "$(dirname "$0")/.."
 duration="${1:-300}"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build -j"$(nproc)"
+cmake --build build -j"$(nproc)" --target motld motl
 ready="$(mktemp -u)"
 mkdir -p build/demo-state
 build/daemon/motld --config config/motld.yaml --set vlp16.bind_address=127.0.0.1 \
