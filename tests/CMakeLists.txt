@@ -66,9 +66,13 @@ if(TARGET motl)
   motl_test(NAME motld_fault_test LABELS integration SOURCES integration/motld_fault_test.cpp LIBS motl_drivers)
   target_compile_definitions(motld_fault_test PRIVATE MOTLD_PATH="$<TARGET_FILE:motld>")
   add_dependencies(motld_fault_test motld)
-  # Both time real UDP traffic against motld's threads: alone on the machine, a loaded CI box
+  # SOAK_SECONDS (default 30) sets its length: SOAK_SECONDS=3600 ctest -L soak.
+  motl_test(NAME soak_test LABELS soak TIMEOUT 7500 SOURCES integration/soak_test.cpp)
+  target_compile_definitions(soak_test PRIVATE MOTLD_PATH="$<TARGET_FILE:motld>" MOTL_TOOL_PATH="$<TARGET_FILE:motl>")
+  add_dependencies(soak_test motld motl)
+  # These time real UDP traffic against motld's threads: alone on the machine, a loaded CI box
   # cannot starve the receiver into kernel drops.
-  set_tests_properties(daemon_replay_test learning_loop_test PROPERTIES RUN_SERIAL TRUE)
+  set_tests_properties(daemon_replay_test learning_loop_test soak_test PROPERTIES RUN_SERIAL TRUE)
   motl_test(NAME offline_determinism_test LABELS integration TIMEOUT 900
             SOURCES integration/offline_determinism_test.cpp)
   target_compile_definitions(offline_determinism_test PRIVATE MOTL_TOOL_PATH="$<TARGET_FILE:motl>")

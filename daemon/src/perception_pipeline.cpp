@@ -208,6 +208,7 @@ PerceptionSnapshot PerceptionPipeline::snapshot() const {
   s.odometry_received = odometry_received_.load();
   s.odometry_refused = odometry_refused_.load();
   s.odometry_dropped = odometry_dropped_.load();
+  if (odometry_source_) s.odometry_truncated = odometry_source_->stats().truncated;
   s.output_enabled = output_ != nullptr;
   if (output_) s.output = output_->counters();
   s.learner = learner_.stats();
@@ -242,9 +243,10 @@ std::string perception_status_json(const PerceptionSnapshot& s) {
       s.tracker.tracks_lost, s.tracker.out_of_order_frames, s.tracker.duplicate_detections, s.trajectories,
       s.human_trajectories, s.positives, s.samples_dropped, latency_json(s.tracking_latency));
   std::string o = fmt::format(
-      "\"odometry\":{{\"enabled\":{},\"port\":{},\"received\":{},\"refused\":{},\"dropped\":{},\"frames_without_pose\":{}}}",
-      s.odometry_enabled, s.odometry_port, s.odometry_received, s.odometry_refused, s.odometry_dropped,
-      s.tracker.frames_without_pose);
+      "\"odometry\":{{\"enabled\":{},\"port\":{},\"received\":{},\"refused\":{},\"truncated\":{},\"dropped\":{},"
+      "\"frames_without_pose\":{}}}",
+      s.odometry_enabled, s.odometry_port, s.odometry_received, s.odometry_refused, s.odometry_truncated,
+      s.odometry_dropped, s.tracker.frames_without_pose);
   std::string n = fmt::format(
       "\"learner\":{{\"model_iteration\":{},\"iteration\":{},\"positives\":{},\"negatives\":{},\"positives_seen\":{},"
       "\"negatives_seen\":{},\"samples_received\":{},\"samples_dropped\":{},\"samples_rejected\":{},"

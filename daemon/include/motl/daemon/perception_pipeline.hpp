@@ -61,6 +61,7 @@ struct PerceptionSnapshot {
   std::uint16_t odometry_port = 0;
   std::uint64_t odometry_received = 0;
   std::uint64_t odometry_refused = 0;      // malformed datagrams
+  std::uint64_t odometry_truncated = 0;    // larger than any datagram MOTL accepts (MSG_TRUNC)
   std::uint64_t odometry_dropped = 0;      // odometry queue full
   // Output and learner.
   JsonSenderCounters output;
