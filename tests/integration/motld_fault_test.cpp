@@ -17,26 +17,11 @@ namespace {
 
 using namespace motl::test;
 
-void send_to(std::uint16_t port, const void* data, std::size_t size) {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(port);
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::sendto(fd, data, size, 0, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  ::close(fd);
-}
-
 TEST(MotldFaultTest, CountsEveryHostileDatagramAndKeepsRunning) {
-  std::string pattern = (fs::temp_directory_path() / "motl-fault-XXXXXX").string();
-  ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-  const fs::path dir = pattern;
+  const fs::path dir = make_temp_dir("motl-fault");
+  ASSERT_FALSE(dir.empty());
   const fs::path ready = dir / "ready";
-  const pid_t motld = spawn({MOTLD_PATH, "--set", "vlp16.bind_address=127.0.0.1", "--set", "vlp16.port=0", "--set",
-                             "vlp16.position_port=" + std::to_string(free_udp_port()), "--set", "status.port=0",
-                             "--set", "odometry.enabled=true", "--set", "odometry.port=0", "--set",
-                             "state_dir=" + (dir / "state").string(), "--ready-file", ready.string()},
-                            dir / "motld.out", dir / "motld.err");
+  const pid_t motld = spawn(motld_command(MOTLD_PATH, dir, ready), dir / "motld.out", dir / "motld.err");
   ASSERT_GT(motld, 0);
   ASSERT_TRUE(poll_until([&] { return fs::exists(ready); }, std::chrono::seconds(20))) << read_text(dir / "motld.err");
   auto ports = read_key_values(ready);
@@ -50,26 +35,26 @@ TEST(MotldFaultTest, CountsEveryHostileDatagramAndKeepsRunning) {
   for (auto& b : bytes) b = static_cast<std::uint8_t>(rng());
   // 30 random payloads of the data packet's size, 10 of other sizes, 10 too large for a slot,
   // 10 position packets of the wrong size.
-  for (int i = 0; i < 30; ++i) send_to(data_port, bytes.data() + i, 1206);
-  for (int i = 0; i < 10; ++i) send_to(data_port, bytes.data(), static_cast<std::size_t>(1 + i * 97));
-  for (int i = 0; i < 10; ++i) send_to(data_port, bytes.data(), 1400);
-  for (int i = 0; i < 10; ++i) send_to(position_port, bytes.data(), 100);
+  for (int i = 0; i < 30; ++i) send_udp(data_port, bytes.data() + i, 1206);
+  for (int i = 0; i < 10; ++i) send_udp(data_port, bytes.data(), static_cast<std::size_t>(1 + i * 97));
+  for (int i = 0; i < 10; ++i) send_udp(data_port, bytes.data(), 1400);
+  for (int i = 0; i < 10; ++i) send_udp(position_port, bytes.data(), 100);
   // Odometry: 15 malformed (sizes, magic, a NaN pose), 5 good.
-  for (int i = 0; i < 5; ++i) send_to(odometry_port, bytes.data(), 64);
-  for (int i = 0; i < 5; ++i) send_to(odometry_port, bytes.data(), 63);
+  for (int i = 0; i < 5; ++i) send_udp(odometry_port, bytes.data(), 64);
+  for (int i = 0; i < 5; ++i) send_udp(odometry_port, bytes.data(), 63);
   motl::Odometry nan_pose;
   nan_pose.stamp_ns = 1'767'268'800'000'000'000;
   nan_pose.x_m = std::numeric_limits<double>::quiet_NaN();
   for (int i = 0; i < 5; ++i) {
     const auto b = motl::odometry::encode(nan_pose, static_cast<std::uint32_t>(i));
-    send_to(odometry_port, b.data(), b.size());
+    send_udp(odometry_port, b.data(), b.size());
   }
   motl::Odometry good;
   good.stamp_ns = 1'767'268'800'000'000'000;
   for (int i = 0; i < 5; ++i) {
     good.stamp_ns += 20'000'000;
     const auto b = motl::odometry::encode(good, static_cast<std::uint32_t>(100 + i));
-    send_to(odometry_port, b.data(), b.size());
+    send_udp(odometry_port, b.data(), b.size());
   }
 
   std::string status;

@@ -126,4 +126,36 @@ inline std::map<std::string, std::string> read_key_values(const fs::path& path) 
   return values;
 }
 
+// A fresh directory under the system's temporary directory; empty path on failure.
+inline fs::path make_temp_dir(const std::string& prefix) {
+  std::string pattern = (fs::temp_directory_path() / (prefix + "-XXXXXX")).string();
+  return ::mkdtemp(pattern.data()) != nullptr ? fs::path(pattern) : fs::path();
+}
+
+// motld on loopback with every port ephemeral (written to `ready`), odometry on and its state in
+// dir/state; each of `sets` is one more --set KEY=VALUE.
+inline std::vector<std::string> motld_command(const std::string& motld, const fs::path& dir, const fs::path& ready,
+                                              const std::vector<std::string>& sets = {}) {
+  std::vector<std::string> args = {motld, "--set", "vlp16.bind_address=127.0.0.1", "--set", "vlp16.port=0",
+                                   "--set", "vlp16.position_port=" + std::to_string(free_udp_port()), "--set",
+                                   "status.port=0", "--set", "odometry.enabled=true", "--set", "odometry.port=0",
+                                   "--set", "state_dir=" + (dir / "state").string(), "--ready-file", ready.string()};
+  for (const std::string& s : sets) {
+    args.push_back("--set");
+    args.push_back(s);
+  }
+  return args;
+}
+
+// One UDP datagram to 127.0.0.1:port from a fresh socket.
+inline void send_udp(std::uint16_t port, const void* data, std::size_t size) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(port);
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ::sendto(fd, data, size, 0, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  ::close(fd);
+}
+
 }  // namespace motl::test

@@ -27,30 +27,20 @@ long resident_kib(pid_t pid) {
 }
 
 void send_garbage(std::uint16_t port, std::mt19937& rng) {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(port);
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   std::vector<std::uint8_t> bytes(1 + rng() % 1500);
   for (auto& b : bytes) b = static_cast<std::uint8_t>(rng());
-  ::sendto(fd, bytes.data(), bytes.size(), 0, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  ::close(fd);
+  send_udp(port, bytes.data(), bytes.size());
 }
 
 TEST(SoakTest, RunsLiveForAWhileWithoutLossLeaksOrCrashes) {
   const char* env = std::getenv("SOAK_SECONDS");
   const int seconds = env != nullptr ? std::max(10, std::atoi(env)) : 30;
-  std::string pattern = (fs::temp_directory_path() / "motl-soak-XXXXXX").string();
-  ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-  const fs::path dir = pattern;
+  const fs::path dir = make_temp_dir("motl-soak");
+  ASSERT_FALSE(dir.empty());
   const fs::path ready = dir / "ready";
-  const pid_t motld = spawn({MOTLD_PATH, "--set", "vlp16.bind_address=127.0.0.1", "--set", "vlp16.port=0", "--set",
-                             "vlp16.position_port=" + std::to_string(free_udp_port()), "--set", "status.port=0",
-                             "--set", "odometry.enabled=true", "--set", "odometry.port=0", "--set",
-                             "detection.sensor_x_m=0.1", "--set", "detection.sensor_z_m=0.85", "--set",
-                             "learner.batch_positives=100", "--set", "learner.batch_negatives=100", "--set",
-                             "state_dir=" + (dir / "state").string(), "--ready-file", ready.string()},
+  const pid_t motld = spawn(motld_command(MOTLD_PATH, dir, ready,
+                                          {"detection.sensor_x_m=0.1", "detection.sensor_z_m=0.85",
+                                           "learner.batch_positives=100", "learner.batch_negatives=100"}),
                             dir / "motld.out", dir / "motld.err");
   ASSERT_GT(motld, 0);
   ASSERT_TRUE(poll_until([&] { return fs::exists(ready); }, std::chrono::seconds(20))) << read_text(dir / "motld.err");
