@@ -14,6 +14,7 @@ add_library(motl_core STATIC
   src/track_filter.cpp
   src/assignment.cpp
   src/tracker.cpp
+  src/frame_merger.cpp
   src/track_birth.cpp
   src/label_generator.cpp
   src/average_precision.cpp
