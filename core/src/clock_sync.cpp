@@ -1,5 +1,7 @@
 #include "motl/core/clock_sync.hpp"
 
+#include <algorithm>
+
 namespace motl {
 
 std::int64_t CounterUnwrapper::unwrap(std::int64_t counter) {
@@ -16,10 +18,24 @@ TimeNs OffsetEstimator::update(TimeNs sensor_ns, TimeNs host_ns) {
   while (!samples_.empty() && samples_.back().offset_ns >= offset) samples_.pop_back();
   samples_.push_back({sensor_ns, offset});
   while (samples_.front().sensor_ns < sensor_ns - window_ns_) samples_.pop_front();
-  return samples_.front().offset_ns;
+  const TimeNs target = samples_.front().offset_ns;
+  if (!estimate_) {
+    estimate_ = target;
+    estimate_sensor_ns_ = sensor_ns;
+    return *estimate_;
+  }
+  // A reordered sample (older sensor time) moves nothing: no time has passed on the sensor.
+  if (sensor_ns <= estimate_sensor_ns_) return *estimate_;
+  const double elapsed_ns = static_cast<double>(sensor_ns - estimate_sensor_ns_);
+  const auto max_step = static_cast<TimeNs>(elapsed_ns * max_slew_ppm_ * 1e-6);
+  estimate_ = std::clamp(target, *estimate_ - max_step, *estimate_ + max_step);
+  estimate_sensor_ns_ = sensor_ns;
+  return *estimate_;
 }
 
-std::optional<TimeNs> OffsetEstimator::estimate() const {
+std::optional<TimeNs> OffsetEstimator::estimate() const { return estimate_; }
+
+std::optional<TimeNs> OffsetEstimator::target() const {
   if (samples_.empty()) return std::nullopt;
   return samples_.front().offset_ns;
 }

@@ -156,6 +156,48 @@ void check_optional_ipv4_output(const std::string& s) {
   if (!s.empty()) check_ipv4(s);
 }
 
+// serial:DEVICE or tcp:HOST:PORT (the spelling of `motl sim --hokuyo`).
+void check_hokuyo_address(const std::string& s) {
+  if (s.rfind("serial:", 0) == 0) {
+    if (s.size() == 7) throw std::invalid_argument("expected serial:DEVICE, e.g. serial:/dev/ttyACM0");
+    return;
+  }
+  if (s.rfind("tcp:", 0) == 0) {
+    const std::size_t colon = s.rfind(':');
+    if (colon <= 4 || colon + 1 >= s.size()) throw std::invalid_argument("expected tcp:HOST:PORT, e.g. tcp:192.168.0.10:10940");
+    const std::string port = s.substr(colon + 1);
+    if (port.find_first_not_of("0123456789") != std::string::npos || port.size() > 5 || std::stoul(port) == 0 ||
+        std::stoul(port) > 65535)
+      throw std::invalid_argument("the port of tcp:HOST:PORT must be within 1..65535");
+    return;
+  }
+  throw std::invalid_argument("expected serial:DEVICE or tcp:HOST:PORT");
+}
+void check_hokuyo_step(const std::uint32_t& v) {
+  if (v > 1080) throw std::invalid_argument("expected a step within 0..1080 (the UTM-30LX's AMIN..AMAX)");
+}
+void check_hokuyo_cluster(const std::uint32_t& v) {
+  if (v < 1 || v > 99) throw std::invalid_argument("expected 1..99 steps");
+}
+void check_hokuyo_skip(const std::uint32_t& v) {
+  if (v > 9) throw std::invalid_argument("expected 0..9 scans");
+}
+void check_hokuyo_timeout(const double& v) {
+  if (!(v >= 0.05 && v <= 60.0)) throw std::invalid_argument("expected 0.05..60 s");
+}
+void check_hokuyo_backoff(const double& v) {
+  if (!(v >= 0.05 && v <= 3600.0)) throw std::invalid_argument("expected 0.05..3600 s");
+}
+void check_scan_queue(const std::uint32_t& v) {
+  if (v < 2 || v > 4096) throw std::invalid_argument("expected 2..4096 entries");
+}
+void check_connection_threshold(const double& v) {
+  if (!(v > 0.0 && v <= 0.5)) throw std::invalid_argument("expected (0, 0.5] m");
+}
+void check_pair_separation(const double& v) {
+  if (!(v > 0.0 && v <= 3.0)) throw std::invalid_argument("expected (0, 3] m");
+}
+
 void check_non_empty(const std::string& s) {
   if (s.empty()) throw std::invalid_argument("expected a non-empty path");
 }
@@ -257,6 +299,35 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("sender", c.odometry.sender, &check_optional_ipv4);
     v.field("max_future_s", c.odometry.max_future_s, &check_stamp_window);
     v.field("max_past_s", c.odometry.max_past_s, &check_stamp_window);
+  });
+  v.section("hokuyo", [&] {
+    auto& h = c.hokuyo;
+    v.field("enabled", h.enabled);
+    v.field("address", h.address, &check_hokuyo_address);
+    v.field("mount_x_m", h.mount_x_m, &check_offset_m);
+    v.field("mount_y_m", h.mount_y_m, &check_offset_m);
+    v.field("mount_z_m", h.mount_z_m, &check_offset_m);
+    v.field("mount_yaw_deg", h.mount_yaw_deg, &check_angle);
+    v.field("intensity", h.intensity);
+    v.field("first_step", h.first_step, &check_hokuyo_step);
+    v.field("last_step", h.last_step, &check_hokuyo_step);
+    v.field("cluster", h.cluster, &check_hokuyo_cluster);
+    v.field("skip", h.skip, &check_hokuyo_skip);
+    v.field("read_timeout_s", h.read_timeout_s, &check_hokuyo_timeout);
+    v.field("reconnect_min_s", h.reconnect_min_s, &check_hokuyo_timeout);
+    v.field("reconnect_max_s", h.reconnect_max_s, &check_hokuyo_backoff);
+    v.field("queue_capacity", h.queue_capacity, &check_scan_queue);
+  });
+  v.section("legs", [&] {
+    auto& l = c.legs;
+    v.field("model", l.model);
+    v.field("connection_threshold_m", l.connection_threshold_m, &check_connection_threshold);
+    v.field("pair_separation_m", l.pair_separation_m, &check_pair_separation);
+    v.field("min_leg_probability", l.min_leg_probability, &check_fraction);
+    v.field("queue_capacity", l.queue_capacity, &check_scan_queue);
+    v.field("noise_m", l.noise_m, &check_noise);
+    v.field("seq_size", l.seq_size, &check_seq_size);
+    v.field("seq_time_s", l.seq_time_s, &check_seq_time_s);
   });
   v.section("output", [&] {
     v.field("address", c.output.address, &check_optional_ipv4_output);
@@ -546,6 +617,10 @@ DaemonConfig parse_config(const std::string& yaml_text, const std::string& sourc
                 "detection.max_cluster_points");
   require_order(config.labels.human_min_speed_mps, config.labels.human_max_speed_mps, "labels.human_min_speed_mps",
                 "labels.human_max_speed_mps");
+  const HokuyoConfig& h = config.hokuyo;
+  if (h.first_step > h.last_step)
+    throw ConfigError(loader.location("hokuyo.last_step") + ": hokuyo.last_step: must not be before hokuyo.first_step");
+  require_order(h.reconnect_min_s, h.reconnect_max_s + 1e-9, "hokuyo.reconnect_min_s", "hokuyo.reconnect_max_s");
   // Each UDP socket owns its port (no SO_REUSEADDR outside multicast): odometry on a VLP-16 port
   // of an overlapping address would stop startup, so refuse it here.
   const OdometryConfig& o = config.odometry;

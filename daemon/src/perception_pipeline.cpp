@@ -2,6 +2,7 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include <fmt/format.h>
@@ -86,8 +87,15 @@ void PerceptionPipeline::stop() {
 
 void PerceptionPipeline::on_revolution(Revolution&& revolution) {
   revolutions_received_.fetch_add(1, std::memory_order_relaxed);
+  advance_data_clock(revolution.end_ns);
   if (!revolutions_.try_push(std::move(revolution))) revolutions_dropped_.fetch_add(1, std::memory_order_relaxed);
   revolutions_bell_.ring();
+}
+
+void PerceptionPipeline::advance_data_clock(TimeNs stamp_ns) {
+  TimeNs seen = data_clock_ns_.load(std::memory_order_relaxed);
+  while (stamp_ns > seen && !data_clock_ns_.compare_exchange_weak(seen, stamp_ns, std::memory_order_relaxed)) {
+  }
 }
 
 void PerceptionPipeline::detection_loop() {
@@ -131,8 +139,11 @@ void PerceptionPipeline::odometry_loop() {
       odometry_refused_.fetch_add(1, std::memory_order_relaxed);
       continue;
     }
-    // The receive time is the data timeline: motld maps every sensor onto the host clock.
-    const OdometryCheck check = check_odometry(decoded.odometry, datagram.host_stamp_ns, odometry_limits_);
+    // The reference is the data timeline: the receive time, or the sensors' newest data when it
+    // runs ahead of the host clock (a recording replayed faster than real time: the sensor clocks
+    // are mapped with a bounded slew, so their data keep the recorded pace; README "Time").
+    const TimeNs reference_ns = std::max(datagram.host_stamp_ns, data_clock_ns_.load(std::memory_order_relaxed));
+    const OdometryCheck check = check_odometry(decoded.odometry, reference_ns, odometry_limits_);
     if (check != OdometryCheck::kOk) {
       const std::uint64_t n = odometry_checks_[static_cast<std::size_t>(check)].fetch_add(1) + 1;
       if ((n & (n - 1)) == 0)  // 1st, 2nd, 4th, 8th...: a flood cannot flood the log

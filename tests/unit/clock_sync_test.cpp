@@ -49,5 +49,38 @@ TEST(OffsetEstimatorTest, TakesTheMinimumDelayAndFollowsDrift) {
   EXPECT_NEAR(static_cast<double>(last), static_cast<double>(1'000'000 + final_drift), 150'000);
 }
 
+TEST(OffsetEstimatorTest, KeepsSensorIntervalsWhenTheDataArriveTenTimesFast) {
+  // A recording replayed at 10x: 60 s of sensor time arrive in 6 s of host time.
+  OffsetEstimator e(10 * kNsPerS);
+  const TimeNs host0 = 1'000 * kNsPerS;
+  TimeNs first_stamp = 0, last_stamp = 0;
+  for (int i = 0; i <= 6000; ++i) {
+    const TimeNs sensor = i * 10 * kNsPerMs;
+    const TimeNs host = host0 + sensor / 10 + 2 * kNsPerMs;
+    const TimeNs stamp = sensor + e.update(sensor, host);
+    if (i == 0) first_stamp = stamp;
+    last_stamp = stamp;
+  }
+  // Stamps span the 60 s of sensor time (stretched by at most the slew, 200 ppm), not the 6 s
+  // of arrival.
+  const double span_s = static_cast<double>(last_stamp - first_stamp) / 1e9;
+  EXPECT_NEAR(span_s, 60.0, 60.0 * OffsetEstimator::kDefaultMaxSlewPpm * 1e-6 + 1e-6);
+  EXPECT_LT(span_s, 60.0);  // the slew did pull towards the arrival pace
+  // The target (what a plain minimum would use) followed the arrival pace.
+  EXPECT_LT(*e.target(), *e.estimate() - 50 * kNsPerS);
+}
+
+TEST(OffsetEstimatorTest, ConvergesToASmallerDelayAtTheSlewRate) {
+  OffsetEstimator e(1 * kNsPerS, 100.0);
+  e.update(0, 50 * kNsPerMs);  // the first sample came late: 50 ms
+  TimeNs last = 0;
+  for (int i = 1; i <= 1000; ++i) last = e.update(i * 10 * kNsPerMs, i * 10 * kNsPerMs + kNsPerMs);
+  // 10 s at 100 ppm: at most 1 ms closer.
+  EXPECT_NEAR(static_cast<double>(last), 49.0 * 1e6, 1e4);
+  e.reset();
+  EXPECT_FALSE(e.estimate().has_value());
+  EXPECT_EQ(e.update(20 * kNsPerS, 20 * kNsPerS + kNsPerMs), kNsPerMs);  // a reset takes the next sample as is
+}
+
 }  // namespace
 }  // namespace motl

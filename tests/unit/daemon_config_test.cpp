@@ -27,6 +27,27 @@ std::string read_file(const std::string& path) {
   return s.str();
 }
 
+TEST(DaemonConfigTest, HokuyoAddressesAndScanParametersAreChecked) {
+  const DaemonConfig c = parse_config("hokuyo:\n  enabled: true\n  address: tcp:192.168.0.10:10940\n", "t.yaml");
+  EXPECT_TRUE(c.hokuyo.enabled);
+  EXPECT_EQ(c.hokuyo.address, "tcp:192.168.0.10:10940");
+  EXPECT_EQ(parse_config("", "t.yaml").hokuyo.address, "serial:/dev/ttyACM0");
+  EXPECT_NE(error_of([] { parse_config("hokuyo:\n  address: /dev/ttyACM0\n", "t.yaml"); }).find("hokuyo.address"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("hokuyo:\n  address: tcp:host:0\n", "t.yaml"); }).find("1..65535"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("hokuyo:\n  address: tcp::10940\n", "t.yaml"); }).find("tcp:HOST:PORT"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("hokuyo:\n  last_step: 1081\n", "t.yaml"); }).find("hokuyo.last_step"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("hokuyo:\n  first_step: 600\n  last_step: 500\n", "t.yaml"); })
+                .find("must not be before hokuyo.first_step"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("hokuyo:\n  skip: 10\n", "t.yaml"); }).find("hokuyo.skip"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("legs:\n  pair_separation_m: 0\n", "t.yaml"); }).find("legs.pair_separation_m"),
+            std::string::npos);
+}
+
 TEST(DaemonConfigTest, EmptyInputGivesTheDefaults) {
   const DaemonConfig c = parse_config("", "test.yaml");
   EXPECT_EQ(c.vlp16.bind_address, "0.0.0.0");
@@ -93,9 +114,9 @@ TEST(DaemonConfigTest, UnknownKeyErrorNamesTheKeyPathAndLine) {
 }
 
 TEST(DaemonConfigTest, UnknownTopLevelSectionIsRejected) {
-  const std::string e = error_of([] { parse_config("\n\nhokuyo:\n  port: 1\n", "motld.yaml"); });
+  const std::string e = error_of([] { parse_config("\n\nkinect:\n  port: 1\n", "motld.yaml"); });
   EXPECT_NE(e.find("motld.yaml:3:1"), std::string::npos) << e;
-  EXPECT_NE(e.find("unknown key 'hokuyo'"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key 'kinect'"), std::string::npos) << e;
 }
 
 TEST(DaemonConfigTest, BadValueTypeErrorNamesTheKeyLineAndValue) {

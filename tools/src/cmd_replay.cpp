@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -200,13 +201,21 @@ int cmd_replay(int argc, char** argv) {
   }
   std::size_t next_odometry = 0;
   std::uint32_t odometry_sequence = 0;
+  std::optional<TimeNs> odometry_shift_ns;  // realtime at the first send - its recording time
   // Odometry recorded up to `until_ns` goes out before the datagram of that time.
   auto send_odometry_until = [&](TimeNs until_ns) {
     for (; next_odometry < odometry.size() && odometry[next_odometry].stamp_ns <= until_ns; ++next_odometry) {
       Odometry o = odometry[next_odometry];
-      timespec now{};
-      clock_gettime(CLOCK_REALTIME, &now);
-      o.stamp_ns = static_cast<TimeNs>(now.tv_sec) * kNsPerS + now.tv_nsec;
+      // On the recording's own timeline, moved to the replay's start: the timeline motld puts the
+      // sensors' data on (their clocks are mapped with a bounded slew, README "Time"), so at any
+      // --speed the poses line up with the scans they were recorded with. At --speed 1 this is the
+      // time of sending.
+      if (!odometry_shift_ns) {
+        timespec now{};
+        clock_gettime(CLOCK_REALTIME, &now);
+        odometry_shift_ns = static_cast<TimeNs>(now.tv_sec) * kNsPerS + now.tv_nsec - until_ns;
+      }
+      o.stamp_ns += *odometry_shift_ns;
       const auto bytes = odometry::encode(o, odometry_sequence++);
       address->sin_port = htons(static_cast<std::uint16_t>(args.odom_port));
       if (::sendto(destination.fd, bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&destination.address),

@@ -24,16 +24,33 @@ class CounterUnwrapper {
   std::int64_t wraps_ = 0;
 };
 
-// Estimates offset = host - sensor from (sensor, host) pairs. Transport delay only ever adds to
-// the host time, so the estimate is the minimum over a sliding window; the window lets it follow
-// drift between the two clocks.
+// Estimates offset = host - sensor from (sensor, host) pairs, so that sensor + offset puts the
+// data on the host timeline (ARCHITECTURE.md "Time").
+//
+// Transport delay only ever adds to the host time, so the target is the minimum over a sliding
+// window of sensor time. The estimate moves towards that target by at most `max_slew_ppm` of the
+// sensor time elapsed (both ways): it follows a real clock's drift (tens of ppm) but never bends
+// the data's own intervals. That is what keeps a recording replayed at 10x real time at its
+// recorded speeds: the host then sees the sensor clock run 10 times fast, the target offset falls
+// by 0.9 s every second, and a plain minimum would stamp the data with the arrival pace. With the
+// slew limit the stamps keep sensor-time intervals (stretched by at most max_slew_ppm) and run
+// ahead of the host clock for as long as the replay lasts. The price: a step of the host clock
+// (an NTP step) is absorbed only at the slew rate; a step of the *sensor* clock (reboot) is the
+// driver's to detect, which then calls reset().
 class OffsetEstimator {
  public:
-  explicit OffsetEstimator(TimeNs window_ns = 10 * kNsPerS) : window_ns_(window_ns) {}
+  static constexpr double kDefaultMaxSlewPpm = 200.0;
+  explicit OffsetEstimator(TimeNs window_ns = 10 * kNsPerS, double max_slew_ppm = kDefaultMaxSlewPpm)
+      : window_ns_(window_ns), max_slew_ppm_(max_slew_ppm) {}
   // Adds a pair and returns the current estimate.
   TimeNs update(TimeNs sensor_ns, TimeNs host_ns);
   std::optional<TimeNs> estimate() const;
-  void reset() { samples_.clear(); }
+  // The windowed minimum the estimate moves towards (host - sensor of the least-delayed sample).
+  std::optional<TimeNs> target() const;
+  void reset() {
+    samples_.clear();
+    estimate_.reset();
+  }
 
  private:
   struct Sample {
@@ -41,7 +58,10 @@ class OffsetEstimator {
     TimeNs offset_ns;
   };
   TimeNs window_ns_;
+  double max_slew_ppm_;
   std::deque<Sample> samples_;  // monotonic queue: offsets increase from front to back
+  std::optional<TimeNs> estimate_;
+  TimeNs estimate_sensor_ns_ = 0;  // sensor time of the last update of estimate_
 };
 
 // Places `us_past_hour` in the hour of `host_ns` that puts it closest to it (at most 30 minutes

@@ -104,6 +104,33 @@ struct OdometryConfig {
   double max_past_s = 10.0;                    // stamps this far before it: refused
 };
 
+// The Hokuyo UTM-30LX over SCIP 2.0 (README "Hokuyo"). The mount is the sensor's pose on the
+// robot base (the scan plane is taken as horizontal).
+struct HokuyoConfig {
+  bool enabled = false;
+  std::string address = "serial:/dev/ttyACM0";  // serial:DEVICE | tcp:HOST:PORT (UTM-30LX-EW: tcp:192.168.0.10:10940)
+  double mount_x_m = 0.0, mount_y_m = 0.0, mount_z_m = 0.3, mount_yaw_deg = 0.0;
+  bool intensity = false;                      // ME (distance + intensity) instead of MD
+  std::uint32_t first_step = 0, last_step = 1080;
+  std::uint32_t cluster = 1;                   // adjacent steps merged by the sensor
+  std::uint32_t skip = 0;                      // scans skipped between two sent (0..9)
+  double read_timeout_s = 0.5;                 // no scan this long: reconnect (20 scan periods)
+  double reconnect_min_s = 0.5, reconnect_max_s = 30.0;  // back-off, doubling
+  std::uint32_t queue_capacity = 64;           // scans waiting for leg detection
+};
+
+// The 2D leg detector (LegDetectorOptions): a pre-trained classifier, the teacher of 3d+2d.
+struct LegsConfig {
+  std::string model;                           // empty = the model installed with MOTL
+  double connection_threshold_m = 0.06;        // segmentation jump distance
+  double pair_separation_m = 1.0;              // legs of one person at most this far apart
+  double min_leg_probability = 0.5;            // segments below are not legs
+  std::uint32_t queue_capacity = 64;           // leg frames waiting for the tracker
+  double noise_m = 0.2;                        // tracker: Cartesian observation noise
+  std::uint32_t seq_size = 5;                  // tracker: detections that start a track
+  double seq_time_s = 0.2;
+};
+
 // Track and detection JSON datagrams (README "Output").
 struct OutputConfig {
   std::string address;                         // empty = no output
@@ -120,6 +147,8 @@ struct DaemonConfig {
   LabelsConfig labels;
   LearnerConfig learner;
   OdometryConfig odometry;
+  HokuyoConfig hokuyo;
+  LegsConfig legs;
   OutputConfig output;
   std::string state_dir = "/var/lib/motl";  // learned models and samples (next issues)
 };

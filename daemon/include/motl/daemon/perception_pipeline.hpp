@@ -105,6 +105,8 @@ class PerceptionPipeline {
   };
   void detection_loop();
   void odometry_loop();
+  // Raises data_clock_ns_ to `stamp_ns` (any thread).
+  void advance_data_clock(TimeNs stamp_ns);
   void tracker_loop();
 
   PerceptionOptions options_;
@@ -129,6 +131,8 @@ class PerceptionPipeline {
   std::array<std::atomic<std::uint64_t>, kOdometryCheckCount> odometry_checks_{};  // by OdometryCheck
   OdometryLimits odometry_limits_;
   std::atomic<std::int64_t> detection_heartbeat_ns_{0}, tracker_heartbeat_ns_{0};
+  // The newest sensor-data stamp (revolution ends, scans): the data timeline's "now".
+  std::atomic<TimeNs> data_clock_ns_{0};
   LatencyRecorder detection_latency_, revolution_age_, tracking_latency_;
 
   mutable std::mutex snapshot_mutex_;  // guards the two published parts below; held only to copy
