@@ -12,6 +12,10 @@ add_library(motl_drivers STATIC
   src/odometry_codec.cpp
   src/scip_codec.cpp
   src/scip_reply_parser.cpp
+  src/scip_encoder.cpp
+  src/scip_recording.cpp
+  src/hokuyo_stream.cpp
+  src/hokuyo_client.cpp
 )
 target_include_directories(motl_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(motl_drivers PUBLIC motl_core PRIVATE PkgConfig::PCAP Boost::boost Threads::Threads)

@@ -10,6 +10,10 @@ add_library(motl_sim STATIC
   sim/src/population.cpp
   sim/src/ray_caster.cpp
   sim/src/vlp16_renderer.cpp
+  sim/src/utm30lx_renderer.cpp
+  sim/src/hokuyo_truth.cpp
+  sim/src/scip_server.cpp
+  sim/src/scip_transport.cpp
   sim/src/hits_file.cpp
   sim/src/truth.cpp
   sim/src/recording.cpp
@@ -19,12 +23,13 @@ add_library(motl_sim STATIC
 target_compile_definitions(motl_sim PRIVATE MOTL_VERSION="${PROJECT_VERSION}")
 target_include_directories(motl_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sim/include)
 target_link_libraries(motl_sim PUBLIC motl_core motl_drivers PRIVATE yaml-cpp)
+target_link_libraries(motl_sim PRIVATE Boost::boost Threads::Threads)
 motl_warnings(motl_sim)
 
 # Ground-truth-labelled revolutions (recordings or in-memory renders) for eval, run and bench.
 add_library(motl_tools_common STATIC src/labelled_revolutions.cpp src/cluster_truth.cpp src/svg_plot.cpp
   src/offline_run.cpp src/run_report.cpp src/evaluation.cpp
-  src/scene_mount.cpp)
+  src/scene_mount.cpp src/recorded_scans.cpp)
 target_include_directories(motl_tools_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(motl_tools_common PUBLIC motl_sim motl_drivers motl_daemon)
 target_compile_definitions(motl_tools_common PRIVATE

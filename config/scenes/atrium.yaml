@@ -135,3 +135,10 @@ vlp16:
   return_mode: strongest
   range_noise_m: 0.03
   dropout_probability: 0.005
+
+hokuyo:                                   # UTM-30LX at shin height on the robot's front
+  enabled: true
+  mount: {x_m: 0.25, y_m: 0.0, z_m: 0.30, yaw_deg: 0}
+  range_noise_m: 0.01
+  dropout_probability: 0.002
+  intensity_noise: 40

@@ -28,7 +28,10 @@ TimeNs OffsetEstimator::update(TimeNs sensor_ns, TimeNs host_ns) {
   if (sensor_ns <= estimate_sensor_ns_) return *estimate_;
   const double elapsed_ns = static_cast<double>(sensor_ns - estimate_sensor_ns_);
   const auto max_step = static_cast<TimeNs>(elapsed_ns * max_slew_ppm_ * 1e-6);
-  estimate_ = std::clamp(target, *estimate_ - max_step, *estimate_ + max_step);
+  // Falling beyond the slew spends the settling budget first (a late first sample).
+  const TimeNs free_fall = std::clamp(*estimate_ - max_step - target, TimeNs{0}, settle_left_ns_);
+  settle_left_ns_ -= free_fall;
+  estimate_ = std::clamp(target, *estimate_ - max_step - free_fall, *estimate_ + max_step);
   estimate_sensor_ns_ = sensor_ns;
   return *estimate_;
 }

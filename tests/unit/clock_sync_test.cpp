@@ -54,11 +54,11 @@ TEST(OffsetEstimatorTest, KeepsSensorIntervalsWhenTheDataArriveTenTimesFast) {
   OffsetEstimator e(10 * kNsPerS);
   const TimeNs host0 = 1'000 * kNsPerS;
   TimeNs first_stamp = 0, last_stamp = 0;
-  for (int i = 0; i <= 6000; ++i) {
+  for (int i = 0; i <= 6100; ++i) {
     const TimeNs sensor = i * 10 * kNsPerMs;
     const TimeNs host = host0 + sensor / 10 + 2 * kNsPerMs;
     const TimeNs stamp = sensor + e.update(sensor, host);
-    if (i == 0) first_stamp = stamp;
+    if (i == 100) first_stamp = stamp;  // after the settling budget (50 ms) is spent
     last_stamp = stamp;
   }
   // Stamps span the 60 s of sensor time (stretched by at most the slew, 200 ppm), not the 6 s
@@ -70,13 +70,15 @@ TEST(OffsetEstimatorTest, KeepsSensorIntervalsWhenTheDataArriveTenTimesFast) {
   EXPECT_LT(*e.target(), *e.estimate() - 50 * kNsPerS);
 }
 
-TEST(OffsetEstimatorTest, ConvergesToASmallerDelayAtTheSlewRate) {
-  OffsetEstimator e(1 * kNsPerS, 100.0);
+TEST(OffsetEstimatorTest, ALateFirstSampleSettlesAtOnceThenTheSlewRateHolds) {
+  OffsetEstimator e(1 * kNsPerS, 100.0, 20 * kNsPerMs);
   e.update(0, 50 * kNsPerMs);  // the first sample came late: 50 ms
+  // The settling budget (20 ms here) is spent at once.
+  EXPECT_EQ(e.update(10 * kNsPerMs, 11 * kNsPerMs), 30 * kNsPerMs - 1000);
   TimeNs last = 0;
-  for (int i = 1; i <= 1000; ++i) last = e.update(i * 10 * kNsPerMs, i * 10 * kNsPerMs + kNsPerMs);
-  // 10 s at 100 ppm: at most 1 ms closer.
-  EXPECT_NEAR(static_cast<double>(last), 49.0 * 1e6, 1e4);
+  for (int i = 2; i <= 1000; ++i) last = e.update(i * 10 * kNsPerMs, i * 10 * kNsPerMs + kNsPerMs);
+  // Then 10 s at 100 ppm: 1 ms closer.
+  EXPECT_NEAR(static_cast<double>(last), 29.0 * 1e6, 1e4);
   e.reset();
   EXPECT_FALSE(e.estimate().has_value());
   EXPECT_EQ(e.update(20 * kNsPerS, 20 * kNsPerS + kNsPerMs), kNsPerMs);  // a reset takes the next sample as is

@@ -295,6 +295,7 @@ TEST(RecordingTest, TruthHitCountsEqualHitsFile) {
   std::string line;
   int revolutions = 0;
   while (std::getline(tj, line)) {
+    if (line.rfind("{\"revolution\":", 0) != 0) continue;  // Hokuyo scan lines
     ++revolutions;
     std::size_t at = 0;
     while ((at = line.find("{\"id\":", at)) != std::string::npos) {

@@ -14,15 +14,22 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
 #include "commands.hpp"
 #include "motl/drivers/odometry_codec.hpp"
+#include "motl/drivers/scip_codec.hpp"
+#include "motl/drivers/scip_recording.hpp"
+#include "motl/sim/scip_server.hpp"
+#include "motl/sim/scip_transport.hpp"
 #include "motl/drivers/pcap_source.hpp"
 #include "motl/drivers/vlp16_wire.hpp"
 #include "offline_run.hpp"
@@ -32,7 +39,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: motl replay FILE.pcap|DIR --to HOST:PORT [--speed X] [--max-gap SECONDS] [--position-port PORT]\n"
-    "                   [--odom-port PORT]\n"
+    "                   [--odom-port PORT] [--hokuyo tcp:HOST:PORT|pty:PATH]\n"
     "\n"
     "Sends the UDP datagrams of a pcap (DIR means DIR/vlp16.pcap, a `motl sim` recording) to HOST,\n"
     "at the recorded pace: record times relative to the first record, divided by X, on a monotonic\n"
@@ -50,8 +57,13 @@ constexpr const char* kUsage =
     "  --position-port PORT  destination of position packets (default PORT + 5940, which is\n"
     "                        8308 when PORT is 2368)\n"
     "  --odom-port PORT      also send DIR/odom.csv as odometry datagrams (README \"Odometry\n"
-    "                        input\") to this port, interleaved by time and stamped with this host's\n"
-    "                        clock at sending, as a robot base would\n"
+    "                        input\") to this port, interleaved by time and stamped on the\n"
+    "                        recorded timeline moved to the replay's start (README \"Time\")\n"
+    "  --hokuyo ADDRESS      also serve DIR/hokuyo.scip as a live UTM-30LX over SCIP 2.0, a\n"
+    "                        sweep every 25 ms / X: tcp:HOST:PORT (as a UTM-30LX-EW) or pty:PATH\n"
+    "                        (a pseudo-terminal linked at PATH, as /dev/ttyACM0); the client's\n"
+    "                        handshake is answered as the sensor would, scans carry their\n"
+    "                        recorded timestamps\n"
     "  --quiet               no progress lines on stderr\n"
     "  -h, --help            print this help\n"
     "\n"
@@ -67,6 +79,7 @@ struct ReplayArgs {
   int data_port = 0;
   int position_port = -1;  // -1: data_port + kPositionPortOffset
   int odom_port = 0;       // 0: no odometry
+  std::string hokuyo;      // empty: no SCIP server
   double speed = 1.0;
   double max_gap_s = kDefaultMaxGapS;
   bool quiet = false;
@@ -114,6 +127,10 @@ ReplayArgs parse(int argc, char** argv, bool& help) {
       a.position_port = parse_port(value(), "--position-port");
     } else if (arg == "--odom-port") {
       a.odom_port = parse_port(value(), "--odom-port");
+    } else if (arg == "--hokuyo") {
+      a.hokuyo = value();
+      if (a.hokuyo.rfind("tcp:", 0) != 0 && a.hokuyo.rfind("pty:", 0) != 0)
+        throw std::invalid_argument("--hokuyo expects tcp:HOST:PORT or pty:PATH, got '" + a.hokuyo + "'");
     } else if (arg == "--quiet") {
       a.quiet = true;
     } else if (!arg.empty() && arg[0] == '-') {
@@ -125,6 +142,8 @@ ReplayArgs parse(int argc, char** argv, bool& help) {
     }
   }
   if (a.input.empty()) throw std::invalid_argument("no recording given");
+  if (!a.hokuyo.empty() && a.speed == 0.0)
+    throw std::invalid_argument("--hokuyo needs a pace: a sensor cannot sweep as fast as possible (--speed > 0)");
   if (a.host.empty()) throw std::invalid_argument("--to HOST:PORT is required");
   if (a.position_port < 0) {
     a.position_port = a.data_port + kPositionPortOffset;
@@ -164,6 +183,56 @@ void open_destination(const std::string& host, Destination& d) {
   if (d.fd < 0) throw std::runtime_error(std::string("cannot open a UDP socket: ") + std::strerror(errno));
 }
 
+// The recorded scans of DIR/hokuyo.scip, one per sweep, as the simulated sensor's source: each
+// recorded scan reply is decoded and served again with its own timestamp. After the last one the
+// sensor sees nothing (every step "no object"), its clock running on.
+class RecordedScanSource final : public sim::ScanSource {
+ public:
+  explicit RecordedScanSource(const std::string& path) : reader_(path) {}
+  void next_scan(sim::SourceScan& out) override {
+    while (ready_.empty() && !done_) {
+      TimeNs host_ns = 0;
+      if (!reader_.next(host_ns, chunk_)) {
+        done_ = true;
+        if (!reader_.error().empty()) std::fprintf(stderr, "motl replay: %s\n", reader_.error().c_str());
+        break;
+      }
+      std::string_view bytes(chunk_);
+      while (parser_.parse(bytes, reply_)) {
+        if (reply_.kind != scip::ReplyKind::kScan || reply_.scan.distance_mm.size() != kSteps) continue;
+        sim::SourceScan scan;
+        scan.timestamp_ms = reply_.timestamp_ms;
+        scan.distance_mm = reply_.scan.distance_mm;
+        scan.intensity = reply_.scan.intensity;
+        ready_.push_back(std::move(scan));
+      }
+    }
+    if (!ready_.empty()) {
+      out = std::move(ready_.front());
+      ready_.pop_front();
+      last_ms_ = out.timestamp_ms;
+      ++served_;
+      return;
+    }
+    last_ms_ = (last_ms_ + 25) % static_cast<std::uint32_t>(scip::kTimestampModulusMs);
+    out.timestamp_ms = last_ms_;
+    out.distance_mm.assign(kSteps, 1);  // UTM-30LX error code 1: no object in range
+    out.intensity.clear();
+  }
+  std::uint64_t served() const { return served_; }
+
+ private:
+  static constexpr std::size_t kSteps = scip::utm30lx::kLastStep - scip::utm30lx::kFirstStep + 1;
+  ScipRecordingReader reader_;
+  scip::ReplyParser parser_;
+  scip::Reply reply_;
+  std::string chunk_;
+  std::deque<sim::SourceScan> ready_;
+  bool done_ = false;
+  std::uint32_t last_ms_ = 0;
+  std::uint64_t served_ = 0;
+};
+
 }  // namespace
 
 int cmd_replay(int argc, char** argv) {
@@ -198,6 +267,28 @@ int cmd_replay(int argc, char** argv) {
     if (dir.empty()) throw std::runtime_error("--odom-port needs a recording directory with odom.csv");
     odometry = read_odometry_csv(dir + "/odom.csv");
     if (odometry.empty()) throw std::runtime_error(dir + "/odom.csv: missing or empty");
+  }
+  // The Hokuyo, served from its own thread at the sensor's sweep pace / speed.
+  std::unique_ptr<RecordedScanSource> scan_source;
+  std::unique_ptr<sim::ScipServer> hokuyo;
+  if (!args.hokuyo.empty()) {
+    struct stat st{};
+    const bool is_dir = ::stat(args.input.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+    const std::string scip_file = args.input + "/hokuyo.scip";
+    if (!is_dir || ::stat(scip_file.c_str(), &st) != 0)
+      throw std::runtime_error("--hokuyo needs a recording directory with hokuyo.scip");
+    scan_source = std::make_unique<RecordedScanSource>(scip_file);
+    sim::ScipServerOptions server;
+    server.address = args.hokuyo;
+    server.sweep_period_ns = static_cast<TimeNs>(static_cast<double>(scip::utm30lx::kScanPeriodNs) / args.speed);
+    hokuyo = std::make_unique<sim::ScipServer>(*scan_source, server);
+    if (!args.quiet) {
+      if (hokuyo->port() != 0)
+        std::fprintf(stderr, "motl replay: Hokuyo UTM-30LX on tcp port %u\n", static_cast<unsigned>(hokuyo->port()));
+      else
+        std::fprintf(stderr, "motl replay: Hokuyo UTM-30LX on %s\n", hokuyo->device_path().c_str());
+    }
+    hokuyo->start();
   }
   std::size_t next_odometry = 0;
   std::uint32_t odometry_sequence = 0;
@@ -287,6 +378,13 @@ int cmd_replay(int argc, char** argv) {
   }
   const SourceStats stats = source.stats();
   const double elapsed_s = std::chrono::duration<double>(Clock::now() - started).count();
+  if (hokuyo) {
+    const sim::ScipServerCounters c = hokuyo->counters();
+    hokuyo->stop();
+    std::printf("served %llu recorded Hokuyo scans (%llu scan replies sent)\n",
+                static_cast<unsigned long long>(scan_source->served()),
+                static_cast<unsigned long long>(c.responder.scans_sent));
+  }
   std::printf("sent %llu datagrams (data %llu, position %llu, other %llu, odometry %llu) in %.2f s\n",
               static_cast<unsigned long long>(data + position + other), static_cast<unsigned long long>(data),
               static_cast<unsigned long long>(position), static_cast<unsigned long long>(other),

@@ -18,7 +18,10 @@
 #include "motl/sim/odometry_sim.hpp"
 #include "motl/sim/recording.hpp"
 #include "motl/sim/scene.hpp"
+#include "motl/sim/scip_server.hpp"
+#include "motl/sim/scip_transport.hpp"
 #include "motl/sim/udp_sender.hpp"
+#include "motl/sim/utm30lx_renderer.hpp"
 #include "motl/sim/vlp16_renderer.hpp"
 #include "motl/sim/world.hpp"
 
@@ -28,9 +31,10 @@ namespace {
 constexpr const char* kUsage = R"(usage: motl sim --scene FILE [--out DIR] [--live HOST:PORT] [options]
 
 Renders a scene (config/scenes/*.yaml) as a VLP-16 would see it from the robot, and writes a
-recording directory (vlp16.pcap, vlp16_hits.bin, truth.jsonl, odom.csv, manifest.yaml, scene.yaml)
-and/or sends the datagrams live (VLP-16 data and position packets, and 50 Hz odometry
-datagrams). The same scene, seed and options give the same bytes.
+recording directory (vlp16.pcap, vlp16_hits.bin, truth.jsonl, odom.csv, manifest.yaml, scene.yaml,
+and hokuyo.scip, hokuyo_hits.bin when the scene's Hokuyo UTM-30LX is enabled) and/or sends the
+datagrams live (VLP-16 data and position packets, and 50 Hz odometry datagrams). The same
+scene, seed and options give the same bytes.
 
   --scene FILE          scene file (required)
   --seed N              seed for people, bodies and sensor noise (default 1)
@@ -39,6 +43,12 @@ datagrams). The same scene, seed and options give the same bytes.
   --live HOST:PORT      send data packets to HOST:PORT at real-time pace
   --position-port PORT  position packets' port in live mode (default 8308)
   --odom-port PORT      odometry datagrams' port in live mode (default 2370; 0 = none)
+  --hokuyo ADDRESS      also serve the scene's Hokuyo UTM-30LX over SCIP 2.0 while rendering
+                        live: tcp:HOST:PORT (as a UTM-30LX-EW) or pty:PATH (a pseudo-terminal
+                        whose slave is linked at PATH, as the UTM-30LX's /dev/ttyACM0)
+  --hokuyo-fault F=N    inject a sensor fault (repeatable): garble=N or bad-sum=N (every Nth
+                        scan), stall=N (after N scans, 2 s without data), disconnect=N,
+                        malfunction=N (after N scans)
   --speed X             live pace: X times real time (default 1; 0 = as fast as possible)
   --start UTC           sensor time at the start, e.g. 2026-01-01T12:00:00Z (the default)
   --rpm RPM             override the scene's rotation speed (300..1200)
@@ -76,8 +86,32 @@ struct Args {
   double speed = 1.0;
   std::string start = kDefaultStart;
   std::optional<double> rpm;
+  std::string hokuyo;        // empty: no SCIP server
+  sim::ScipFaults hokuyo_faults;
   bool quiet = false;
 };
+
+// "garble=40" and the like (--hokuyo-fault).
+void parse_fault(const std::string& text, sim::ScipFaults& f) {
+  const std::size_t eq = text.find('=');
+  if (eq == std::string::npos) usage_error("--hokuyo-fault: expected NAME=N, got '" + text + "'");
+  const std::string name = text.substr(0, eq);
+  const auto n = static_cast<std::uint32_t>(parse_number("--hokuyo-fault " + name, text.substr(eq + 1), 1, 1e9));
+  if (name == "garble") {
+    f.garble_every_scans = n;
+  } else if (name == "bad-sum") {
+    f.bad_sum_every_scans = n;
+  } else if (name == "stall") {
+    f.stall_after_scans = n;
+    f.stall_ns = 2 * kNsPerS;
+  } else if (name == "disconnect") {
+    f.disconnect_after_scans = n;
+  } else if (name == "malfunction") {
+    f.malfunction_after_scans = n;
+  } else {
+    usage_error("--hokuyo-fault: unknown fault '" + name + "' (garble, bad-sum, stall, disconnect, malfunction)");
+  }
+}
 
 Args parse_args(int argc, char** argv) {
   Args a;
@@ -118,12 +152,20 @@ Args parse_args(int argc, char** argv) {
       a.start = value;
     } else if (flag == "--rpm") {
       a.rpm = parse_number(flag, value, 300.0, 1200.0);
+    } else if (flag == "--hokuyo") {
+      if (value.rfind("tcp:", 0) != 0 && value.rfind("pty:", 0) != 0)
+        usage_error("--hokuyo: expected tcp:HOST:PORT or pty:PATH, got '" + value + "'");
+      a.hokuyo = value;
+    } else if (flag == "--hokuyo-fault") {
+      parse_fault(value, a.hokuyo_faults);
     } else {
       usage_error("unknown option '" + flag + "'");
     }
   }
   if (a.scene.empty()) usage_error("--scene is required");
   if (a.out.empty() && a.live_host.empty()) usage_error("nothing to do: give --out DIR and/or --live HOST:PORT");
+  if (!a.hokuyo.empty() && a.live_host.empty()) usage_error("--hokuyo serves scans live: it needs --live HOST:PORT");
+  if (!a.hokuyo.empty() && a.speed == 0.0) usage_error("--hokuyo needs a live pace (--speed > 0)");
   return a;
 }
 
@@ -171,9 +213,46 @@ int cmd_sim(int argc, char** argv) {
     }
   }
 
+  // The Hokuyo: its own renderer of the same world, paced by the SCIP server's thread (a sweep
+  // every 25 ms / speed), from the same sim time 0 as the VLP-16.
+  std::unique_ptr<sim::Utm30lxRenderer> hokuyo_renderer;
+  std::unique_ptr<sim::CallbackScanSource> hokuyo_source;
+  std::unique_ptr<sim::ScipServer> hokuyo_server;
+  if (!args.hokuyo.empty()) {
+    if (!scene.hokuyo.enabled) {
+      std::fprintf(stderr, "motl sim: --hokuyo: the scene's hokuyo is disabled (hokuyo.enabled: false)\n");
+      return 1;
+    }
+    hokuyo_renderer = std::make_unique<sim::Utm30lxRenderer>(world, scene.hokuyo, start_ns, args.seed);
+    hokuyo_source = std::make_unique<sim::CallbackScanSource>([r = hokuyo_renderer.get()](sim::SourceScan& out) {
+      sim::RenderedScan scan;
+      r->render(scan);
+      out.timestamp_ms = scan.timestamp_ms;
+      out.distance_mm = std::move(scan.distance_mm);
+      out.intensity = std::move(scan.intensity);
+    });
+    sim::ScipServerOptions server;
+    server.address = args.hokuyo;
+    server.faults = args.hokuyo_faults;
+    server.sweep_period_ns = static_cast<TimeNs>(static_cast<double>(scip::utm30lx::kScanPeriodNs) / args.speed);
+    try {
+      hokuyo_server = std::make_unique<sim::ScipServer>(*hokuyo_source, server);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "motl sim: --hokuyo %s: %s\n", args.hokuyo.c_str(), e.what());
+      return 1;
+    }
+    if (!args.quiet) {
+      if (hokuyo_server->port() != 0)
+        std::fprintf(stderr, "motl sim: Hokuyo UTM-30LX on tcp port %u\n", static_cast<unsigned>(hokuyo_server->port()));
+      else
+        std::fprintf(stderr, "motl sim: Hokuyo UTM-30LX on %s\n", hokuyo_server->device_path().c_str());
+    }
+  }
+
   const auto total = static_cast<std::uint64_t>(
       std::ceil(args.duration_s * 1e9 / static_cast<double>(renderer.packet_period_ns())));
   const auto wall_start = std::chrono::steady_clock::now();
+  if (hokuyo_server) hokuyo_server->start();
   sim::RenderedPacket packet;
   TimeNs first_send_ns = 0;
   std::uint64_t next_report = 0;
@@ -209,7 +288,21 @@ int cmd_sim(int argc, char** argv) {
       next_report += std::max<std::uint64_t>(1, total / 20);
     }
   }
-  if (writer) writer->finish();
+  if (hokuyo_server) {
+    const sim::ScipServerCounters c = hokuyo_server->counters();
+    hokuyo_server->stop();
+    if (!args.quiet)
+      std::fprintf(stderr, "motl sim: Hokuyo served %llu scans to %llu connections\n",
+                   static_cast<unsigned long long>(c.responder.scans_sent),
+                   static_cast<unsigned long long>(c.connections + c.plugs));
+  }
+  if (writer) {
+    writer->finish();
+    if (!args.quiet && scene.hokuyo.enabled) {
+      std::fprintf(stderr, "motl sim: %llu Hokuyo scans recorded\n",
+                   static_cast<unsigned long long>(writer->hokuyo_scans()));
+    }
+  }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   if (!args.quiet) {
     std::fprintf(stderr, "motl sim: %llu data packets, %.1f s simulated in %.1f s (%.1fx real time)%s\n",

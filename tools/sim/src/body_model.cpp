@@ -13,16 +13,26 @@ float pick(double fixed, double drawn) {
   return static_cast<float>(fixed >= 0.0 ? fixed : drawn);
 }
 
+Primitive tagged(Primitive p, Part part) {
+  p.part = part;
+  return p;
+}
+
+// Body frame +y is the person's left.
+Part thigh_of(double side) { return side > 0.0 ? Part::kLeftThigh : Part::kRightThigh; }
+Part shin_of(double side) { return side > 0.0 ? Part::kLeftShin : Part::kRightShin; }
+Part arm_of(double side) { return side > 0.0 ? Part::kLeftArm : Part::kRightArm; }
+
 // A two-segment limb hanging from `root`, swung by `swing` about the y axis (positive = forward)
 // and bent at the middle joint by `bend` (positive bends the lower segment backwards, like a knee).
 void add_limb(const Vec3& root, double upper_m, double lower_m, double swing, double bend,
-              double r_upper, double r_lower, float refl_upper, float refl_lower,
-              std::vector<Primitive>& out) {
+              double r_upper, double r_lower, float refl_upper, float refl_lower, Part upper,
+              Part lower, std::vector<Primitive>& out) {
   const Vec3 joint = root + upper_m * Vec3(std::sin(swing), 0.0, -std::cos(swing));
   const double lower_angle = swing - bend;
   const Vec3 end = joint + lower_m * Vec3(std::sin(lower_angle), 0.0, -std::cos(lower_angle));
-  out.push_back(make_capsule(root, joint, r_upper, refl_upper));
-  out.push_back(make_capsule(joint, end, r_lower, refl_lower));
+  out.push_back(tagged(make_capsule(root, joint, r_upper, refl_upper), upper));
+  out.push_back(tagged(make_capsule(joint, end, r_lower, refl_lower), lower));
 }
 
 }  // namespace
@@ -73,23 +83,25 @@ void person_primitives(const BodyParams& b, Activity activity, double phase, dou
   const double shoulder_z = hip_z + (0.818 - 0.53) * h;
   const double trunk_half = 0.5 * (shoulder_z - hip_z) + 0.03 * h;
   const double trunk_x = sitting ? -0.03 : 0.0;
-  out.push_back(make_ellipsoid(Vec3(trunk_x, 0.0, 0.5 * (hip_z + shoulder_z)),
-                               Vec3(0.11 * w, shoulder_half + 0.01, trunk_half), 0.0,
-                               b.top_reflectivity));
-  out.push_back(
-      make_sphere(Vec3(trunk_x + 0.01, 0.0, shoulder_z + 0.05 * h + head_r), head_r, b.skin_reflectivity));
+  out.push_back(tagged(make_ellipsoid(Vec3(trunk_x, 0.0, 0.5 * (hip_z + shoulder_z)),
+                                      Vec3(0.11 * w, shoulder_half + 0.01, trunk_half), 0.0,
+                                      b.top_reflectivity),
+                       Part::kTorso));
+  out.push_back(tagged(make_sphere(Vec3(trunk_x + 0.01, 0.0, shoulder_z + 0.05 * h + head_r), head_r,
+                                   b.skin_reflectivity),
+                       Part::kHead));
 
   if (sitting) {
     for (const double side : {1.0, -1.0}) {
       const Vec3 hip(0.0, side * hip_half, hip_z);
       const Vec3 knee = hip + Vec3(thigh, 0.0, 0.0);
       const Vec3 foot(thigh + 0.06, side * (hip_half + 0.02), r_shank);
-      out.push_back(make_capsule(hip, knee, r_thigh, b.bottom_reflectivity));
-      out.push_back(make_capsule(knee, foot, r_shank, b.bottom_reflectivity));
+      out.push_back(tagged(make_capsule(hip, knee, r_thigh, b.bottom_reflectivity), thigh_of(side)));
+      out.push_back(tagged(make_capsule(knee, foot, r_shank, b.bottom_reflectivity), shin_of(side)));
       // Upper arms hang, forearms rest on the thighs.
       const Vec3 shoulder(trunk_x, side * shoulder_half, shoulder_z - 0.03);
       add_limb(shoulder, upper_arm, forearm, 0.15, -1.35, r_arm, r_arm * 0.9, b.top_reflectivity,
-               b.skin_reflectivity, out);
+               b.skin_reflectivity, arm_of(side), arm_of(side), out);
     }
     return;
   }
@@ -102,11 +114,12 @@ void person_primitives(const BodyParams& b, Activity activity, double phase, dou
     const double swing = walking ? 0.4 * std::sin(p) : 0.0;
     const double knee = walking ? 0.1 + 0.6 * std::max(0.0, std::cos(p)) : 0.03;
     add_limb(Vec3(0.0, side * hip_half, hip_z), thigh, shank, swing, knee, r_thigh, r_shank,
-             b.bottom_reflectivity, b.bottom_reflectivity, out);
+             b.bottom_reflectivity, b.bottom_reflectivity, thigh_of(side), shin_of(side), out);
     const double arm_swing = walking ? -0.35 * std::sin(p) : 0.05;
     const double elbow = walking ? -0.25 - 0.15 * std::max(0.0, -std::sin(p)) : -0.1;
     add_limb(Vec3(0.0, side * (shoulder_half + 0.02), shoulder_z - 0.03), upper_arm, forearm,
-             arm_swing, elbow, r_arm, r_arm * 0.9, b.top_reflectivity, b.skin_reflectivity, out);
+             arm_swing, elbow, r_arm, r_arm * 0.9, b.top_reflectivity, b.skin_reflectivity,
+             arm_of(side), arm_of(side), out);
   }
 }
 
@@ -117,7 +130,7 @@ void trolley_primitives(float refl, std::vector<Primitive>& out) {
   out.push_back(make_capsule(Vec3(-0.58, 0.3, 1.0), Vec3(-0.58, -0.3, 1.0), 0.02, refl));
   for (const double x : {-0.45, 0.45}) {
     for (const double y : {-0.25, 0.25}) {
-      out.push_back(make_cylinder(Vec3(x, y, 0.0), 0.14, 0.07, 10.0f));
+      out.push_back(tagged(make_cylinder(Vec3(x, y, 0.0), 0.14, 0.07, 10.0f), Part::kWheel));
     }
   }
 }

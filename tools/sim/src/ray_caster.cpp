@@ -127,6 +127,7 @@ Hit RayCaster::cast(const Vec3& o, const Vec3& d, double max_range_m) const {
         hit.object_id = c.id;
         hit.object_class = c.object_class;
         hit.reflectivity = prims[k].reflectivity;
+        hit.part = prims[k].part;
       }
     }
   }

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "motl/drivers/scip_encoder.hpp"
+
 #ifndef MOTL_VERSION
 #define MOTL_VERSION "unknown"
 #endif
@@ -87,6 +89,57 @@ RecordingWriter::RecordingWriter(const std::string& dir, const World& world,
   std::ofstream scene(join(dir_, "scene.yaml"), std::ios::binary | std::ios::trunc);
   scene << info_.scene_text;
   if (!scene) throw std::runtime_error(join(dir_, "scene.yaml") + ": write failed");
+
+  if (!world_.scene().hokuyo.enabled) {
+    std::filesystem::remove(join(dir_, "hokuyo.scip"));
+    std::filesystem::remove(join(dir_, "hokuyo_hits.bin"));
+    return;
+  }
+  hokuyo_ = std::make_unique<Utm30lxRenderer>(world_, world_.scene().hokuyo, renderer.start_utc_ns(), info_.seed);
+  scip_ = std::make_unique<ScipRecordingWriter>(join(dir_, "hokuyo.scip"));
+  hokuyo_hits_ = std::make_unique<HokuyoHitsWriter>(join(dir_, "hokuyo_hits.bin"));
+  hokuyo_truth_ = std::make_unique<HokuyoTruthWriter>(world_, *hokuyo_, truth_file_);
+  // What the sensor answered to the client's handshake before the scans (FORMATS.md): VV, PP
+  // (a reader takes the geometry from it, as from a live sensor) and the ME acknowledgement.
+  const TimeNs t0 = renderer.start_utc_ns();
+  reply_.clear();
+  scip::append_version_reply("VV", scip::utm30lx::version_info(), reply_);
+  scip_->write(t0, reply_);
+  reply_.clear();
+  scip::append_parameters_reply("PP", scip::utm30lx::parameters(), reply_);
+  scip_->write(t0 + kNsPerMs, reply_);
+  reply_.clear();
+  std::string echo = scip::scan_command(hokuyo_request()).value();
+  echo.pop_back();  // the line end
+  scip::append_status_reply(echo, scip::kStatusOk, reply_);
+  scip_->write(t0 + 2 * kNsPerMs, reply_);
+}
+
+scip::ScanRequest RecordingWriter::hokuyo_request() {
+  scip::ScanRequest r;
+  r.type = scip::ScanType::kMe;
+  r.start_step = scip::utm30lx::kFirstStep;
+  r.end_step = scip::utm30lx::kLastStep;
+  r.cluster_count = 1;
+  r.scan_interval = 0;
+  r.scan_count = 0;  // until QT
+  return r;
+}
+
+void RecordingWriter::add_hokuyo_until(TimeNs stamp_ns) {
+  if (!hokuyo_) return;
+  while (hokuyo_->next_stamp_ns() <= stamp_ns) {
+    hokuyo_->render(scan_);
+    reply_.clear();
+    if (!scip::append_scan_reply(hokuyo_request(), "", scan_.timestamp_ms, scan_.distance_mm, scan_.intensity,
+                                 reply_)) {
+      throw std::logic_error("Hokuyo scan " + std::to_string(scan_.index) + " does not encode as ME");
+    }
+    scip_->write(scan_.receive_ns, reply_);
+    hokuyo_hits_->add(scan_);
+    hokuyo_truth_->add(scan_);
+    ++hokuyo_scans_;
+  }
 }
 
 void RecordingWriter::add(const RenderedPacket& p) {
@@ -100,6 +153,7 @@ void RecordingWriter::add(const RenderedPacket& p) {
   }
   hits_.add(p);
   truth_.add(p);
+  add_hokuyo_until(p.stamp_ns);
   // Odometry up to this packet's time, so the file covers the recording at 50 Hz.
   while (odometry_.next_stamp_ns() <= p.stamp_ns) {
     const Odometry o = odometry_.next();
@@ -119,6 +173,8 @@ void RecordingWriter::finish() {
   hits_.close();
   odom_file_.close();
   if (!odom_file_) throw std::runtime_error(join(dir_, "odom.csv") + ": write failed");
+  if (scip_) scip_->close();
+  if (hokuyo_hits_) hokuyo_hits_->close();
 
   std::size_t people = 0;
   for (const ObjectInfo& o : world_.objects()) people += o.object_class == ObjectClass::kPerson ? 1 : 0;
@@ -154,13 +210,35 @@ void RecordingWriter::finish() {
     << "  data_port: " << vlp16::kDefaultDataPort << "\n"
     << "  position_port: " << vlp16::kDefaultPositionPort << "\n"
     << "  send_latency_us: " << Vlp16Renderer::kSendLatencyNs / kNsPerUs << "\n"
-    << "  cut_azimuth_deg: " << Vlp16Renderer::kCutAzimuthDeg << "\n"
-    << "files:\n"
+    << "  cut_azimuth_deg: " << Vlp16Renderer::kCutAzimuthDeg << "\n";
+  if (hokuyo_) {
+    const HokuyoSpec& h = hokuyo_->spec();
+    std::string command = scip::scan_command(hokuyo_request()).value();
+    command.pop_back();
+    m << "hokuyo:\n"
+      << "  model: UTM-30LX\n"
+      << "  scan_command: " << command << "\n"
+      << "  steps: " << Utm30lxRenderer::kSteps << "\n"
+      << "  scan_period_us: " << Utm30lxRenderer::kScanPeriodNs / kNsPerUs << "\n"
+      << "  first_step_delay_us: " << Utm30lxRenderer::kFirstStepDelayNs / kNsPerUs << "\n"
+      << "  mount: {x_m: " << h.mount.x_m << ", y_m: " << h.mount.y_m << ", z_m: " << h.mount.z_m
+      << ", roll_deg: " << h.mount.roll_rad / kDegToRad << ", pitch_deg: " << h.mount.pitch_rad / kDegToRad
+      << ", yaw_deg: " << h.mount.yaw_rad / kDegToRad << "}\n"
+      << "  range_noise_m: " << h.range_noise_m << "\n"
+      << "  dropout_probability: " << h.dropout_probability << "\n"
+      << "  intensity_noise: " << h.intensity_noise << "\n"
+      << "  max_range_m: " << h.max_range_m << "\n"
+      << "  clock_drift_ppm: " << h.clock_drift_ppm << "\n"
+      << "  transport_delay_ms: " << h.transport_delay_ms << "\n"
+      << "  transport_jitter_ms: " << h.transport_jitter_ms << "\n";
+  }
+  m << "files:\n"
     << "  pcap: vlp16.pcap\n"
     << "  hits: vlp16_hits.bin\n"
     << "  truth: truth.jsonl\n"
-    << "  odometry: odom.csv\n"
-    << "counts:\n"
+    << "  odometry: odom.csv\n";
+  if (hokuyo_) m << "  hokuyo: hokuyo.scip\n" << "  hokuyo_hits: hokuyo_hits.bin\n";
+  m << "counts:\n"
     << "  data_packets: " << data_packets_ << "\n"
     << "  position_packets: " << position_packets_ << "\n"
     << "  odometry: " << odometry_messages_ << "\n"
@@ -168,6 +246,7 @@ void RecordingWriter::finish() {
     << "  revolutions: " << truth_.revolutions() << "\n"
     << "  people: " << people << "\n"
     << "  objects: " << world_.objects().size() - 1 << "\n";
+  if (hokuyo_) m << "  hokuyo_scans: " << hokuyo_scans_ << "\n";
   std::ofstream out(join(dir_, "manifest.yaml"), std::ios::binary | std::ios::trunc);
   out << m.str();
   out.close();

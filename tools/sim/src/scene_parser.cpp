@@ -238,20 +238,24 @@ void parse_robot(YamlMap& parent, RobotSpec& r) {
   m.finish();
 }
 
+void parse_mount(YamlMap& sensor, MountPose& mount) {
+  const YAML::Node n = sensor.child("mount");
+  if (!n) return;
+  YamlMap mm(n, sensor.child_path("mount"), &sensor.source());
+  mount.x_m = mm.number("x_m", mount.x_m, -5.0, 5.0);
+  mount.y_m = mm.number("y_m", mount.y_m, -5.0, 5.0);
+  mount.z_m = mm.number("z_m", mount.z_m, 0.05, 5.0);
+  mount.roll_rad = mm.angle_deg("roll_deg", mount.roll_rad);
+  mount.pitch_rad = mm.angle_deg("pitch_deg", mount.pitch_rad);
+  mount.yaw_rad = mm.angle_deg("yaw_deg", mount.yaw_rad);
+  mm.finish();
+}
+
 void parse_vlp16(YamlMap& parent, Vlp16Spec& v) {
   const YAML::Node n = parent.child("vlp16");
   if (!n) return;
   YamlMap m(n, "vlp16", &parent.source());
-  if (const YAML::Node mount = m.child("mount")) {
-    YamlMap mm(mount, "vlp16.mount", &parent.source());
-    v.mount.x_m = mm.number("x_m", v.mount.x_m, -5.0, 5.0);
-    v.mount.y_m = mm.number("y_m", v.mount.y_m, -5.0, 5.0);
-    v.mount.z_m = mm.number("z_m", v.mount.z_m, 0.05, 5.0);
-    v.mount.roll_rad = mm.angle_deg("roll_deg", v.mount.roll_rad);
-    v.mount.pitch_rad = mm.angle_deg("pitch_deg", v.mount.pitch_rad);
-    v.mount.yaw_rad = mm.angle_deg("yaw_deg", v.mount.yaw_rad);
-    mm.finish();
-  }
+  parse_mount(m, v.mount);
   v.rpm = m.number("rpm", v.rpm, 300.0, 1200.0);
   const std::string mode = m.text("return_mode", "strongest");
   if (mode != "strongest" && mode != "dual") {
@@ -264,6 +268,23 @@ void parse_vlp16(YamlMap& parent, Vlp16Spec& v) {
   v.min_range_m = m.number("min_range_m", v.min_range_m, 0.0, 10.0);
   v.reflectivity_noise = m.number("reflectivity_noise", v.reflectivity_noise, 0.0, 50.0);
   v.start_azimuth_deg = m.number("start_azimuth_deg", v.start_azimuth_deg, 0.0, 360.0);
+  m.finish();
+}
+
+void parse_hokuyo(YamlMap& parent, HokuyoSpec& h) {
+  const YAML::Node n = parent.child("hokuyo");
+  if (!n) return;
+  YamlMap m(n, "hokuyo", &parent.source());
+  h.enabled = m.boolean("enabled", h.enabled);
+  parse_mount(m, h.mount);
+  h.range_noise_m = m.number("range_noise_m", h.range_noise_m, 0.0, 1.0);
+  h.dropout_probability = m.number("dropout_probability", h.dropout_probability, 0.0, 1.0);
+  h.intensity_noise = m.number("intensity_noise", h.intensity_noise, 0.0, 10000.0);
+  h.max_range_m = m.number("max_range_m", h.max_range_m, 0.1, 60.0);
+  h.uptime_s = m.number("uptime_s", h.uptime_s, -1.0, 1e7);
+  h.clock_drift_ppm = m.number("clock_drift_ppm", h.clock_drift_ppm, -1000.0, 1000.0);
+  h.transport_delay_ms = m.number("transport_delay_ms", h.transport_delay_ms, 0.0, 1000.0);
+  h.transport_jitter_ms = m.number("transport_jitter_ms", h.transport_jitter_ms, 0.0, 100.0);
   m.finish();
 }
 
@@ -310,6 +331,7 @@ Scene parse_scene(const std::string& text, const std::string& source_name) {
   parse_robot(m, s.robot);
   if (s.robot.path.empty()) s.robot.path.push_back({0.0, 0.0});
   parse_vlp16(m, s.vlp16);
+  parse_hokuyo(m, s.hokuyo);
   m.finish();
   return s;
 }

@@ -91,6 +91,7 @@ void World::add_static(const StaticSpec& s) {
       for (const double x : {-hx + 0.05, hx - 0.05}) {
         for (const double y : {-hy + 0.05, hy - 0.05}) {
           local.push_back(make_cylinder(Vec3(x, y, 0.0), s.height_m - 0.04, 0.025, refl));
+          local.back().part = Part::kFurnitureLeg;
         }
       }
       break;
@@ -107,11 +108,13 @@ void World::add_static(const StaticSpec& s) {
         for (const double y : {-l + 0.1, l - 0.1}) {
           local.push_back(make_box(Vec3(0, y, 0.5 * (h - 0.06)), Vec3(d - 0.05, 0.03, 0.5 * (h - 0.06)),
                                    0.0, refl));
+          local.back().part = Part::kFurnitureLeg;
         }
       } else {
         for (const double x : {-d + 0.03, d - 0.03}) {
           for (const double y : {-l + 0.03, l - 0.03}) {
             local.push_back(make_cylinder(Vec3(x, y, 0.0), h - 0.06, 0.015, refl));
+            local.back().part = Part::kFurnitureLeg;
           }
         }
       }

@@ -37,11 +37,18 @@ class CounterUnwrapper {
 // ahead of the host clock for as long as the replay lasts. The price: a step of the host clock
 // (an NTP step) is absorbed only at the slew rate; a step of the *sensor* clock (reboot) is the
 // driver's to detect, which then calls reset().
+//
+// The first sample may itself have come late (a handshake burst, a busy start): the estimate may
+// fall towards a smaller target freely by up to `settle_ns` in all (transport-delay jitter, 50 ms
+// by default) before the slew limit applies. At 10x that budget is spent within the first 55 ms
+// of sensor time, so it bends nothing that matters.
 class OffsetEstimator {
  public:
   static constexpr double kDefaultMaxSlewPpm = 200.0;
-  explicit OffsetEstimator(TimeNs window_ns = 10 * kNsPerS, double max_slew_ppm = kDefaultMaxSlewPpm)
-      : window_ns_(window_ns), max_slew_ppm_(max_slew_ppm) {}
+  static constexpr TimeNs kDefaultSettleNs = 50 * kNsPerMs;
+  explicit OffsetEstimator(TimeNs window_ns = 10 * kNsPerS, double max_slew_ppm = kDefaultMaxSlewPpm,
+                           TimeNs settle_ns = kDefaultSettleNs)
+      : window_ns_(window_ns), max_slew_ppm_(max_slew_ppm), settle_ns_(settle_ns), settle_left_ns_(settle_ns) {}
   // Adds a pair and returns the current estimate.
   TimeNs update(TimeNs sensor_ns, TimeNs host_ns);
   std::optional<TimeNs> estimate() const;
@@ -50,6 +57,7 @@ class OffsetEstimator {
   void reset() {
     samples_.clear();
     estimate_.reset();
+    settle_left_ns_ = settle_ns_;
   }
 
  private:
@@ -59,6 +67,8 @@ class OffsetEstimator {
   };
   TimeNs window_ns_;
   double max_slew_ppm_;
+  TimeNs settle_ns_;
+  TimeNs settle_left_ns_;  // of the free fall allowed after the first sample
   std::deque<Sample> samples_;  // monotonic queue: offsets increase from front to back
   std::optional<TimeNs> estimate_;
   TimeNs estimate_sensor_ns_ = 0;  // sensor time of the last update of estimate_

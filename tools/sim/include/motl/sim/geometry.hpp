@@ -11,6 +11,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "motl/sim/object_class.hpp"
+
 namespace motl::sim {
 
 using Vec3 = Eigen::Vector3d;
@@ -55,6 +57,7 @@ struct Primitive {
   double cos_yaw = 1.0;
   double sin_yaw = 0.0;
   float reflectivity = 0.0f;  // VLP-16 calibrated reflectivity scale, 0..255
+  Part part = Part::kNone;    // which part of its object this is (fills padding: same size)
 };
 
 // Constructors that keep the meaning of a and b in one place.

@@ -1,6 +1,8 @@
 #pragma once
 // A recording directory (FORMATS.md): vlp16.pcap, vlp16_hits.bin, truth.jsonl, odom.csv,
-// manifest.yaml and a copy of the scene file. Owned by one thread; throws std::runtime_error on I/O failure.
+// manifest.yaml and a copy of the scene file; when the scene enables the Hokuyo also
+// hokuyo.scip and hokuyo_hits.bin (the writer renders its scans itself, up to each VLP-16
+// packet's time). Owned by one thread; throws std::runtime_error on I/O failure.
 
 #include <cstdint>
 #include <fstream>
@@ -8,9 +10,13 @@
 #include <string>
 
 #include "motl/drivers/pcap_source.hpp"
+#include "motl/drivers/scip_codec.hpp"
+#include "motl/drivers/scip_recording.hpp"
 #include "motl/sim/hits_file.hpp"
+#include "motl/sim/hokuyo_truth.hpp"
 #include "motl/sim/odometry_sim.hpp"
 #include "motl/sim/truth.hpp"
+#include "motl/sim/utm30lx_renderer.hpp"
 #include "motl/sim/vlp16_renderer.hpp"
 
 namespace motl::sim {
@@ -39,8 +45,15 @@ class RecordingWriter {
   std::uint64_t data_packets() const { return data_packets_; }
   std::uint64_t position_packets() const { return position_packets_; }
   std::uint64_t odometry_messages() const { return odometry_messages_; }
+  std::uint64_t hokuyo_scans() const { return hokuyo_scans_; }
+
+  // The scan command whose replies hokuyo.scip holds: ME over all 1081 steps, until QT.
+  static scip::ScanRequest hokuyo_request();
 
  private:
+  void add_hokuyo_until(TimeNs stamp_ns);
+
+
   std::string dir_;
   const World& world_;
   const Vlp16Renderer& renderer_;
@@ -54,6 +67,14 @@ class RecordingWriter {
   std::uint64_t odometry_messages_ = 0;
   std::uint64_t data_packets_ = 0;
   std::uint64_t position_packets_ = 0;
+  // The Hokuyo, when the scene enables it.
+  std::unique_ptr<Utm30lxRenderer> hokuyo_;
+  std::unique_ptr<ScipRecordingWriter> scip_;
+  std::unique_ptr<HokuyoHitsWriter> hokuyo_hits_;
+  std::unique_ptr<HokuyoTruthWriter> hokuyo_truth_;
+  RenderedScan scan_;
+  std::string reply_;
+  std::uint64_t hokuyo_scans_ = 0;
 };
 
 // "2026-01-01T12:00:00Z" <-> UTC ns since the epoch. parse returns false on a malformed time.

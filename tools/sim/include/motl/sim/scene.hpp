@@ -134,6 +134,31 @@ struct Vlp16Spec {
   double start_azimuth_deg = 0.0;
 };
 
+// The Hokuyo UTM-30LX 2D LiDAR (scan plane horizontal unless the mount tilts it).
+//
+// Default mount: at the robot's front (x 0.25 m, ahead of the VLP-16 mast, so that nothing on
+// the robot is in its 270° view) and low, z 0.30 m: below the knee of every body the simulator
+// builds (knee height ≈ 0.285 H ≥ 0.43 m for H ≥ 1.5 m), so the plane cuts the shins, two
+// separate ~0.1 m arcs 7 cm apart even when a person stands still; and below bench and chair
+// seats (0.45 m), so that sitters show their shins and the furniture its legs, the leg detector's
+// hard negatives.
+struct HokuyoSpec {
+  bool enabled = true;
+  MountPose mount{0.25, 0.0, 0.30, 0.0, 0.0, 0.0};
+  // Gaussian sigma of a range up to 10 m, growing linearly to 3x at 30 m (UTM-30LX: σ < 10 mm
+  // within 10 m, σ < 30 mm to 30 m).
+  double range_noise_m = 0.01;
+  double dropout_probability = 0.002;  // per step, plus up to 0.1 for dark targets at max range
+  double intensity_noise = 40.0;       // Gaussian sigma, in the sensor's intensity units
+  double max_range_m = 30.0;           // rated range; farther targets give "no object in range"
+  double uptime_s = -1.0;              // sensor clock at sim time 0; < 0: drawn from the seed
+  double clock_drift_ppm = 0.0;        // the sensor's crystal against the sim clock
+  // From the last step to the host's read of the whole reply: a ~6.7 kB ME reply over USB full
+  // speed (12 Mbit/s) takes ~5 ms; the host's USB polling adds a half-normal jitter.
+  double transport_delay_ms = 5.0;
+  double transport_jitter_ms = 0.5;    // sigma
+};
+
 struct Scene {
   std::string name;
   double floor_reflectivity = 30.0;
@@ -147,6 +172,7 @@ struct Scene {
   std::vector<MoverSpec> movers;
   RobotSpec robot;
   Vlp16Spec vlp16;
+  HokuyoSpec hokuyo;
 };
 
 // Parses a scene. `source_name` is used in error messages. Throws SceneError.

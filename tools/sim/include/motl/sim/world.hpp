@@ -130,6 +130,7 @@ struct Hit {
   double range_m = 0.0;
   std::uint32_t object_id = kNoObject;  // kNoObject: nothing within max_range
   ObjectClass object_class = ObjectClass::kNone;
+  Part part = Part::kNone;  // the primitive's tag (a person's left shin, a table leg, ...)
   float reflectivity = 0.0f;
 };
 
