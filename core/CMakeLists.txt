@@ -25,6 +25,10 @@ add_library(motl_core STATIC
   src/model_codec.cpp
   src/batch_learner.cpp
   src/learner_state_codec.cpp
+  src/leg_features.cpp
+  src/leg_classifier.cpp
+  src/leg_forest_training.cpp
+  src/leg_detector.cpp
 )
 target_include_directories(motl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(motl_core PUBLIC Eigen3::Eigen)

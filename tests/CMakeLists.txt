@@ -95,7 +95,12 @@ if(TARGET motl)
   add_dependencies(soak_test motld motl)
   # These time real UDP traffic against motld's threads: alone on the machine, a loaded CI box
   # cannot starve the receiver into kernel drops.
-  set_tests_properties(daemon_replay_test learning_loop_test soak_test PROPERTIES RUN_SERIAL TRUE)
+  motl_test(NAME multisensor_test LABELS integration TIMEOUT 600 SOURCES integration/multisensor_test.cpp
+            LIBS nlohmann_json::nlohmann_json)
+  target_compile_definitions(multisensor_test PRIVATE
+    MOTLD_PATH="$<TARGET_FILE:motld>" MOTL_TOOL_PATH="$<TARGET_FILE:motl>")
+  add_dependencies(multisensor_test motld motl)
+  set_tests_properties(daemon_replay_test learning_loop_test soak_test multisensor_test PROPERTIES RUN_SERIAL TRUE)
   motl_test(NAME offline_determinism_test LABELS integration TIMEOUT 900
             SOURCES integration/offline_determinism_test.cpp)
   target_compile_definitions(offline_determinism_test PRIVATE MOTL_TOOL_PATH="$<TARGET_FILE:motl>")
@@ -140,6 +145,13 @@ motl_test(NAME frame_merger_test LABELS unit SOURCES unit/frame_merger_test.cpp 
 motl_test(NAME tracker_fusion_test LABELS unit SOURCES unit/tracker_fusion_test.cpp LIBS motl_core)
 motl_test(NAME label_generator_test LABELS unit SOURCES unit/label_generator_test.cpp LIBS motl_core)
 motl_test(NAME odometry_test LABELS unit SOURCES unit/odometry_test.cpp LIBS motl_sim)
+# The 2D leg detector: segmentation and features, the random forest and its file, the detector.
+motl_test(NAME leg_features_test LABELS unit SOURCES unit/leg_features_test.cpp LIBS motl_core)
+motl_test(NAME leg_classifier_test LABELS unit SOURCES unit/leg_classifier_test.cpp LIBS motl_core)
+target_include_directories(leg_classifier_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+motl_test(NAME leg_detector_test LABELS unit SOURCES unit/leg_detector_test.cpp LIBS motl_core)
+# The shipped leg model on held-out scans rendered in memory (precision / recall floors).
+motl_test(NAME leg_detector_sim_test LABELS unit SOURCES unit/leg_detector_sim_test.cpp LIBS motl_tools_common)
 if(MOTL_FUZZ)
   add_subdirectory(fuzz)
 endif()

@@ -12,13 +12,13 @@ add_library(motl_sim STATIC
   sim/src/vlp16_renderer.cpp
   sim/src/utm30lx_renderer.cpp
   sim/src/hokuyo_truth.cpp
-  sim/src/scip_server.cpp
-  sim/src/scip_transport.cpp
   sim/src/hits_file.cpp
   sim/src/truth.cpp
   sim/src/recording.cpp
   sim/src/udp_sender.cpp
   sim/src/odometry_sim.cpp
+  sim/src/scip_server.cpp
+  sim/src/scip_transport.cpp
 )
 target_compile_definitions(motl_sim PRIVATE MOTL_VERSION="${PROJECT_VERSION}")
 target_include_directories(motl_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sim/include)
@@ -29,7 +29,8 @@ motl_warnings(motl_sim)
 # Ground-truth-labelled revolutions (recordings or in-memory renders) for eval, run and bench.
 add_library(motl_tools_common STATIC src/labelled_revolutions.cpp src/cluster_truth.cpp src/svg_plot.cpp
   src/offline_run.cpp src/run_report.cpp src/evaluation.cpp
-  src/scene_mount.cpp src/recorded_scans.cpp)
+  src/scene_mount.cpp src/recorded_scans.cpp
+  src/leg_scans.cpp src/leg_evaluation.cpp)
 target_include_directories(motl_tools_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(motl_tools_common PUBLIC motl_sim motl_drivers motl_daemon)
 target_compile_definitions(motl_tools_common PRIVATE
@@ -45,9 +46,11 @@ add_executable(motl
   src/cmd_bench.cpp
   src/cmd_run.cpp
   src/cmd_eval.cpp
+  src/cmd_train_legs.cpp
   src/bench_clustering.cpp
   src/bench_training.cpp
   src/bench_pipeline.cpp
+  src/bench_legs.cpp
 )
 target_link_libraries(motl PRIVATE motl_tools_common motl_sim motl_drivers motl_daemon)
 motl_warnings(motl)

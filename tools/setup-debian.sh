@@ -3,7 +3,7 @@
 # packages already present are left as they are.
 set -eu
 PACKAGES="build-essential cmake pkg-config ccache
-  libeigen3-dev libboost-dev libpcap-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
+  libeigen3-dev libboost-dev libpcap-dev libyaml-cpp-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev libpcl-dev libsvm-dev
   dpkg-dev systemd
   clang libclang-rt-14-dev"

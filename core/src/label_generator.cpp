@@ -33,7 +33,7 @@ std::vector<const TrackObservation*> clusters_of(const Track& track) {
 
 const char* to_string(LabelMode mode) {
   switch (mode) {
-    case LabelMode::k3dOnly: return "3d";
+    case LabelMode::k3dOnly: return "3d-only";
     case LabelMode::k3dPlus2d: return "3d+2d";
     case LabelMode::k3dPlusRgbd: return "3d+rgbd";
     case LabelMode::kAll: return "all";

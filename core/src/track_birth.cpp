@@ -117,6 +117,7 @@ std::vector<TrackState> Tracker::track_states() const {
     s.born_ns = t.born_ns;
     s.last_update_ns = t.last_update_ns;
     s.updates = t.updates;
+    s.updates_by_detector = t.updates_by_detector;
     s.last_detector = t.last_detector;
     s.last_cluster_id = t.last_cluster_id;
     out.push_back(s);

@@ -247,6 +247,7 @@ void Tracker::record(Track& t, const Candidate& c, const Eigen::Vector2d& positi
   t.last_detector = c.detection.detector;
   t.last_cluster_id = lidar ? c.detection.cluster_id : 0;
   ++t.updates;
+  ++t.updates_by_detector[static_cast<std::size_t>(c.detection.detector)];
 }
 
 }  // namespace motl

@@ -232,6 +232,10 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
       sample.frames_without_pose = p.tracker.frames_without_pose;
       sample.odometry_enabled = p.odometry_enabled;
       sample.odometry_received = p.odometry_received;
+      sample.hokuyo_enabled = p.hokuyo_enabled;
+      sample.hokuyo_scans = p.hokuyo ? p.hokuyo->scans : 0;
+      sample.leg_scans = p.leg_scans;
+      sample.legs_enabled = p.legs_enabled;
       HealthReport report = monitor.update(sample);
       if (!(report == last_health)) {
         // Logged once per change of the report, not at every tick.

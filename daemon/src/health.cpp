@@ -43,6 +43,12 @@ HealthReport HealthMonitor::update(const HealthSample& sample) {
     faults.push_back("tracking: every frame lacked an odometry pose" + in + " (see perception.odometry)");
   if (sample.odometry_enabled && sample.odometry_received == old.odometry_received)
     degraded.push_back("odometry: no message accepted" + in);
+  // The 3D loop goes on without the Hokuyo; the learning mode that uses it is then 3D-only.
+  const std::uint64_t scans = sample.hokuyo_scans - old.hokuyo_scans;
+  if (sample.hokuyo_enabled && scans == 0)
+    degraded.push_back("hokuyo: no scan" + in + " (see perception.hokuyo.state and last_error)");
+  if (sample.legs_enabled && scans > 0 && sample.leg_scans == old.leg_scans)
+    faults.push_back("legs: scans but none through the leg detector" + in);
 
   report.state = !faults.empty() ? HealthState::kFault : !degraded.empty() ? HealthState::kDegraded : HealthState::kOk;
   report.problems = std::move(faults);

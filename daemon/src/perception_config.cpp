@@ -67,6 +67,21 @@ PerceptionOptions perception_options(const DaemonConfig& config) {
   lidar.noise_y = t.lidar3d_noise_y;
   lidar.seq_size = static_cast<int>(t.lidar3d_seq_size);
   lidar.seq_time_s = t.lidar3d_seq_time_s;
+  DetectorTrackingOptions& legs = tracker.detectors[static_cast<std::size_t>(DetectorId::kLegs2d)];
+  legs.model = ObservationModelType::kCartesian;
+  legs.noise_x = legs.noise_y = config.legs.noise_m;
+  legs.seq_size = static_cast<int>(config.legs.seq_size);
+  legs.seq_time_s = config.legs.seq_time_s;
+
+  const HokuyoConfig& hk = config.hokuyo;
+  o.hokuyo_mount.x_m = hk.mount_x_m;
+  o.hokuyo_mount.y_m = hk.mount_y_m;
+  o.hokuyo_mount.z_m = hk.mount_z_m;
+  o.hokuyo_mount.yaw_rad = hk.mount_yaw_deg * kDegToRad;
+  o.legs.segmentation.connection_threshold_m = config.legs.connection_threshold_m;
+  o.legs.leg_min_probability = config.legs.min_leg_probability;
+  o.legs.leg_pair_separation_m = config.legs.pair_separation_m;
+  o.leg_model_path = config.legs.model;
 
   const LabelsConfig& l = config.labels;
   LabelGeneratorOptions& labels = o.tracking.labels;

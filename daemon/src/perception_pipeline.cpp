@@ -8,6 +8,8 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "motl/core/leg_detector.hpp"
+#include "motl/daemon/leg_model_file.hpp"
 #include "motl/drivers/odometry_codec.hpp"
 
 namespace motl::daemon {
@@ -42,7 +44,10 @@ PerceptionPipeline::PerceptionPipeline(const DaemonConfig& config, std::filesyst
       learner_(options_.learner, slot_, std::move(state_dir)),
       revolutions_(config.detection.queue_capacity),
       frames_(config.tracker.queue_capacity),
-      odometry_(config.odometry.queue_capacity) {
+      odometry_(config.odometry.queue_capacity),
+      hokuyo_config_(config.hokuyo),
+      scans_(config.hokuyo.queue_capacity),
+      leg_frames_(config.legs.queue_capacity) {
   odometry_limits_.max_future_ns = static_cast<TimeNs>(config.odometry.max_future_s * 1e9);
   odometry_limits_.max_past_ns = static_cast<TimeNs>(config.odometry.max_past_s * 1e9);
 }
@@ -61,6 +66,39 @@ void PerceptionPipeline::start() {
     odometry_source_ = std::make_unique<UdpSource>(udp);
     odometry_port_ = odometry_source_->bound_ports().at(0);
   }
+  if (hokuyo_config_.enabled) {
+    // The leg model first: a mode that learns from the legs cannot run without it (startup
+    // error); the 3D-only mode tracks with the 3D detector alone and only reports the Hokuyo.
+    const bool mode_uses_legs = uses_detector(options_.tracking.labels.mode, DetectorId::kLegs2d);
+    try {
+      leg_model_ = load_leg_model(options_.leg_model_path);
+    } catch (const std::runtime_error& e) {
+      if (mode_uses_legs) throw;
+      spdlog::warn("hokuyo: {}; no leg detection (labels.mode {} does not use it)", e.what(),
+                   to_string(options_.tracking.labels.mode));
+    }
+    hokuyo::ClientOptions client;
+    client.address = hokuyo_config_.address;
+    client.intensity = hokuyo_config_.intensity;
+    client.start_step = static_cast<std::uint16_t>(hokuyo_config_.first_step);
+    client.end_step = static_cast<std::uint16_t>(hokuyo_config_.last_step);
+    client.cluster_count = static_cast<std::uint8_t>(hokuyo_config_.cluster);
+    client.scan_interval = static_cast<std::uint8_t>(hokuyo_config_.skip);
+    client.scan_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(hokuyo_config_.read_timeout_s * 1000.0));
+    client.backoff_initial =
+        std::chrono::milliseconds(static_cast<std::int64_t>(hokuyo_config_.reconnect_min_s * 1000.0));
+    client.backoff_max = std::chrono::milliseconds(static_cast<std::int64_t>(hokuyo_config_.reconnect_max_s * 1000.0));
+    client.on_scan = [this] { scans_bell_.ring(); };
+    // The VLP-16 (or the Hokuyo itself) sets the data timeline; a Hokuyo that connects while a
+    // recording is replayed faster than real time joins it there (README "Time").
+    client.timeline_lead = [this] { return data_clock_ns_.load(std::memory_order_relaxed) - realtime_ns(); };
+    hokuyo_ = std::make_unique<hokuyo::Client>(client, scans_, [](hokuyo::LogLevel level, const std::string& message) {
+      const auto l = level == hokuyo::LogLevel::kError     ? spdlog::level::err
+                     : level == hokuyo::LogLevel::kWarning ? spdlog::level::warn
+                                                           : spdlog::level::info;
+      spdlog::log(l, "hokuyo: {}", message);
+    });
+  }
   learner_.start();
   const std::int64_t now = steady_ns();
   detection_heartbeat_ns_ = now;
@@ -68,12 +106,21 @@ void PerceptionPipeline::start() {
   detection_thread_ = std::thread([this] { detection_loop(); });
   tracker_thread_ = std::thread([this] { tracker_loop(); });
   if (odometry_source_) odometry_thread_ = std::thread([this] { odometry_loop(); });
+  if (hokuyo_) {
+    legs_done_ = false;
+    legs_thread_ = std::thread([this] { legs_loop(); });
+    hokuyo_->start();
+  }
   started_ = true;
 }
 
 void PerceptionPipeline::stop() {
   if (!started_) return;
   started_ = false;
+  if (hokuyo_) hokuyo_->stop();
+  stop_legs_ = true;
+  scans_bell_.ring();
+  if (legs_thread_.joinable()) legs_thread_.join();
   stop_detection_ = true;
   revolutions_bell_.ring();
   if (detection_thread_.joinable()) detection_thread_.join();
@@ -130,6 +177,40 @@ void PerceptionPipeline::detection_loop() {
   tracker_bell_.ring();
 }
 
+void PerceptionPipeline::legs_loop() {
+  std::unique_ptr<LegDetector> detector;
+  if (leg_model_) detector = std::make_unique<LegDetector>(leg_model_, options_.hokuyo_mount, options_.legs);
+  PerceptionSnapshot part;
+  part.legs_enabled = detector != nullptr;
+  {
+    std::lock_guard<std::mutex> lock(snapshot_mutex_);
+    legs_part_ = part;
+  }
+  while (true) {
+    LaserScan* scan = scans_.front();
+    if (scan == nullptr) {
+      if (stop_legs_.load()) break;
+      scans_bell_.wait_for(kIdleWait, [this] { return scans_.front() != nullptr || stop_legs_.load(); });
+      continue;
+    }
+    advance_data_clock(scan->stamp_ns());
+    if (detector) {
+      const Clock::time_point started = Clock::now();
+      DetectionFrame frame = detector->detect(*scan);
+      leg_latency_.record(ms_since(started));
+      ++part.leg_scans;
+      part.leg_detections += frame.detections.size();
+      if (!leg_frames_.try_push(std::move(frame))) leg_frames_dropped_.fetch_add(1, std::memory_order_relaxed);
+      tracker_bell_.ring();
+    }
+    scans_.pop();
+    std::lock_guard<std::mutex> lock(snapshot_mutex_);
+    legs_part_ = part;
+  }
+  legs_done_ = true;
+  tracker_bell_.ring();
+}
+
 void PerceptionPipeline::odometry_loop() {
   Datagram datagram;
   while (!stop_odometry_.load()) {
@@ -172,9 +253,12 @@ void PerceptionPipeline::tracker_loop() {
     }
     part.positives += out.positives.size();
   };
+  std::int64_t model_iteration = -1;  // of the newest 3D frame
   auto publish = [this, &part, &stage] {
     part.tracker = stage.tracker().counters();
     part.live_tracks = stage.tracker().tracks().size();
+    part.merge = stage.merger().counters();
+    part.frames_ignored = stage.ignored_frames();
     std::lock_guard<std::mutex> lock(snapshot_mutex_);
     tracker_part_ = part;
   };
@@ -184,28 +268,38 @@ void PerceptionPipeline::tracker_loop() {
     Odometry odometry;
     while (odometry_.try_pop(odometry)) stage.add_odometry(odometry);
     Bundle* bundle = frames_.front();
-    if (bundle == nullptr) {
-      if (stop_tracker_.load() && detection_done_.load()) break;
+    DetectionFrame* legs = leg_frames_.front();
+    if (bundle == nullptr && legs == nullptr) {
+      if (stop_tracker_.load() && detection_done_.load() && legs_done_.load()) break;
       tracker_bell_.wait_for(kIdleWait, [this] {
-        return frames_.front() != nullptr || odometry_.front() != nullptr ||
-               (stop_tracker_.load() && detection_done_.load());
+        return frames_.front() != nullptr || leg_frames_.front() != nullptr || odometry_.front() != nullptr ||
+               (stop_tracker_.load() && detection_done_.load() && legs_done_.load());
       });
       continue;
     }
     const Clock::time_point started = Clock::now();
     TrackingOutput out;
-    stage.process(bundle->detection.frame, out);
+    // Every frame goes through the merger (stamp order across the detectors); the 3D frame's
+    // negatives go to the learner at once, they need no track.
+    if (bundle != nullptr) {
+      model_iteration = bundle->detection.model_iteration;
+      if (output_ && output_config_.detections)
+        output_->send(detections_json(bundle->detection.frame, bundle->detection.model_iteration));
+      hand_over(bundle->detection.negatives);
+      stage.add(std::move(bundle->detection.frame));
+      frames_.pop();
+    }
+    if (legs != nullptr) {
+      if (output_ && output_config_.detections) output_->send(detections_json(*legs, model_iteration));
+      stage.add(std::move(*legs));
+      leg_frames_.pop();
+    }
+    const std::size_t tracked = stage.process_ready(out);
     tracking_latency_.record(ms_since(started));
-    hand_over(bundle->detection.negatives);
     hand_over(out.positives);
     account(out);
-    if (output_) {
-      if (output_config_.detections)
-        output_->send(detections_json(bundle->detection.frame, bundle->detection.model_iteration));
-      output_->send(tracks_json(stage.tracker(), bundle->detection.model_iteration));
-    }
-    frames_.pop();
-    ++part.frames_tracked;
+    if (output_ && tracked > 0) output_->send(tracks_json(stage.tracker(), model_iteration));
+    part.frames_tracked += tracked;
     publish();
   }
   // Stop: the live tracks end here, and what they taught is not lost.
@@ -226,7 +320,18 @@ PerceptionSnapshot PerceptionPipeline::snapshot() const {
     s.clusters = d.clusters;
     s.detections = d.detections;
     s.negatives = d.negatives;
+    s.legs_enabled = legs_part_.legs_enabled;
+    s.leg_scans = legs_part_.leg_scans;
+    s.leg_detections = legs_part_.leg_detections;
   }
+  s.hokuyo_enabled = hokuyo_ != nullptr;
+  if (hokuyo_) s.hokuyo = hokuyo_->stats();
+  s.leg_frames_dropped = leg_frames_dropped_.load();
+  s.leg_latency = leg_latency_.summary();
+  s.scan_queue_depth = scans_.size();
+  s.scan_queue_capacity = scans_.capacity();
+  s.leg_frame_queue_depth = leg_frames_.size();
+  s.leg_frame_queue_capacity = leg_frames_.capacity();
   s.revolutions_received = revolutions_received_.load();
   s.revolutions_dropped = revolutions_dropped_.load();
   s.frames_dropped = frames_dropped_.load();
@@ -301,17 +406,25 @@ std::string perception_status_json(const PerceptionSnapshot& s) {
       l.training_failures, l.trainings_abandoned, l.save_failures, l.saving_failed);
   std::string out = fmt::format("\"output\":{{\"enabled\":{},\"sent\":{},\"failed\":{},\"oversize\":{}}}",
                                 s.output_enabled, s.output.sent, s.output.failed, s.output.oversize);
-  return "{" + d + "," + t + "," + o + "," + n + "," + out + "}";
+  const std::string sensors = sensor_status_json(s);  // {"hokuyo":...,"legs":...,"merge":...}
+  return "{" + d + "," + t + "," + o + "," + n + "," + out + "," + sensors.substr(1);
 }
 
 std::string perception_stats_line(const PerceptionSnapshot& s) {
+  std::string hokuyo;
+  if (s.hokuyo) {
+    hokuyo = fmt::format(", hokuyo {} {:.1f} Hz scans {} (dropped {}, errors {}, reconnects {}) legs {}",
+                         hokuyo::to_string(s.hokuyo->state), s.hokuyo->scan_rate_hz, s.hokuyo->scans,
+                         s.hokuyo->queue_drops + s.leg_frames_dropped, s.hokuyo->stream.drops(), s.hokuyo->reconnects,
+                         s.leg_detections);
+  }
   return fmt::format(
       "learning: revolutions {} (dropped {}) detection p50 {:.2f} ms p99 {:.2f} ms, tracks {} live {} born, "
       "trajectories {} human {}, samples +{} -{} (dropped {}), model iteration {}{}",
       s.revolutions_processed, s.revolutions_dropped, s.detection_latency.p50_ms, s.detection_latency.p99_ms,
       s.live_tracks, s.tracker.tracks_born, s.trajectories, s.human_trajectories, s.learner.positives_seen,
       s.learner.negatives_seen, s.samples_dropped + s.learner.samples_dropped, s.model_iteration,
-      s.learner.training ? " (training)" : "");
+      s.learner.training ? " (training)" : "") + hokuyo;
 }
 
 }  // namespace motl::daemon

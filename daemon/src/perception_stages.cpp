@@ -1,10 +1,10 @@
 #include "motl/daemon/perception_stages.hpp"
 
 #include <algorithm>
-#include <cinttypes>
-#include <cstdarg>
 #include <cmath>
 #include <cstdio>
+
+#include <nlohmann/json.hpp>
 
 namespace motl::daemon {
 
@@ -57,7 +57,21 @@ void Detection3dStage::process(const Revolution& revolution, const Model* model,
   ++revolutions_;
 }
 
-TrackingStage::TrackingStage(TrackingStageOptions options) : options_(std::move(options)), tracker_(options_.tracker) {}
+namespace {
+
+// The merger waits for the detectors of the label mode.
+FrameMergerOptions merge_options(const TrackingStageOptions& o) {
+  FrameMergerOptions m = o.merge;
+  for (std::size_t d = 0; d < kDetectorCount; ++d) {
+    m.expected[d] = m.expected[d] || uses_detector(o.labels.mode, static_cast<DetectorId>(d));
+  }
+  return m;
+}
+
+}  // namespace
+
+TrackingStage::TrackingStage(TrackingStageOptions options)
+    : options_(std::move(options)), tracker_(options_.tracker), merger_(merge_options(options_)) {}
 
 FrameResult TrackingStage::process(const DetectionFrame& frame, TrackingOutput& out) {
   const FrameResult result = tracker_.process(frame);
@@ -65,7 +79,25 @@ FrameResult TrackingStage::process(const DetectionFrame& frame, TrackingOutput& 
   return result;
 }
 
+bool TrackingStage::add(DetectionFrame frame) {
+  if (!uses_detector(options_.labels.mode, frame.detector)) {
+    ++ignored_frames_;
+    return false;
+  }
+  return merger_.add(std::move(frame));
+}
+
+std::size_t TrackingStage::process_ready(TrackingOutput& out) {
+  std::size_t n = 0;
+  while (std::optional<DetectionFrame> frame = merger_.pop()) {
+    process(*frame, out);
+    ++n;
+  }
+  return n;
+}
+
 void TrackingStage::finish(TrackingOutput& out) {
+  while (std::optional<DetectionFrame> frame = merger_.pop_any()) process(*frame, out);
   tracker_.finish_all();
   label_finished(out);
 }
@@ -80,54 +112,56 @@ void TrackingStage::label_finished(TrackingOutput& out) {
 
 namespace {
 
-void append(std::string& s, const char* format, ...) __attribute__((format(printf, 2, 3)));
-void append(std::string& s, const char* format, ...) {
-  char buffer[512];
-  va_list args;
-  va_start(args, format);
-  const int n = std::vsnprintf(buffer, sizeof buffer, format, args);
-  va_end(args);
-  if (n > 0) s.append(buffer, std::min(static_cast<std::size_t>(n), sizeof buffer - 1));
-}
-
-double finite(double v) { return std::isfinite(v) ? v : 0.0; }
+// Output values: finite (a filter that diverged gives 0, not an invalid document) and rounded to
+// what the sensors resolve, so the datagrams stay small.
+double out(double v, double resolution) { return std::isfinite(v) ? std::round(v / resolution) * resolution : 0.0; }
 
 }  // namespace
 
 std::string tracks_json(const Tracker& tracker, std::int64_t model_iteration) {
-  std::string s;
-  append(s, "{\"type\":\"tracks\",\"stamp_ns\":%" PRId64 ",\"frame\":\"%s\",\"model_iteration\":%" PRId64 ",\"tracks\":[",
-         tracker.time_ns(), tracker.uses_odometry() ? "odom" : "robot", model_iteration);
-  bool first = true;
+  nlohmann::ordered_json tracks = nlohmann::ordered_json::array();
   for (const TrackState& t : tracker.track_states()) {
-    append(s,
-           "%s{\"id\":%" PRIu64 ",\"x\":%.3f,\"y\":%.3f,\"vx\":%.3f,\"vy\":%.3f,\"var_x\":%.4f,\"var_y\":%.4f,"
-           "\"x_robot\":%.3f,\"y_robot\":%.3f,\"updates\":%" PRIu64 ",\"last_detector\":\"%s\"}",
-           first ? "" : ",", t.id, finite(t.position_odom_m.x()), finite(t.position_odom_m.y()),
-           finite(t.velocity_odom_mps.x()), finite(t.velocity_odom_mps.y()), finite(t.position_covariance_odom(0, 0)),
-           finite(t.position_covariance_odom(1, 1)), finite(t.position_robot_m.x()), finite(t.position_robot_m.y()),
-           t.updates, to_string(t.last_detector));
-    first = false;
+    nlohmann::ordered_json seen_by = nlohmann::ordered_json::object();
+    for (std::size_t d = 0; d < kDetectorCount; ++d) {
+      if (t.updates_by_detector[d] > 0) seen_by[to_string(static_cast<DetectorId>(d))] = t.updates_by_detector[d];
+    }
+    tracks.push_back({{"id", t.id},
+                      {"x", out(t.position_odom_m.x(), 1e-3)},
+                      {"y", out(t.position_odom_m.y(), 1e-3)},
+                      {"vx", out(t.velocity_odom_mps.x(), 1e-3)},
+                      {"vy", out(t.velocity_odom_mps.y(), 1e-3)},
+                      {"var_x", out(t.position_covariance_odom(0, 0), 1e-4)},
+                      {"var_y", out(t.position_covariance_odom(1, 1), 1e-4)},
+                      {"x_robot", out(t.position_robot_m.x(), 1e-3)},
+                      {"y_robot", out(t.position_robot_m.y(), 1e-3)},
+                      {"updates", t.updates},
+                      {"seen_by", seen_by},
+                      {"last_detector", to_string(t.last_detector)}});
   }
-  s += "]}";
-  return s;
+  const nlohmann::ordered_json doc = {{"type", "tracks"},
+                              {"stamp_ns", tracker.time_ns()},
+                              {"frame", tracker.uses_odometry() ? "odom" : "robot"},
+                              {"model_iteration", model_iteration},
+                              {"tracks", tracks}};
+  return doc.dump();
 }
 
 std::string detections_json(const DetectionFrame& frame, std::int64_t model_iteration) {
-  std::string s;
-  append(s, "{\"type\":\"detections\",\"stamp_ns\":%" PRId64 ",\"detector\":\"%s\",\"model_iteration\":%" PRId64
-            ",\"detections\":[",
-         frame.stamp_ns, to_string(frame.detector), model_iteration);
-  bool first = true;
+  nlohmann::ordered_json detections = nlohmann::ordered_json::array();
   for (const Detection& d : frame.detections) {
     const Eigen::Vector3f size = d.box.size_m();
-    append(s, "%s{\"x\":%.3f,\"y\":%.3f,\"p\":%.4f,\"cluster_id\":%" PRIu64 ",\"size\":[%.2f,%.2f,%.2f]}",
-           first ? "" : ",", finite(d.position_m.x()), finite(d.position_m.y()), finite(d.probability), d.cluster_id,
-           finite(size.x()), finite(size.y()), finite(size.z()));
-    first = false;
+    detections.push_back({{"x", out(d.position_m.x(), 1e-3)},
+                          {"y", out(d.position_m.y(), 1e-3)},
+                          {"p", out(d.probability, 1e-4)},
+                          {"cluster_id", d.cluster_id},
+                          {"size", {out(size.x(), 1e-2), out(size.y(), 1e-2), out(size.z(), 1e-2)}}});
   }
-  s += "]}";
-  return s;
+  const nlohmann::ordered_json doc = {{"type", "detections"},
+                              {"stamp_ns", frame.stamp_ns},
+                              {"detector", to_string(frame.detector)},
+                              {"model_iteration", model_iteration},
+                              {"detections", detections}};
+  return doc.dump();
 }
 
 }  // namespace motl::daemon

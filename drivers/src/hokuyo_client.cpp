@@ -3,6 +3,8 @@
 
 #include "motl/drivers/hokuyo_client.hpp"
 
+#include <algorithm>
+
 #include <termios.h>
 #include <time.h>
 
@@ -238,7 +240,8 @@ void Client::Impl::on_bytes(std::size_t n) {
   const std::uint64_t gen = generation;
   scans.clear();
   replies.clear();
-  stream.add(std::string_view(rx.data(), n), realtime_ns(), scans, &replies);
+  const TimeNs lead_ns = options.timeline_lead ? std::max<TimeNs>(0, options.timeline_lead()) : 0;
+  stream.add(std::string_view(rx.data(), n), realtime_ns() + lead_ns, scans, &replies);
   const std::size_t got = scans.size();
   deliver();
   for (const scip::Reply& reply : replies) {

@@ -85,16 +85,17 @@ TEST_F(OfflineDeterminismTest, TwoEvaluationsGiveIdenticalTables) {
               0)
         << read_text(dir_ / (std::string(out) + ".err"));
   }
-  for (const char* file : {"results.csv", "results.md", "pr_online.csv", "pr_offline.csv", "ap.svg", "pr.svg"}) {
+  for (const char* file : {"results.csv", "results.md", "pr_online_3d_only.csv", "pr_offline.csv", "ap.svg", "pr.svg"}) {
     const std::string a = read_text(dir_ / "eval-a" / file);
     EXPECT_FALSE(a.empty()) << file;
     EXPECT_EQ(a, read_text(dir_ / "eval-b" / file)) << file;
   }
   // The table has the two online iterations and the offline baseline, with APs in [0, 1].
   const std::string csv = read_text(dir_ / "eval-a" / "results.csv");
-  EXPECT_NE(csv.find("\nonline,1,"), std::string::npos) << csv;
-  EXPECT_NE(csv.find("\nonline,2,"), std::string::npos) << csv;
-  EXPECT_NE(csv.find("\noffline,0,300,300,"), std::string::npos) << csv;
+  EXPECT_EQ(csv.rfind("mode,classifier,iteration,", 0), 0u) << csv;
+  EXPECT_NE(csv.find("\n3d-only,online,1,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n3d-only,online,2,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\noffline,offline,0,300,300,"), std::string::npos) << csv;
 }
 
 }  // namespace

@@ -21,7 +21,9 @@ std::vector<TimeNs> drain(FrameMerger& m) {
 }
 
 TEST(FrameMergerTest, ReleasesInStampOrderOnceTheOtherDetectorHasPassed) {
-  FrameMerger m;
+  FrameMergerOptions o;
+  o.reorder_window_ns = 250 * kNsPerMs;
+  FrameMerger m(o);
   // Legs at 40 Hz arrive at once; the 3D frame of 100 ms comes out of clustering later.
   m.add(frame(DetectorId::kLidar3d, 0));
   for (TimeNs t = 0; t <= 100; t += 25) m.add(frame(DetectorId::kLegs2d, t));
@@ -53,6 +55,7 @@ TEST(FrameMergerTest, AStalledDetectorHoldsBackOnlyForTheReorderWindow) {
 
 TEST(FrameMergerTest, ADetectorThatWentQuietHoldsNothingBack) {
   FrameMergerOptions o;
+  o.reorder_window_ns = 250 * kNsPerMs;
   o.idle_after_ns = 1 * kNsPerS;
   FrameMerger m(o);
   m.add(frame(DetectorId::kLegs2d, 0));
@@ -70,7 +73,9 @@ TEST(FrameMergerTest, ADetectorThatWentQuietHoldsNothingBack) {
 }
 
 TEST(FrameMergerTest, ADetectorNeverSeenDoesNotBlockAndPopAnyEmptiesTheQueues) {
-  FrameMerger m;
+  FrameMergerOptions o;
+  o.reorder_window_ns = 250 * kNsPerMs;
+  FrameMerger m(o);
   m.add(frame(DetectorId::kLidar3d, 0));
   m.add(frame(DetectorId::kLidar3d, 100));
   EXPECT_EQ(drain(m), (std::vector<TimeNs>{0, 100}));
@@ -100,6 +105,8 @@ TEST(FrameMergerTest, AFullQueueReleasesItsOldestAndCountsIt) {
 
 TEST(FrameMergerTest, AnExpectedDetectorHoldsBackFromTheStartUntilItGoesQuiet) {
   FrameMergerOptions o;
+  o.reorder_window_ns = 250 * kNsPerMs;
+  o.idle_after_ns = 1 * kNsPerS;
   o.expected[static_cast<std::size_t>(DetectorId::kLidar3d)] = true;
   FrameMerger m(o);
   // Legs frames come first; the 3D pipeline's first frame (stamp 0) is still being clustered.

@@ -106,6 +106,32 @@ TEST(HealthMonitorTest, TheReportIsStableWhileAProblemLastsAndClearsWhenItEnds) 
   EXPECT_EQ(f.run(6, healthy).state, HealthState::kOk);
 }
 
+TEST(HealthMonitorTest, AnAbsentHokuyoIsDegradedAndTheLegStageIsWatched) {
+  Feed f;
+  f.s.hokuyo_enabled = true;
+  f.s.legs_enabled = true;
+  auto with_legs = [](HealthSample& s) {
+    healthy(s);
+    s.hokuyo_scans += 4;
+    s.leg_scans += 4;
+  };
+  EXPECT_EQ(f.run(10, with_legs).state, HealthState::kOk);
+  // Unplugged: the 3D loop goes on, the report says the Hokuyo is gone.
+  HealthReport r = f.run(6, healthy);
+  EXPECT_EQ(r.state, HealthState::kDegraded);
+  ASSERT_EQ(r.problems.size(), 1u);
+  EXPECT_NE(r.problems[0].find("hokuyo: no scan"), std::string::npos) << r.problems[0];
+  // Scans arrive but the leg detector stopped: a fault, named.
+  r = f.run(6, [](HealthSample& s) {
+    healthy(s);
+    s.hokuyo_scans += 4;
+  });
+  EXPECT_EQ(r.state, HealthState::kFault);
+  ASSERT_FALSE(r.problems.empty());
+  EXPECT_NE(r.problems[0].find("legs:"), std::string::npos) << r.problems[0];
+  EXPECT_EQ(f.run(6, with_legs).state, HealthState::kOk);
+}
+
 TEST(HealthMonitorTest, NothingIsJudgedBeforeAWholeWindow) {
   Feed f;
   EXPECT_EQ(f.run(4, [](HealthSample&) {}).state, HealthState::kOk);

@@ -18,5 +18,6 @@ struct BenchOptions {
 int bench_clustering(const BenchOptions& options);
 int bench_pipeline(const BenchOptions& options);
 int bench_training(const BenchOptions& options);
+int bench_legs(const BenchOptions& options);
 
 }  // namespace motl::tools

@@ -23,13 +23,14 @@ constexpr Stage kStages[] = {
     {"clustering", bench_clustering, "fast adaptive clustering vs the PCL reference: ratio and identical clusters"},
     {"pipeline", bench_pipeline, "3D pipeline per revolution (filter, cluster, features, classify): median, p99"},
     {"training", bench_training, "SVM training time per iteration, detection latency while training"},
+    {"legs", bench_legs, "2D leg detector per Hokuyo scan (segments, features, forest, pairs): median, p99"},
 };
 
 void usage(std::FILE* out) {
   std::fprintf(out,
                "usage: motl bench STAGE [--seconds S] [--seed N] [--scene FILE] [--repetitions N]\n\n"
-               "Runs one stage's benchmark on revolutions of the simulated atrium (rendered in memory)\n"
-               "and prints its figures. Stages:\n");
+               "Runs one stage's benchmark on revolutions (legs: Hokuyo scans) of the simulated atrium\n"
+               "(rendered in memory) and prints its figures. Stages:\n");
   for (const Stage& s : kStages) std::fprintf(out, "  %-11s %s\n", s.name, s.summary);
   std::fprintf(out,
                "\n  --seconds S       simulated seconds of input (default 10)\n"

@@ -30,7 +30,8 @@ constexpr const char* kUsage =
     "\n"
     "  --deterministic     train synchronously at each iteration boundary: two runs give identical\n"
     "                      models (otherwise training runs in the background, as in motld)\n"
-    "  --mode MODE         labels.mode: 3d-only (default), 3d+2d, 3d+rgbd, all\n"
+    "  --mode MODE         labels.mode: 3d-only (default), 3d+2d (the recording's hokuyo.scip through\n"
+    "                      the leg detector, legs.model), 3d+rgbd, all\n"
     "  --no-odometry       ignore odom.csv: track in the robot frame\n"
     "  --config FILE       motld configuration (the same keys; README)\n"
     "  --set KEY=VALUE     override one key, e.g. --set learner.max_iterations=7\n"
@@ -105,6 +106,10 @@ int cmd_run(int argc, char** argv) {
               static_cast<unsigned long long>(result.positives_seen),
               static_cast<unsigned long long>(result.negatives_seen), result.final_iteration,
               result.halted ? " (halted)" : "", wall_s);
+  if (result.leg_scans > 0)
+    std::printf("motl run: %llu Hokuyo scans, %llu leg detections (people)\n",
+                static_cast<unsigned long long>(result.leg_scans),
+                static_cast<unsigned long long>(result.leg_detections));
   if (!result.iterations.empty()) std::fputs(iterations_csv(result).c_str(), stdout);
   if (!result.iterations.empty()) std::fputs(timing_csv(result).c_str(), stdout);
   return 0;

@@ -21,6 +21,7 @@ constexpr Command kCommands[] = {
     {"vlp16-dump", motl::tools::cmd_vlp16_dump, "print the decoded points of a VLP-16 pcap as CSV"},
     {"run", motl::tools::cmd_run, "run the learning loop on a recording, as fast as possible"},
     {"eval", motl::tools::cmd_eval, "online learning vs an offline baseline: AP per iteration"},
+    {"train-legs", motl::tools::cmd_train_legs, "train the 2D leg detector's classifier on simulated recordings"},
     {"bench", motl::tools::cmd_bench, "benchmark one pipeline stage on simulated revolutions"},
 };
 

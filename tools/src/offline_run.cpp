@@ -10,8 +10,11 @@
 #include <unordered_map>
 
 #include "cluster_truth.hpp"
+#include "recorded_scans.hpp"
 #include "motl/core/batch_learner.hpp"
 #include "motl/core/model_slot.hpp"
+#include "motl/core/leg_detector.hpp"
+#include "motl/daemon/leg_model_file.hpp"
 #include "motl/daemon/learner_thread.hpp"
 #include "motl/daemon/model_store.hpp"
 #include "motl/daemon/perception_stages.hpp"
@@ -93,6 +96,34 @@ OfflineRunResult run_recording(const std::string& recording_dir, const OfflineRu
 
   daemon::Detection3dStage detection(options.perception.detection);
   daemon::TrackingStage tracking(options.perception.tracking);
+  // The 2D teacher, when the label mode has it: DIR/hokuyo.scip through the leg detector.
+  const bool use_legs = uses_detector(options.perception.tracking.labels.mode, DetectorId::kLegs2d);
+  std::unique_ptr<RecordedScans> scans;
+  std::unique_ptr<LegDetector> legs;
+  if (use_legs) {
+    if (!RecordedScans::exists(recording_dir))
+      throw std::runtime_error(std::string("mode ") + to_string(options.perception.tracking.labels.mode) + " needs " +
+                               recording_dir + "/hokuyo.scip (a recording with the Hokuyo)");
+    scans = std::make_unique<RecordedScans>(recording_dir);
+    legs = std::make_unique<LegDetector>(daemon::load_leg_model(options.perception.leg_model_path),
+                                         options.perception.hokuyo_mount, options.perception.legs);
+  }
+  LaserScan scan;
+  // Leg frames up to `stamp_ns` and the first one after it (so the merger can release the 3D
+  // frame of that stamp at once) go to the tracking stage.
+  auto add_leg_frames_until = [&](TimeNs stamp_ns) {
+    if (!scans) return;
+    TimeNs next_ns = 0;
+    bool passed = false;
+    while (!passed && scans->peek_stamp(next_ns)) {
+      passed = next_ns > stamp_ns;
+      scans->next(scan);
+      DetectionFrame frame = legs->detect(scan);
+      ++result.leg_scans;
+      result.leg_detections += frame.detections.size();
+      tracking.add(std::move(frame));
+    }
+  };
   LearnerOptions learner_options = options.perception.learner.learner;
   BatchLearner learner(learner_options);
   ModelSlot slot;
@@ -157,7 +188,9 @@ OfflineRunResult run_recording(const std::string& recording_dir, const OfflineRu
       }
     }
     daemon::TrackingOutput tracked;
-    tracking.process(detected.frame, tracked);
+    add_leg_frames_until(detected.frame.stamp_ns);
+    tracking.add(detected.frame);
+    tracking.process_ready(tracked);
     ++result.revolutions;
     result.clusters += detected.clusters;
     result.detections += detected.frame.detections.size();

@@ -55,6 +55,8 @@ struct OfflineRunResult {
   std::uint64_t positives_seen = 0;
   std::uint64_t negatives_seen = 0;
   std::uint64_t odometry_messages = 0;
+  std::uint64_t leg_scans = 0;           // Hokuyo scans through the leg detector (modes with legs)
+  std::uint64_t leg_detections = 0;      // people the leg detector found in them
   bool has_truth = false;
   bool halted = false;
   std::uint32_t final_iteration = 0;

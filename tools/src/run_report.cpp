@@ -28,9 +28,21 @@ bool use_recording_mount(const std::string& recording_dir, const daemon::DaemonC
                             d.sensor_z_m == defaults.sensor_z_m && d.sensor_roll_deg == defaults.sensor_roll_deg &&
                             d.sensor_pitch_deg == defaults.sensor_pitch_deg &&
                             d.sensor_yaw_deg == defaults.sensor_yaw_deg;
-  if (!default_pose) return false;
+  const daemon::HokuyoConfig hokuyo_defaults;
+  const daemon::HokuyoConfig& h = config.hokuyo;
+  const bool default_hokuyo = h.mount_x_m == hokuyo_defaults.mount_x_m && h.mount_y_m == hokuyo_defaults.mount_y_m &&
+                              h.mount_z_m == hokuyo_defaults.mount_z_m &&
+                              h.mount_yaw_deg == hokuyo_defaults.mount_yaw_deg;
+  bool used = false;
+  if (default_hokuyo) {
+    if (const std::optional<LaserMount> laser = recording_hokuyo_mount(recording_dir)) {
+      options.hokuyo_mount = *laser;
+      used = true;
+    }
+  }
+  if (!default_pose) return used;
   const std::optional<Eigen::Isometry3f> mount = recording_mount(recording_dir);
-  if (!mount) return false;
+  if (!mount) return used;
   options.detection.detection.height.sensor_to_robot = *mount;
   return true;
 }

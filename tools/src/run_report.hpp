@@ -19,9 +19,9 @@ struct ConfigArgs {
   bool take(int argc, char** argv, int& i);
 };
 
-// Recordings of the simulator carry their scene: unless the configuration moves the sensor from
-// the built-in default pose (detection.sensor_*), the scene's mount is used. Returns true when it
-// did so.
+// Recordings of the simulator carry their scene: unless the configuration moves a sensor from
+// its built-in default pose (detection.sensor_*, hokuyo.mount_*), the scene's mount of that
+// sensor is used. Returns true when it did so for either.
 bool use_recording_mount(const std::string& recording_dir, const daemon::DaemonConfig& config,
                          daemon::PerceptionOptions& options);
 

@@ -16,6 +16,14 @@ Eigen::Isometry3f scene_mount(const std::string& scene_path) {
   return t;
 }
 
+std::optional<LaserMount> recording_hokuyo_mount(const std::string& recording_dir) {
+  const std::filesystem::path scene = std::filesystem::path(recording_dir) / "scene.yaml";
+  if (!std::filesystem::exists(scene)) return std::nullopt;
+  const sim::HokuyoSpec spec = sim::load_scene_file(scene.string()).hokuyo;
+  if (!spec.enabled) return std::nullopt;
+  return LaserMount{spec.mount.x_m, spec.mount.y_m, spec.mount.z_m, spec.mount.yaw_rad};
+}
+
 std::optional<Eigen::Isometry3f> recording_mount(const std::string& recording_dir) {
   const std::filesystem::path scene = std::filesystem::path(recording_dir) / "scene.yaml";
   if (!std::filesystem::exists(scene)) return std::nullopt;

@@ -30,8 +30,12 @@
 namespace motl {
 
 struct FrameMergerOptions {
-  TimeNs reorder_window_ns = 250 * kNsPerMs;  // > the 3D pipeline's latency behind the legs
-  TimeNs idle_after_ns = 1 * kNsPerS;         // a detector this far behind no longer holds back
+  // Longer than the 3D pipeline's latency behind the legs (a revolution, ~0.1 s, plus clustering)
+  // in data time, also when a replay runs 10x faster than real time and the same wall-clock
+  // latency spans ten times the data time. It costs nothing while both detectors deliver: a frame
+  // goes as soon as the other detector has passed it.
+  TimeNs reorder_window_ns = 1 * kNsPerS;
+  TimeNs idle_after_ns = 2 * kNsPerS;         // a detector this far behind no longer holds back
   std::size_t max_queued_per_detector = 64;   // beyond: the oldest is released at once (counted)
   std::array<bool, kDetectorCount> expected{};  // detectors that will send (by DetectorId)
 };

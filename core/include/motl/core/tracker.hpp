@@ -99,6 +99,7 @@ struct Track {
   TimeNs born_ns = 0;
   TimeNs last_update_ns = 0;
   std::uint64_t updates = 0;  // detections associated, including the birth sequence
+  std::array<std::uint64_t, kDetectorCount> updates_by_detector{};  // the same, per DetectorId
   DetectorId last_detector = DetectorId::kLidar3d;
   std::uint64_t last_cluster_id = 0;  // 0 when the last update was not a 3D cluster
   // Newest last. Bounded by max_history_entries: the oldest entries are dropped first and
@@ -120,6 +121,7 @@ struct TrackState {
   TimeNs born_ns = 0;
   TimeNs last_update_ns = 0;
   std::uint64_t updates = 0;
+  std::array<std::uint64_t, kDetectorCount> updates_by_detector{};  // which sensors saw it
   DetectorId last_detector = DetectorId::kLidar3d;
   std::uint64_t last_cluster_id = 0;
 };

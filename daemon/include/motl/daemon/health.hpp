@@ -33,6 +33,10 @@ struct HealthSample {
   std::uint64_t frames_without_pose = 0;
   bool odometry_enabled = false;
   std::uint64_t odometry_received = 0;
+  bool hokuyo_enabled = false;
+  std::uint64_t hokuyo_scans = 0;         // decoded
+  std::uint64_t leg_scans = 0;            // through the leg detector
+  bool legs_enabled = false;              // a leg model is loaded
 };
 
 enum class HealthState { kOk, kDegraded, kFault };

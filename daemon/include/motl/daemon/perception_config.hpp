@@ -2,6 +2,7 @@
 // From the validated configuration to the typed options of the learning loop's components.
 // Pure; thread-compatible.
 
+#include "motl/core/leg_detector.hpp"
 #include "motl/daemon/config.hpp"
 #include "motl/daemon/learner_thread.hpp"
 #include "motl/daemon/perception_stages.hpp"
@@ -12,6 +13,10 @@ struct PerceptionOptions {
   Detection3dStageOptions detection;
   TrackingStageOptions tracking;
   LearnerThreadOptions learner;
+  // The 2D leg detector (used when the label mode includes the legs).
+  LegDetectorOptions legs;
+  LaserMount hokuyo_mount;
+  std::string leg_model_path;  // empty = the shipped model
 };
 
 PerceptionOptions perception_options(const DaemonConfig& config);

@@ -3,8 +3,11 @@
 //
 //   [assembly thread]   on_revolution() -> revolution queue (SPSC; full: counted drop)
 //   [3D detection]      model snapshot once per revolution -> Detection3dStage -> bundle queue
+//   [hokuyo rx]         hokuyo::Client: SCIP scans -> scan queue            (hokuyo.enabled)
+//   [leg detection]     LegDetector -> leg frame queue
 //   [odometry rx]       UDP odometry datagrams -> odometry queue            (when a port is set)
-//   [tracker + labels]  odometry, then frames -> TrackingStage -> samples -> learner queue;
+//   [tracker + labels]  odometry, then the 3D and leg frames merged in stamp order ->
+//                       TrackingStage -> samples -> learner queue;
 //                       tracks and detections as JSON datagrams             (when configured)
 //   [learner]           LearnerThread: background retraining, model slot, state directory
 //
@@ -21,6 +24,7 @@
 #include <filesystem>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -31,7 +35,11 @@
 #include "motl/daemon/latency_recorder.hpp"
 #include "motl/daemon/learner_thread.hpp"
 #include "motl/daemon/perception_config.hpp"
+#include "motl/core/frame_merger.hpp"
+#include "motl/core/laser_scan.hpp"
+#include "motl/core/leg_classifier.hpp"
 #include "motl/drivers/doorbell.hpp"
+#include "motl/drivers/hokuyo_client.hpp"
 #include "motl/drivers/spsc_queue.hpp"
 #include "motl/drivers/udp_source.hpp"
 
@@ -59,6 +67,18 @@ struct PerceptionSnapshot {
   std::uint64_t positives = 0;
   std::uint64_t samples_dropped = 0;       // learner queue full
   LatencySummary tracking_latency;
+  // Hokuyo and leg detection.
+  bool hokuyo_enabled = false;
+  bool legs_enabled = false;               // leg detection runs (hokuyo on and a leg model loaded)
+  std::optional<hokuyo::ClientStats> hokuyo;
+  std::uint64_t leg_scans = 0;             // scans through the leg detector
+  std::uint64_t leg_detections = 0;        // people found in them
+  std::uint64_t leg_frames_dropped = 0;    // leg frame queue full
+  LatencySummary leg_latency;              // per scan: segment, features, classify, pair
+  std::size_t scan_queue_depth = 0, scan_queue_capacity = 0;
+  std::size_t leg_frame_queue_depth = 0, leg_frame_queue_capacity = 0;
+  FrameMergerCounters merge;               // tracker thread: frames merged in stamp order
+  std::uint64_t frames_ignored = 0;        // frames of detectors outside the label mode
   // Odometry.
   bool odometry_enabled = false;
   std::uint16_t odometry_port = 0;
@@ -104,6 +124,7 @@ class PerceptionPipeline {
     Detection3dOutput detection;
   };
   void detection_loop();
+  void legs_loop();
   void odometry_loop();
   // Raises data_clock_ns_ to `stamp_ns` (any thread).
   void advance_data_clock(TimeNs stamp_ns);
@@ -121,11 +142,19 @@ class PerceptionPipeline {
   SpscQueue<Revolution> revolutions_;
   SpscQueue<Bundle> frames_;
   SpscQueue<Odometry> odometry_;
+  // Hokuyo: the client's thread pushes scans, the legs thread detects, the tracker merges.
+  HokuyoConfig hokuyo_config_;
+  SpscQueue<LaserScan> scans_;
+  SpscQueue<DetectionFrame> leg_frames_;
+  std::unique_ptr<hokuyo::Client> hokuyo_;
+  std::shared_ptr<const LegForest> leg_model_;
+  Doorbell scans_bell_;        // rung by the Hokuyo client (and stop): wakes leg detection
   Doorbell revolutions_bell_;  // rung by the assembly thread (and stop): wakes detection
   Doorbell tracker_bell_;      // rung by detection, the odometry receiver (and stop): wakes the tracker
 
-  std::atomic<bool> stop_detection_{false}, stop_tracker_{false}, stop_odometry_{false};
-  std::atomic<bool> detection_done_{false};
+  std::atomic<bool> stop_detection_{false}, stop_tracker_{false}, stop_odometry_{false}, stop_legs_{false};
+  std::atomic<bool> detection_done_{false}, legs_done_{true};
+  std::atomic<std::uint64_t> leg_frames_dropped_{0};
   std::atomic<std::uint64_t> revolutions_received_{0}, revolutions_dropped_{0}, frames_dropped_{0};
   std::atomic<std::uint64_t> odometry_received_{0}, odometry_refused_{0}, odometry_dropped_{0};
   std::array<std::atomic<std::uint64_t>, kOdometryCheckCount> odometry_checks_{};  // by OdometryCheck
@@ -133,18 +162,21 @@ class PerceptionPipeline {
   std::atomic<std::int64_t> detection_heartbeat_ns_{0}, tracker_heartbeat_ns_{0};
   // The newest sensor-data stamp (revolution ends, scans): the data timeline's "now".
   std::atomic<TimeNs> data_clock_ns_{0};
-  LatencyRecorder detection_latency_, revolution_age_, tracking_latency_;
+  LatencyRecorder detection_latency_, revolution_age_, tracking_latency_, leg_latency_;
 
   mutable std::mutex snapshot_mutex_;  // guards the two published parts below; held only to copy
   PerceptionSnapshot detection_part_;  // written by the detection thread
   PerceptionSnapshot tracker_part_;    // written by the tracker thread
+  PerceptionSnapshot legs_part_;       // written by the legs thread
 
-  std::thread detection_thread_, tracker_thread_, odometry_thread_;
+  std::thread detection_thread_, tracker_thread_, odometry_thread_, legs_thread_;
   bool started_ = false;
 };
 
 // The "perception" object of GET /status.
 std::string perception_status_json(const PerceptionSnapshot& s);
+// The "hokuyo", "legs" and "merge" objects of the perception status, as one JSON object.
+std::string sensor_status_json(const PerceptionSnapshot& s);
 // The periodic statistics line of the learning loop.
 std::string perception_stats_line(const PerceptionSnapshot& s);
 

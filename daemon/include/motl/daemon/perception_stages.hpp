@@ -18,6 +18,7 @@
 
 #include "motl/core/detection.hpp"
 #include "motl/core/detector3d.hpp"
+#include "motl/core/frame_merger.hpp"
 #include "motl/core/label_generator.hpp"
 #include "motl/core/odometry.hpp"
 #include "motl/core/svm_model.hpp"
@@ -63,6 +64,7 @@ class Detection3dStage {
 struct TrackingStageOptions {
   TrackerOptions tracker;
   LabelGeneratorOptions labels;
+  FrameMergerOptions merge;
 };
 
 struct TrackingOutput {
@@ -70,15 +72,26 @@ struct TrackingOutput {
   std::vector<TrajectoryDiagnostics> trajectories;
 };
 
+// Several detectors: their frames go through add(), which merges them in stamp order
+// (FrameMerger: a short reorder window on data time), and process_ready() tracks what the merger
+// releases. Only the detectors of the label mode feed the tracker (the paper's "3D LiDAR only"
+// tracks with the 3D detector alone); frames of the others are ignored and counted.
 class TrackingStage {
  public:
   explicit TrackingStage(TrackingStageOptions options = {});
   void add_odometry(const Odometry& odometry) { tracker_.add_odometry(odometry); }
-  // Tracks the frame; trajectories it ended are labelled into `out` (appended).
+  // Tracks the frame now, bypassing the merger; trajectories it ended are labelled into `out`
+  // (appended). For a single detector whose frames come in order.
   FrameResult process(const DetectionFrame& frame, TrackingOutput& out);
-  // Ends every live track and labels it (end of a recording, stop).
+  // Queues a frame for merging; false when it is ignored (detector outside the mode) or late.
+  bool add(DetectionFrame frame);
+  // Tracks every frame the merger releases now; returns how many.
+  std::size_t process_ready(TrackingOutput& out);
+  // Tracks every queued frame, then ends every live track and labels it (end of a recording, stop).
   void finish(TrackingOutput& out);
   const Tracker& tracker() const { return tracker_; }
+  const FrameMerger& merger() const { return merger_; }
+  std::uint64_t ignored_frames() const { return ignored_frames_; }
   const TrackingStageOptions& options() const { return options_; }
 
  private:
@@ -86,6 +99,8 @@ class TrackingStage {
 
   TrackingStageOptions options_;
   Tracker tracker_;
+  FrameMerger merger_;
+  std::uint64_t ignored_frames_ = 0;
 };
 
 // The output datagrams (README "Output"): one JSON object per line-free document.

@@ -61,6 +61,11 @@ struct ClientOptions {
   // Called on the client's thread after scans were pushed (e.g. to ring the consumer's
   // doorbell). Must not block.
   std::function<void()> on_scan;
+  // How far the data timeline runs ahead of the host clock (>= 0; README "Time"): added to each
+  // receive time before the stream maps the sensor clock, so a sensor that joins a replay played
+  // faster than real time lands on the timeline the other sensors' data are on, not on the
+  // host's. Empty or 0 live. Called on the client's thread; must not block.
+  std::function<TimeNs()> timeline_lead;
 };
 
 enum class ClientState : std::uint8_t { kStopped, kConnecting, kHandshaking, kStreaming, kBackingOff };

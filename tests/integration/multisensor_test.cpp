@@ -1,0 +1,226 @@
+// motld with both LiDARs, end to end: one simulated recording's VLP-16 and odometry datagrams
+// over real UDP and its Hokuyo scans over a real pseudo-terminal (motl replay --hokuyo pty:),
+// motld reading the "serial" device as it would /dev/ttyACM0. It must learn in the 3d+2d mode,
+// publish tracks that both sensors fed, and give the tracker the recorded speeds when the same
+// recording is replayed ten times faster (README "Time").
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "process_util.hpp"
+
+namespace {
+
+using namespace motl::test;
+using nlohmann::json;
+
+// A UDP socket on an ephemeral loopback port collecting motld's output datagrams.
+class OutputSink {
+ public:
+  OutputSink() {
+    fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a);
+    int size = 8 * 1024 * 1024;
+    ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &size, sizeof size);
+    socklen_t len = sizeof a;
+    ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
+    port_ = ntohs(a.sin_port);
+  }
+  ~OutputSink() { ::close(fd_); }
+  std::uint16_t port() const { return port_; }
+  // Reads what is waiting; the tracks documents are kept.
+  void drain() {
+    std::vector<char> buffer(65536);
+    for (ssize_t n; (n = ::recv(fd_, buffer.data(), buffer.size(), 0)) > 0;) {
+      json doc = json::parse(buffer.data(), buffer.data() + n, nullptr, false);
+      ASSERT_FALSE(doc.is_discarded()) << std::string(buffer.data(), static_cast<std::size_t>(n));
+      if (doc["type"] == "tracks") tracks_.push_back(std::move(doc));
+      else ++detections_;
+    }
+  }
+  const std::vector<json>& tracks() const { return tracks_; }
+  std::size_t detections() const { return detections_; }
+
+ private:
+  int fd_ = -1;
+  std::uint16_t port_ = 0;
+  std::vector<json> tracks_;
+  std::size_t detections_ = 0;
+};
+
+struct ReplayRun {
+  std::vector<json> tracks;   // output documents
+  json status;                // GET /status at the end of the replay
+  std::string replay_out;
+};
+
+class MultisensorTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = make_temp_dir("motl-multisensor");
+    ASSERT_FALSE(dir_.empty());
+    // 30 s of the atrium, both LiDARs and odometry.
+    const pid_t sim = spawn({MOTL_TOOL_PATH, "sim", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/atrium.yaml",
+                             "--seed", "31", "--duration", "30", "--out", (dir_ / "rec").string(), "--quiet"},
+                            dir_ / "sim.out", dir_ / "sim.err");
+    const int status = wait_for(sim, std::chrono::seconds(300));
+    ASSERT_TRUE(status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0) << read_text(dir_ / "sim.err");
+    ASSERT_TRUE(fs::exists(dir_ / "rec" / "hokuyo.scip"));
+  }
+  static void TearDownTestSuite() {
+    if (!failed_) fs::remove_all(dir_);
+    else std::fprintf(stderr, "kept %s for inspection\n", dir_.c_str());
+  }
+  void TearDown() override { failed_ = failed_ || HasFailure(); }
+
+  // motld on ephemeral ports with the Hokuyo at `hokuyo_address`, the replay at `speed` serving
+  // the scans at `serve_address`; returns what motld published and its status at the end.
+  ReplayRun replay(const std::string& name, double speed, const std::string& serve_address,
+             const std::string& hokuyo_address) {
+    ReplayRun run;
+    const fs::path work = dir_ / name;
+    fs::create_directories(work);
+    OutputSink sink;
+    const fs::path ready = work / "motld.ready";
+    const pid_t motld = spawn(
+        motld_command(MOTLD_PATH, work, ready,
+                      {"hokuyo.enabled=true", "hokuyo.address=" + hokuyo_address, "hokuyo.reconnect_min_s=0.1",
+                       "hokuyo.reconnect_max_s=0.5", "labels.mode=3d+2d", "learner.batch_positives=100",
+                       "learner.batch_negatives=100", "output.address=127.0.0.1",
+                       "output.port=" + std::to_string(sink.port()), "status.log_interval_s=1"}),
+        work / "motld.out", work / "motld.err");
+    EXPECT_GT(motld, 0);
+    EXPECT_TRUE(poll_until([&] { return fs::exists(ready); }, std::chrono::seconds(10)))
+        << read_text(work / "motld.err");
+    const auto ports = read_key_values(ready);
+    const auto status_port = static_cast<std::uint16_t>(std::stoi(ports.at("status_port")));
+    const pid_t replay =
+        spawn({MOTL_TOOL_PATH, "replay", (dir_ / "rec").string(), "--to", "127.0.0.1:" + ports.at("vlp16_port"),
+               "--position-port", ports.at("vlp16_position_port"), "--odom-port", ports.at("odometry_port"),
+               "--hokuyo", serve_address, "--speed", std::to_string(speed), "--quiet"},
+              work / "replay.out", work / "replay.err");
+    EXPECT_GT(replay, 0);
+    // Output is drained while the replay runs (the socket buffer would overflow otherwise).
+    int replay_status = -1;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(180);
+    while ((replay_status = wait_for(replay, std::chrono::milliseconds(50))) == -1 &&
+           std::chrono::steady_clock::now() < deadline) {
+      sink.drain();
+    }
+    EXPECT_TRUE(replay_status != -1 && WIFEXITED(replay_status) && WEXITSTATUS(replay_status) == 0)
+        << read_text(work / "replay.err");
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the last frames through the tracker
+    sink.drain();
+    run.status = json::parse(http_get(status_port, "/status"), nullptr, false);
+    ::kill(motld, SIGTERM);
+    const int motld_status = wait_for(motld, std::chrono::seconds(20));
+    EXPECT_TRUE(motld_status != -1 && WIFEXITED(motld_status) && WEXITSTATUS(motld_status) == 0)
+        << read_text(work / "motld.err");
+    run.tracks = sink.tracks();
+    run.replay_out = read_text(work / "replay.out");
+    return run;
+  }
+
+  static fs::path dir_;
+  static bool failed_;
+};
+
+fs::path MultisensorTest::dir_;
+bool MultisensorTest::failed_ = false;
+
+TEST_F(MultisensorTest, LearnsFromTheLegDetectorAndPublishesTracksBothSensorsFed) {
+  const std::string tty = (dir_ / "ttyACM0").string();
+  const ReplayRun run = replay("pty", 2.0, "pty:" + tty, "serial:" + tty);
+  ASSERT_FALSE(run.status.is_discarded());
+  const json& p = run.status["perception"];
+  // The Hokuyo streamed over the pty and every scan went through the leg detector.
+  const std::uint64_t served = static_cast<std::uint64_t>(std::atoll(
+      run.replay_out.substr(run.replay_out.find("served ") + 7).c_str()));
+  EXPECT_GT(served, 1000u) << run.replay_out;
+  EXPECT_GE(p["hokuyo"]["connects"].get<int>(), 1) << p["hokuyo"].dump();
+  EXPECT_GT(p["hokuyo"]["scans"].get<std::uint64_t>(), 900u) << p["hokuyo"].dump();
+  EXPECT_EQ(p["hokuyo"]["clock_resets"].get<int>(), 0) << p["hokuyo"].dump();
+  EXPECT_TRUE(p["legs"]["enabled"].get<bool>());
+  EXPECT_EQ(p["legs"]["scans"].get<std::uint64_t>() + p["hokuyo"]["queue_drops"].get<std::uint64_t>(),
+            p["hokuyo"]["scans"].get<std::uint64_t>());
+  EXPECT_GT(p["legs"]["detections"].get<std::uint64_t>(), 500u) << p["legs"].dump();
+  // Both detectors' frames were merged into the tracker, nearly none too late.
+  const json& merge = p["merge"];
+  EXPECT_GT(merge["added"]["legs2d"].get<std::uint64_t>(), 900u) << merge.dump();
+  EXPECT_GT(merge["added"]["lidar3d"].get<std::uint64_t>(), 250u) << merge.dump();
+  EXPECT_LT(merge["late"]["legs2d"].get<std::uint64_t>() + merge["late"]["lidar3d"].get<std::uint64_t>(),
+            merge["added"]["legs2d"].get<std::uint64_t>() / 20)
+      << merge.dump();
+  EXPECT_EQ(p["tracking"]["out_of_order_frames"].get<int>(), 0) << p["tracking"].dump();
+  EXPECT_LT(p["odometry"]["frames_without_pose"].get<std::uint64_t>(), 50u) << p["odometry"].dump();
+  // It learned in 3d+2d: trajectories the leg detector confirmed gave positives, a model came out.
+  EXPECT_GE(p["learner"]["iteration"].get<int>(), 1) << p["learner"].dump();
+  EXPECT_GT(p["learner"]["positives_seen"].get<int>(), 100) << p["learner"].dump();
+  // Fused tracks: some track took in detections of both sensors.
+  std::size_t fused = 0, legs_only = 0;
+  for (const json& doc : run.tracks) {
+    for (const json& t : doc["tracks"]) {
+      const bool lidar = t["seen_by"].contains("lidar3d"), legs = t["seen_by"].contains("legs2d");
+      fused += lidar && legs;
+      legs_only += legs && !lidar;
+    }
+  }
+  EXPECT_GT(fused, 100u) << "legs-only track states: " << legs_only;
+}
+
+// Mean speed over the published states of tracks with enough updates to have a velocity, and
+// the number of such states.
+std::pair<double, std::size_t> mean_track_speed(const std::vector<json>& docs) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (const json& doc : docs) {
+    for (const json& t : doc["tracks"]) {
+      if (t["updates"].get<int>() < 40) continue;
+      sum += std::hypot(t["vx"].get<double>(), t["vy"].get<double>());
+      ++n;
+    }
+  }
+  return {n ? sum / static_cast<double>(n) : 0.0, n};
+}
+
+TEST_F(MultisensorTest, ATenTimesFasterReplayGivesTheRecordedSpeeds) {
+  // TCP this time (the UTM-30LX-EW's transport), the sensor on an ephemeral-ish free port.
+  const std::uint16_t port1 = free_udp_port(), port10 = free_udp_port();
+  const ReplayRun normal = replay("speed1", 1.0, "tcp:127.0.0.1:" + std::to_string(port1),
+                            "tcp:127.0.0.1:" + std::to_string(port1));
+  const ReplayRun fast = replay("speed10", 10.0, "tcp:127.0.0.1:" + std::to_string(port10),
+                          "tcp:127.0.0.1:" + std::to_string(port10));
+  const auto [speed1, n1] = mean_track_speed(normal.tracks);
+  const auto [speed10, n10] = mean_track_speed(fast.tracks);
+  std::printf("mean track speed: %.4f m/s at 1x (%zu states), %.4f m/s at 10x (%zu states), ratio %.4f\n", speed1,
+              n1, speed10, n10, speed1 > 0 ? speed10 / speed1 : 0.0);
+  for (const ReplayRun* r : {&normal, &fast}) {
+    const json& p = r->status["perception"];
+    std::printf("hokuyo scans %s drops %s, legs %s, merge %s, tracking frames %s\n", p["hokuyo"]["scans"].dump().c_str(),
+                p["hokuyo"]["queue_drops"].dump().c_str(), p["legs"]["scans"].dump().c_str(), p["merge"].dump().c_str(),
+                p["tracking"]["frames"].dump().c_str());
+  }
+  ASSERT_GT(n1, 1000u);
+  ASSERT_GT(n10, 500u);  // a busy machine may drop some frames at 10x, never most
+  EXPECT_GT(speed1, 0.2);
+  EXPECT_NEAR(speed10 / speed1, 1.0, 0.05);
+}
+
+}  // namespace
