@@ -51,6 +51,7 @@ add_executable(motl
   src/bench_training.cpp
   src/bench_pipeline.cpp
   src/bench_legs.cpp
+  src/bench_sensors.cpp
 )
 target_link_libraries(motl PRIVATE motl_tools_common motl_sim motl_drivers motl_daemon)
 motl_warnings(motl)
