@@ -223,4 +223,90 @@ TEST_F(MultisensorTest, ATenTimesFasterReplayGivesTheRecordedSpeeds) {
   EXPECT_NEAR(speed10 / speed1, 1.0, 0.05);
 }
 
+// The field faults at the daemon's level: the Hokuyo is absent when motld starts, appears (a
+// simulator serving it over a pty, as a USB replug), and is unplugged again, while the VLP-16
+// streams throughout. motld keeps detecting with the VLP-16, says so in /status, reconnects
+// without a tight loop, and its leg detection resumes.
+TEST_F(MultisensorTest, KeepsDetectingWithTheVlp16WhileTheHokuyoComesAndGoes) {
+  const fs::path work = dir_ / "absent";
+  fs::create_directories(work);
+  const std::string tty = (work / "ttyACM0").string();
+  const fs::path ready = work / "motld.ready";
+  const pid_t motld = spawn(motld_command(MOTLD_PATH, work, ready,
+                                          {"hokuyo.enabled=true", "hokuyo.address=serial:" + tty,
+                                           "hokuyo.reconnect_min_s=0.2", "hokuyo.reconnect_max_s=1",
+                                           "labels.mode=3d+2d", "status.log_interval_s=1"}),
+                            work / "motld.out", work / "motld.err");
+  ASSERT_GT(motld, 0);
+  ASSERT_TRUE(poll_until([&] { return fs::exists(ready); }, std::chrono::seconds(10))) << read_text(work / "motld.err");
+  const auto ports = read_key_values(ready);
+  const auto status_port = static_cast<std::uint16_t>(std::stoi(ports.at("status_port")));
+  auto status = [&] { return json::parse(http_get(status_port, "/status"), nullptr, false); };
+  // The VLP-16 alone, live from the simulator, for the whole test.
+  const pid_t vlp = spawn({MOTL_TOOL_PATH, "sim", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/atrium.yaml",
+                           "--seed", "32", "--duration", "24", "--live", "127.0.0.1:" + ports.at("vlp16_port"),
+                           "--position-port", ports.at("vlp16_position_port"), "--odom-port", ports.at("odometry_port"),
+                           "--quiet"},
+                          work / "vlp.out", work / "vlp.err");
+  ASSERT_GT(vlp, 0);
+  // 1. No Hokuyo: the 3D loop runs, the report is degraded and names the Hokuyo, attempts back off.
+  json s;
+  EXPECT_TRUE(poll_until(
+      [&] {
+        s = status();
+        return !s.is_discarded() && s["health"]["state"] == "degraded" &&
+               s["perception"]["detection"]["revolutions_processed"].get<int>() > 20;
+      },
+      std::chrono::seconds(20)))
+      << s.dump();
+  bool named = false;
+  for (const json& problem : s["health"]["problems"]) named = named || problem.get<std::string>().rfind("hokuyo", 0) == 0;
+  EXPECT_TRUE(named) << s["health"].dump();
+  EXPECT_NE(s["perception"]["hokuyo"]["state"], "streaming");
+  const double absent_s = 4.0;
+  std::this_thread::sleep_for(std::chrono::duration<double>(absent_s));
+  s = status();
+  // Back-off from 0.2 s doubling to 1 s: a handful of attempts in ~6 s, not a tight loop.
+  const int attempts = s["perception"]["hokuyo"]["disconnects"]["open_failed"].get<int>();
+  EXPECT_GE(attempts, 3) << s["perception"]["hokuyo"].dump();
+  EXPECT_LE(attempts, 20) << s["perception"]["hokuyo"].dump();
+  // 2. Plugged in: a simulated UTM-30LX on the pty; motld finds it and detects legs.
+  const pid_t hokuyo = spawn({MOTL_TOOL_PATH, "sim", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/atrium.yaml",
+                              "--seed", "32", "--duration", "6", "--live", "127.0.0.1:" + std::to_string(free_udp_port()),
+                              "--odom-port", "0", "--hokuyo", "pty:" + tty, "--quiet"},
+                             work / "hokuyo.out", work / "hokuyo.err");
+  ASSERT_GT(hokuyo, 0);
+  EXPECT_TRUE(poll_until(
+      [&] {
+        s = status();
+        return !s.is_discarded() && s["perception"]["hokuyo"]["state"] == "streaming" &&
+               s["perception"]["legs"]["scans"].get<int>() > 40;
+      },
+      std::chrono::seconds(10)))
+      << s["perception"]["hokuyo"].dump() << read_text(work / "hokuyo.err");
+  const int revolutions_before = s["perception"]["detection"]["revolutions_processed"].get<int>();
+  // 3. Unplugged (the simulator exits, the pty goes away): back to backing off, the VLP-16 goes on.
+  const int hokuyo_status = wait_for(hokuyo, std::chrono::seconds(30));
+  EXPECT_TRUE(hokuyo_status != -1 && WIFEXITED(hokuyo_status) && WEXITSTATUS(hokuyo_status) == 0)
+      << read_text(work / "hokuyo.err");
+  EXPECT_TRUE(poll_until(
+      [&] {
+        s = status();
+        return !s.is_discarded() && s["perception"]["hokuyo"]["state"] != "streaming" &&
+               s["perception"]["detection"]["revolutions_processed"].get<int>() > revolutions_before + 20;
+      },
+      std::chrono::seconds(15)))
+      << s.dump();
+  EXPECT_GE(s["perception"]["hokuyo"]["connects"].get<int>(), 1);
+  const json& d = s["perception"]["hokuyo"]["disconnects"];
+  EXPECT_GE(d["eof"].get<int>() + d["io_error"].get<int>() + d["scan_timeout"].get<int>(), 1) << d.dump();
+  EXPECT_EQ(s["perception"]["detection"]["revolutions_dropped"].get<int>(), 0);
+  const int vlp_status = wait_for(vlp, std::chrono::seconds(60));
+  EXPECT_TRUE(vlp_status != -1 && WIFEXITED(vlp_status)) << read_text(work / "vlp.err");
+  ::kill(motld, SIGTERM);
+  const int motld_status = wait_for(motld, std::chrono::seconds(20));
+  EXPECT_TRUE(motld_status != -1 && WIFEXITED(motld_status) && WEXITSTATUS(motld_status) == 0)
+      << read_text(work / "motld.err");
+}
+
 }  // namespace
