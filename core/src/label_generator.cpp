@@ -1,6 +1,7 @@
 #include "motl/core/label_generator.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <unordered_set>
 
@@ -89,6 +90,10 @@ TrajectoryMotion trajectory_motion(const Track& track, const HumanExpertOptions&
     in_range += speed >= human.min_speed_mps && speed <= human.max_speed_mps ? 1 : 0;
   }
   const auto n = static_cast<double>(h.size());
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const TrackObservation& o : h) mean += o.filtered_position_m;
+  mean /= n;
+  for (const TrackObservation& o : h) m.extent_m = std::max(m.extent_m, (o.filtered_position_m - mean).norm());
   m.mean_speed_mps = speed_sum / n;
   m.mean_variance_m2 = variance_sum / n;
   m.in_range_fraction = static_cast<double>(in_range) / n;
@@ -97,13 +102,33 @@ TrajectoryMotion trajectory_motion(const Track& track, const HumanExpertOptions&
 }
 
 bool moves_like_person(const TrajectoryMotion& m, const HumanExpertOptions& o) {
-  return m.path_length_m >= o.min_path_m && m.mean_speed_mps >= o.min_speed_mps &&
+  return m.path_length_m >= o.min_path_m && m.extent_m >= o.min_extent_m && m.mean_speed_mps >= o.min_speed_mps &&
          m.mean_speed_mps <= o.max_speed_mps && m.in_range_fraction >= o.min_in_range_fraction;
 }
 
 bool is_static_trajectory(const TrajectoryMotion& m, const StaticExpertOptions& o) {
-  return m.path_length_m <= o.max_path_m && m.mean_speed_mps <= o.max_speed_mps &&
-         m.mean_variance_m2 <= o.max_variance_m2;
+  return m.extent_m <= o.max_extent_m && m.mean_speed_mps <= o.max_speed_mps && m.duration_s >= o.min_duration_s;
+}
+
+std::vector<const TrackObservation*> sample_clusters(const std::vector<const TrackObservation*>& clusters,
+                                                     const TrajectorySampling& sampling) {
+  std::vector<const TrackObservation*> spaced;
+  if (sampling.interval_s > 0.0 && !clusters.empty()) {
+    const auto interval_ns = static_cast<TimeNs>(sampling.interval_s * 1e9);
+    TimeNs next_ns = clusters.front()->stamp_ns;
+    for (const TrackObservation* o : clusters) {
+      if (o->stamp_ns < next_ns) continue;
+      spaced.push_back(o);
+      next_ns = o->stamp_ns + interval_ns;
+    }
+  } else {
+    spaced = clusters;
+  }
+  if (sampling.max_samples == 0 || spaced.size() <= sampling.max_samples) return spaced;
+  std::vector<const TrackObservation*> out;
+  out.reserve(sampling.max_samples);
+  for (std::size_t k = 0; k < sampling.max_samples; ++k) out.push_back(spaced[k * spaced.size() / sampling.max_samples]);
+  return out;
 }
 
 TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOptions& options) {
@@ -115,21 +140,36 @@ TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOption
     d.end_ns = track.history.back().stamp_ns;
   }
 
-  // Eq. 1–3 as a sum of log-odds over every detection of the mode's detectors.
+  // Eq. 1–3 as a sum of log-odds over every detection of the mode's detectors (kSum), or the
+  // mean log-odds of each detector's detections, summed over the detectors (kMean).
   const double c = std::clamp(options.probability_clamp, 0.5, 1.0 - 1e-12);
   bool classifier = false;  // some 3D detection was classified (iteration >= 1)
   std::size_t static_detections = 0;
+  std::array<double, kDetectorCount> log_odds{};
+  std::array<std::size_t, kDetectorCount> used{};
+  double lidar_p_sum = 0.0;
+  std::size_t lidar_p = 0;
   for (const TrackObservation& o : track.history) {
     if (!uses_detector(options.mode, o.detector)) continue;
     ++d.detections[index(o.detector)];
     if (o.detector != DetectorId::kLidar3d) ++static_detections;
-    if (o.detector == DetectorId::kLidar3d && o.probability >= 0.0) classifier = true;
+    if (o.detector == DetectorId::kLidar3d && o.probability >= 0.0 && std::isfinite(o.probability)) {
+      classifier = true;
+      lidar_p_sum += o.probability;
+      ++lidar_p;
+    }
     const double p = transformed(o, options);
     if (p < 0.0) continue;
     const double pc = std::clamp(p, 1.0 - c, c);
-    d.log_odds += std::log(pc / (1.0 - pc));
+    log_odds[index(o.detector)] += std::log(pc / (1.0 - pc));
+    ++used[index(o.detector)];
     ++d.probabilities_used;
   }
+  for (std::size_t k = 0; k < kDetectorCount; ++k) {
+    if (used[k] == 0) continue;
+    d.log_odds += options.evidence == EvidenceRule::kMean ? log_odds[k] / static_cast<double>(used[k]) : log_odds[k];
+  }
+  if (lidar_p > 0) d.mean_lidar_probability = lidar_p_sum / static_cast<double>(lidar_p);
   if (d.probabilities_used > 0) d.probability = 1.0 / (1.0 + std::exp(-d.log_odds));
   const bool confident = d.probabilities_used > 0 && d.probability >= options.sigma_t;  // Eq. 4
 
@@ -143,7 +183,7 @@ TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOption
     if (!classifier) {
       moving ? decide(TrajectoryDecision::kHuman, DecisionReason::kMotion)
              : decide(TrajectoryDecision::kRejected, DecisionReason::kNotHumanMotion);
-    } else if (confident) {
+    } else if (confident && !options.require_motion) {
       decide(TrajectoryDecision::kHuman, DecisionReason::kProbability);
     } else if (moving) {
       d.probability >= options.motion_veto_probability
@@ -152,7 +192,9 @@ TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOption
     } else {
       decide(TrajectoryDecision::kRejected, DecisionReason::kLowProbability);
     }
-  } else if (static_detections < std::max<std::size_t>(options.min_static_detections, 1)) {
+  } else if (static_detections < std::max<std::size_t>(options.min_static_detections, 1) ||
+             static_cast<double>(static_detections) <
+                 options.min_static_share * static_cast<double>(static_detections + d.detections[index(DetectorId::kLidar3d)])) {
     decide(TrajectoryDecision::kRejected, DecisionReason::kNoStaticDetection);
   } else if (!classifier) {
     decide(TrajectoryDecision::kHuman, DecisionReason::kStaticDetector);
@@ -160,8 +202,12 @@ TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOption
     confident ? decide(TrajectoryDecision::kHuman, DecisionReason::kProbability)
               : decide(TrajectoryDecision::kRejected, DecisionReason::kLowProbability);
   }
-  if (d.decision != TrajectoryDecision::kHuman && options.static_expert.enabled &&
-      is_static_trajectory(d.motion, options.static_expert)) {
+  // N-expert: a static trajectory the classifier rejects gives human-sized negatives (never at
+  // iteration 0, never one a static detector saw).
+  const StaticExpertOptions& st = options.static_expert;
+  if (d.decision != TrajectoryDecision::kHuman && st.enabled && classifier && static_detections == 0 &&
+      d.detections[index(DetectorId::kLidar3d)] >= st.min_detections &&
+      d.mean_lidar_probability <= st.max_probability && is_static_trajectory(d.motion, st)) {
     decide(TrajectoryDecision::kStatic, DecisionReason::kStaticTrajectory);
   }
 
@@ -169,8 +215,9 @@ TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOption
   d.clusters = clusters.size();
   if (d.decision == TrajectoryDecision::kRejected) return out;
   const bool human = d.decision == TrajectoryDecision::kHuman;
-  out.samples.reserve(clusters.size());
-  for (const TrackObservation* o : clusters) {
+  const std::vector<const TrackObservation*> chosen = sample_clusters(clusters, options.sampling);
+  out.samples.reserve(chosen.size());
+  for (const TrackObservation* o : chosen) {
     Sample s;
     s.features = *o->features;
     s.label = human ? std::int8_t{1} : std::int8_t{-1};

@@ -198,6 +198,15 @@ void check_pair_separation(const double& v) {
   if (!(v > 0.0 && v <= 3.0)) throw std::invalid_argument("expected (0, 3] m");
 }
 
+constexpr const char* kEvidenceRules[] = {"mean", "sum"};
+void check_evidence(const std::string& s) { check_choice<kEvidenceRules, 2>(s); }
+void check_sample_interval(const double& v) {
+  if (!(v >= 0.0 && v <= 600.0)) throw std::invalid_argument("expected 0..600 s");
+}
+void check_sample_count_or_zero(const std::uint32_t& v) {
+  if (v > 100000) throw std::invalid_argument("expected 0..100000");
+}
+
 void check_non_empty(const std::string& s) {
   if (s.empty()) throw std::invalid_argument("expected a non-empty path");
 }
@@ -272,7 +281,18 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("human_min_speed_mps", l.human_min_speed_mps, &check_non_negative);
     v.field("human_max_speed_mps", l.human_max_speed_mps, &check_positive<double>);
     v.field("human_min_in_range_fraction", l.human_min_in_range_fraction, &check_fraction);
+    v.field("human_min_extent_m", l.human_min_extent_m, &check_non_negative);
+    v.field("min_static_detections", l.min_static_detections, &check_sample_count_or_zero);
+    v.field("min_static_share", l.min_static_share, &check_fraction);
+    v.field("evidence", l.evidence, &check_evidence);
+    v.field("require_motion", l.require_motion);
     v.field("static_negatives", l.static_negatives);
+    v.field("static_max_extent_m", l.static_max_extent_m, &check_positive<double>);
+    v.field("static_max_speed_mps", l.static_max_speed_mps, &check_positive<double>);
+    v.field("static_min_duration_s", l.static_min_duration_s, &check_non_negative);
+    v.field("static_max_probability", l.static_max_probability, &check_fraction);
+    v.field("sample_interval_s", l.sample_interval_s, &check_sample_interval);
+    v.field("max_samples_per_trajectory", l.max_samples_per_trajectory, &check_sample_count_or_zero);
   });
   v.section("learner", [&] {
     auto& l = c.learner;
@@ -283,6 +303,8 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("validation_per_class", l.validation_per_class, &check_validation_count);
     v.field("halt_on_stability", l.halt_on_stability);
     v.field("stability_min_growth", l.stability_min_growth, &check_non_negative);
+    v.field("pace_negatives", l.pace_negatives);
+    v.field("pace_slack", l.pace_slack, &check_sample_count_or_zero);
     v.field("svm_c", l.svm_c, &check_positive<double>);
     v.field("svm_gamma", l.svm_gamma, &check_positive<double>);
     v.field("grid_search", l.grid_search);

@@ -133,6 +133,7 @@ void LearnerThread::drain(bool stop_when_due) {
         ++unsaved_samples_;
         break;
       case AddResult::kQuotaFull:
+      case AddResult::kPaced:
         break;
       case AddResult::kRejected:
         ++rejected;

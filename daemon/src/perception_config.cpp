@@ -93,7 +93,18 @@ PerceptionOptions perception_options(const DaemonConfig& config) {
   labels.human.min_speed_mps = l.human_min_speed_mps;
   labels.human.max_speed_mps = l.human_max_speed_mps;
   labels.human.min_in_range_fraction = l.human_min_in_range_fraction;
+  labels.human.min_extent_m = l.human_min_extent_m;
+  labels.min_static_detections = l.min_static_detections;
+  labels.min_static_share = l.min_static_share;
+  labels.evidence = l.evidence == "sum" ? EvidenceRule::kSum : EvidenceRule::kMean;
+  labels.require_motion = l.require_motion;
   labels.static_expert.enabled = l.static_negatives;
+  labels.static_expert.max_extent_m = l.static_max_extent_m;
+  labels.static_expert.max_speed_mps = l.static_max_speed_mps;
+  labels.static_expert.min_duration_s = l.static_min_duration_s;
+  labels.static_expert.max_probability = l.static_max_probability;
+  labels.sampling.interval_s = l.sample_interval_s;
+  labels.sampling.max_samples = l.max_samples_per_trajectory;
 
   const LearnerConfig& n = config.learner;
   LearnerThreadOptions& learner = o.learner;
@@ -104,6 +115,8 @@ PerceptionOptions perception_options(const DaemonConfig& config) {
   learner.learner.validation_per_class = n.validation_per_class;
   learner.learner.halt_on_stability = n.halt_on_stability;
   learner.learner.stability_min_growth = n.stability_min_growth;
+  learner.learner.pace_negatives = n.pace_negatives;
+  learner.learner.pace_slack = n.pace_slack;
   learner.learner.svm.c = n.svm_c;
   learner.learner.svm.gamma = n.svm_gamma;
   learner.learner.svm.grid.enabled = n.grid_search;

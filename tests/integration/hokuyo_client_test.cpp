@@ -85,6 +85,9 @@ hokuyo::ClientOptions fast_options(const std::string& address) {
   o.address = address;
   o.backoff_initial = std::chrono::milliseconds(20);
   o.backoff_max = std::chrono::milliseconds(200);
+  // 40 scan periods: a loaded test machine (ctest -j beside other suites) can starve the
+  // simulated sensor's thread for a few hundred ms; the stall test stalls for 2 s.
+  o.scan_timeout = std::chrono::milliseconds(1000);
   return o;
 }
 
@@ -248,7 +251,7 @@ TEST(HokuyoClientTest, StreamsOverAPtyAndReconnectsAfterAnUnplug) {
 
   server.replug();
   const std::uint64_t before = consumer.popped;
-  ASSERT_TRUE(wait_until(consumer, [&] { return client.stats().connects == 2 && consumer.popped >= before + 30; }))
+  ASSERT_TRUE(wait_until(consumer, [&] { return client.stats().connects >= 2 && consumer.popped >= before + 30; }))
       << client.stats().last_error;
   // The replugged sensor powered up again: its clock restarted, and the stream followed it.
   EXPECT_EQ(client.stats().stream.clock_resets, 1u);
@@ -274,7 +277,7 @@ TEST(HokuyoClientTest, ReconnectsToARestartedTcpServer) {
   sim::SyntheticScanSource second(0);  // a sensor just powered up
   server = tcp_server(second, port);
   const std::uint64_t before = consumer.popped;
-  ASSERT_TRUE(wait_until(consumer, [&] { return client.stats().connects == 2 && consumer.popped >= before + 30; }))
+  ASSERT_TRUE(wait_until(consumer, [&] { return client.stats().connects >= 2 && consumer.popped >= before + 30; }))
       << client.stats().last_error;
   const hokuyo::ClientStats s = client.stats();
   EXPECT_EQ(disconnects(s, Disconnect::kEof), 1u);

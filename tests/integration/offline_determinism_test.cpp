@@ -42,8 +42,8 @@ fs::path OfflineDeterminismTest::dir_;
 TEST_F(OfflineDeterminismTest, TwoDeterministicRunsGiveIdenticalModels) {
   for (const char* out : {"run-a", "run-b"}) {
     ASSERT_EQ(run({MOTL_TOOL_PATH, "run", "--recording", (dir_ / "train").string(), "--out", (dir_ / out).string(),
-                   "--deterministic", "--quiet", "--set", "learner.batch_positives=100", "--set",
-                   "learner.batch_negatives=100"},
+                   "--deterministic", "--quiet", "--set", "learner.batch_positives=40", "--set",
+                   "learner.batch_negatives=40"},
                   out),
               0)
         << read_text(dir_ / (std::string(out) + ".err"));
@@ -63,8 +63,8 @@ TEST_F(OfflineDeterminismTest, TwoDeterministicRunsGiveIdenticalModels) {
 TEST_F(OfflineDeterminismTest, BackgroundTrainingAlsoLearnsAndSavesItsState) {
   // Without --deterministic the learner thread trains while detection goes on, as in motld.
   ASSERT_EQ(run({MOTL_TOOL_PATH, "run", "--recording", (dir_ / "train").string(), "--out",
-                 (dir_ / "run-bg").string(), "--quiet", "--set", "learner.batch_positives=100", "--set",
-                 "learner.batch_negatives=100"},
+                 (dir_ / "run-bg").string(), "--quiet", "--set", "learner.batch_positives=40", "--set",
+                 "learner.batch_negatives=40"},
                 "run-bg"),
             0)
       << read_text(dir_ / "run-bg.err");
@@ -80,7 +80,7 @@ TEST_F(OfflineDeterminismTest, TwoEvaluationsGiveIdenticalTables) {
   for (const char* out : {"eval-a", "eval-b"}) {
     ASSERT_EQ(run({MOTL_TOOL_PATH, "eval", "--train", (dir_ / "train").string(), "--test", (dir_ / "test").string(),
                    "--out", (dir_ / out).string(), "--iterations", "2", "--test-frames", "20", "--baseline-samples",
-                   "300", "--quiet", "--set", "learner.batch_positives=100", "--set", "learner.batch_negatives=100"},
+                   "300", "--quiet", "--set", "learner.batch_positives=40", "--set", "learner.batch_negatives=40"},
                   out),
               0)
         << read_text(dir_ / (std::string(out) + ".err"));

@@ -17,6 +17,7 @@ LearnerOptions small_options() {
   o.validation_per_class = 10;
   o.max_samples = 200;
   o.max_iterations = 5;
+  o.pace_negatives = false;  // the paper's first-come quotas; pacing has its own test
   return o;
 }
 
@@ -201,6 +202,33 @@ TEST(LearnerStateCodecTest, RefusesTruncatedAndFlippedFiles) {
     bad[i] ^= 0x10;
     EXPECT_THROW(deserialize_learner_state(bad), SampleStoreFormatError) << i;
   }
+}
+
+TEST(BatchLearnerTest, PacedNegativesFollowThePositivesOfTheBatch) {
+  LearnerOptions o = small_options();
+  o.pace_negatives = true;
+  o.pace_slack = 4;
+  BatchLearner learner(o);
+  std::mt19937 rng(5);
+  // Negatives come first, as clutter does: only the slack's worth (4 positives' share) is taken.
+  std::size_t taken = 0, paced = 0;
+  for (int i = 0; i < 50; ++i) {
+    const AddResult r = learner.add(test::toy_sample(-1, rng));
+    taken += r == AddResult::kStored || r == AddResult::kNotKept;
+    paced += r == AddResult::kPaced;
+  }
+  EXPECT_EQ(taken, 3u);  // 3 * 30 < 4 * 20 <= 4 * 30
+  EXPECT_EQ(paced, 47u);
+  EXPECT_EQ(learner.state().negatives_seen, 3u);
+  // Each positive lets 20/30 of a negative in: interleaved, the batch fills in step.
+  for (int k = 0; k < 30; ++k) {
+    learner.add(test::toy_sample(1, rng));
+    for (int j = 0; j < 3; ++j) learner.add(test::toy_sample(-1, rng));
+    const double negatives = static_cast<double>(learner.state().batch_negatives);
+    const double positives = static_cast<double>(learner.state().batch_positives);
+    EXPECT_LE(negatives * 30.0, (positives + 4.0) * 20.0 + 30.0);
+  }
+  EXPECT_TRUE(learner.iteration_due());
 }
 
 }  // namespace

@@ -14,6 +14,27 @@ namespace {
 
 constexpr TimeNs kT0 = 1767268800LL * kNsPerS;
 
+// The paper's rules (README "The learning loop" names where MOTL's defaults differ): most tests
+// here check those, the tests at the end check MOTL's.
+LabelGeneratorOptions paper() {
+  LabelGeneratorOptions o;
+  o.evidence = EvidenceRule::kSum;
+  o.require_motion = false;
+  o.static_expert.enabled = false;
+  o.sampling.interval_s = 0.0;
+  o.sampling.max_samples = 0;
+  o.human.min_extent_m = 0.0;
+  o.min_static_detections = 1;
+  o.min_static_share = 0.0;
+  return o;
+}
+
+LabelGeneratorOptions paper_multisensor() {
+  LabelGeneratorOptions o = paper();
+  o.mode = LabelMode::k3dPlus2d;
+  return o;
+}
+
 // A track observed at 10 Hz for `duration_s`, moving at `velocity` from (3, 0); every 3D
 // detection is a distinct cluster carrying `probability` (negative: no classifier yet).
 Track scripted(double duration_s, Eigen::Vector2d velocity, double probability,
@@ -43,7 +64,7 @@ Track scripted(double duration_s, Eigen::Vector2d velocity, double probability,
 
 TEST(LabelGeneratorTest, AWalkingPersonGivesOnePositivePerCluster) {
   const Track t = scripted(6.0, {0.8, 0.0}, -1.0);  // 4.8 m at 0.8 m/s, iteration 0
-  const TrajectoryLabels l = label_trajectory(t, LabelGeneratorOptions{});
+  const TrajectoryLabels l = label_trajectory(t, paper());
   EXPECT_EQ(l.diagnostics.decision, TrajectoryDecision::kHuman);
   EXPECT_EQ(l.diagnostics.reason, DecisionReason::kMotion);
   EXPECT_TRUE(std::isnan(l.diagnostics.probability));  // no probabilities yet
@@ -63,21 +84,21 @@ TEST(LabelGeneratorTest, AWalkingPersonGivesOnePositivePerCluster) {
 TEST(LabelGeneratorTest, TheTrueSpeedCountsNotVxPlusVy) {
   // 1.4 m/s diagonally: |vx + vy| = 1.98 would fail the original's test, ‖v‖ = 1.4 passes.
   const double c = 1.4 / std::sqrt(2.0);
-  EXPECT_EQ(label_trajectory(scripted(6.0, {c, c}, -1.0), {}).diagnostics.decision, TrajectoryDecision::kHuman);
+  EXPECT_EQ(label_trajectory(scripted(6.0, {c, c}, -1.0), paper()).diagnostics.decision, TrajectoryDecision::kHuman);
   // A person walking along x at 1.5 m/s passes; running (2.5 m/s) and too short (2 m) do not.
-  EXPECT_EQ(label_trajectory(scripted(6.0, {1.5, 0.0}, -1.0), {}).diagnostics.decision, TrajectoryDecision::kHuman);
-  EXPECT_EQ(label_trajectory(scripted(8.0, {2.5, 0.0}, -1.0), {}).diagnostics.decision,
+  EXPECT_EQ(label_trajectory(scripted(6.0, {1.5, 0.0}, -1.0), paper()).diagnostics.decision, TrajectoryDecision::kHuman);
+  EXPECT_EQ(label_trajectory(scripted(8.0, {2.5, 0.0}, -1.0), paper()).diagnostics.decision,
             TrajectoryDecision::kRejected);
-  EXPECT_EQ(label_trajectory(scripted(2.5, {0.8, 0.0}, -1.0), {}).diagnostics.decision,
+  EXPECT_EQ(label_trajectory(scripted(2.5, {0.8, 0.0}, -1.0), paper()).diagnostics.decision,
             TrajectoryDecision::kRejected);
 }
 
 TEST(LabelGeneratorTest, AStandingPersonGivesNothingAtIterationZeroButPositivesOnClassifierOdds) {
-  const TrajectoryLabels first = label_trajectory(scripted(5.0, {0.0, 0.0}, -1.0), {});
+  const TrajectoryLabels first = label_trajectory(scripted(5.0, {0.0, 0.0}, -1.0), paper());
   EXPECT_EQ(first.diagnostics.decision, TrajectoryDecision::kRejected);
   EXPECT_EQ(first.diagnostics.reason, DecisionReason::kNotHumanMotion);
   EXPECT_TRUE(first.samples.empty());
-  const TrajectoryLabels later = label_trajectory(scripted(5.0, {0.0, 0.0}, 0.8), {});
+  const TrajectoryLabels later = label_trajectory(scripted(5.0, {0.0, 0.0}, 0.8), paper());
   EXPECT_EQ(later.diagnostics.decision, TrajectoryDecision::kHuman);
   EXPECT_EQ(later.diagnostics.reason, DecisionReason::kProbability);
   EXPECT_GT(later.diagnostics.probability, 0.99);
@@ -86,31 +107,36 @@ TEST(LabelGeneratorTest, AStandingPersonGivesNothingAtIterationZeroButPositivesO
 
 TEST(LabelGeneratorTest, AWalkingSpeedTrolleyPassesAtIterationZeroAndIsVetoedByTheClassifier) {
   // The paper's known weakness: motion alone cannot tell a trolley from a person.
-  const TrajectoryLabels first = label_trajectory(scripted(8.0, {0.7, 0.0}, -1.0), {});
+  const TrajectoryLabels first = label_trajectory(scripted(8.0, {0.7, 0.0}, -1.0), paper());
   EXPECT_EQ(first.diagnostics.decision, TrajectoryDecision::kHuman);
   EXPECT_FALSE(first.samples.empty());
-  const TrajectoryLabels later = label_trajectory(scripted(8.0, {0.7, 0.0}, 0.1), {});
+  const TrajectoryLabels later = label_trajectory(scripted(8.0, {0.7, 0.0}, 0.1), paper());
   EXPECT_EQ(later.diagnostics.decision, TrajectoryDecision::kRejected);
   EXPECT_EQ(later.diagnostics.reason, DecisionReason::kVetoed);
   EXPECT_TRUE(later.samples.empty());
   // An undecided classifier (0.5: odds 1) does not veto a person-like motion.
-  const TrajectoryLabels unsure = label_trajectory(scripted(8.0, {0.7, 0.0}, 0.5), {});
+  const TrajectoryLabels unsure = label_trajectory(scripted(8.0, {0.7, 0.0}, 0.5), paper());
   EXPECT_EQ(unsure.diagnostics.reason, DecisionReason::kMotionNotVetoed);
 }
 
 TEST(LabelGeneratorTest, ClutterGivesNoPositivesAndNegativesOnlyWithTheNExpert) {
   const Track clutter = scripted(5.0, {0.0, 0.0}, -1.0);
-  EXPECT_TRUE(label_trajectory(clutter, {}).samples.empty());
-  EXPECT_TRUE(label_trajectory(scripted(5.0, {0.0, 0.0}, 0.05), {}).samples.empty());
-  LabelGeneratorOptions o;
+  EXPECT_TRUE(label_trajectory(clutter, paper()).samples.empty());
+  EXPECT_TRUE(label_trajectory(scripted(5.0, {0.0, 0.0}, 0.05), paper()).samples.empty());
+  LabelGeneratorOptions o = paper();
   o.static_expert.enabled = true;
-  const TrajectoryLabels l = label_trajectory(clutter, o);
+  // Never at iteration 0: to the motion test a sitter and a bench look alike.
+  EXPECT_TRUE(label_trajectory(clutter, o).samples.empty());
+  // Once the classifier rejects it, a static trajectory gives (human-sized) negatives.
+  const TrajectoryLabels l = label_trajectory(scripted(5.0, {0.0, 0.0}, 0.05), o);
   EXPECT_EQ(l.diagnostics.decision, TrajectoryDecision::kStatic);
   ASSERT_EQ(l.samples.size(), 51u);
   EXPECT_EQ(l.samples[0].label, -1);
   EXPECT_EQ(l.samples[0].source_id, 1000u);  // the cluster id
-  // A static but classifier-confirmed person is not turned into negatives.
+  // A static but classifier-confirmed person is not turned into negatives, nor one the
+  // classifier is unsure of.
   EXPECT_EQ(label_trajectory(scripted(5.0, {0.0, 0.0}, 0.9), o).diagnostics.decision, TrajectoryDecision::kHuman);
+  EXPECT_TRUE(label_trajectory(scripted(5.0, {0.0, 0.0}, 0.45), o).samples.empty());
 }
 
 TEST(LabelGeneratorTest, TrajectoryProbabilityIsEquationsOneToThree) {
@@ -119,7 +145,7 @@ TEST(LabelGeneratorTest, TrajectoryProbabilityIsEquationsOneToThree) {
   t.history[1].probability = 0.6;
   t.history[2].probability = 0.3;
   const double odds = (0.8 / 0.2) * (0.6 / 0.4) * (0.3 / 0.7);
-  const TrajectoryLabels l = label_trajectory(t, {});
+  const TrajectoryLabels l = label_trajectory(t, paper());
   EXPECT_EQ(l.diagnostics.probabilities_used, 3u);
   EXPECT_NEAR(l.diagnostics.probability, odds / (1.0 + odds), 1e-12);
   EXPECT_EQ(l.diagnostics.decision, TrajectoryDecision::kHuman);  // 0.72 >= 0.7 (Eq. 4)
@@ -127,11 +153,11 @@ TEST(LabelGeneratorTest, TrajectoryProbabilityIsEquationsOneToThree) {
   t.history[0].probability = 1.0;
   t.history[1].probability = 0.0;
   t.history[2].probability = 1.0;
-  const TrajectoryLabels c = label_trajectory(t, {});
+  const TrajectoryLabels c = label_trajectory(t, paper());
   EXPECT_NEAR(c.diagnostics.probability, 0.99, 1e-12);
   // Repeated cluster ids give one sample each.
   t.history[1].cluster_id = t.history[0].cluster_id;
-  EXPECT_EQ(label_trajectory(t, {}).samples.size(), 2u);
+  EXPECT_EQ(label_trajectory(t, paper()).samples.size(), 2u);
 }
 
 // A trajectory seen by the 3D LiDAR and the leg detector.
@@ -143,7 +169,7 @@ Track with_legs(double probability_3d) {
 }
 
 TEST(LabelGeneratorTest, MultisensorModesNeedAStaticDetectorAndThenTheOdds) {
-  LabelGeneratorOptions o;
+  LabelGeneratorOptions o = paper();
   o.mode = LabelMode::k3dPlus2d;
   const TrajectoryLabels first = label_trajectory(with_legs(-1.0), o);
   EXPECT_EQ(first.diagnostics.decision, TrajectoryDecision::kHuman);
@@ -187,7 +213,7 @@ TEST(LabelGeneratorTest, AFinishedTrackerTrajectoryOfAWalkerBecomesPositives) {
   tracker.finish_all();
   const std::vector<FinishedTrack> done = tracker.take_finished();
   ASSERT_EQ(done.size(), 1u);
-  const TrajectoryLabels l = label_trajectory(done[0].track, {});
+  const TrajectoryLabels l = label_trajectory(done[0].track, paper());
   EXPECT_EQ(l.diagnostics.decision, TrajectoryDecision::kHuman);
   EXPECT_EQ(l.samples.size(), 61u);
   EXPECT_NEAR(l.diagnostics.motion.mean_speed_mps, 0.8, 0.15);
@@ -201,6 +227,112 @@ TEST(LabelGeneratorTest, VolumeFilterRejectsAreNegatives) {
   EXPECT_EQ(s.source_id, 42u);
   EXPECT_EQ(s.features[3], 2.5f);
   EXPECT_EQ(s.stamp_ns, kT0);
+}
+
+// MOTL's defaults (README "The learning loop").
+
+// A bench: the tracker's filtered positions jitter by a few centimetres a frame and its filtered
+// speeds are ~0.3 m/s, as measured on the simulated atrium.
+Track jittery_static(double duration_s, double probability) {
+  Track t = scripted(duration_s, {0.0, 0.0}, probability);
+  for (std::size_t i = 0; i < t.history.size(); ++i) {
+    const double a = 2.399963 * static_cast<double>(i);  // golden-angle walk around the spot
+    t.history[i].filtered_position_m += 0.05 * Eigen::Vector2d(std::cos(a), std::sin(a));
+    t.history[i].filtered_velocity_mps = 0.32 * Eigen::Vector2d(-std::sin(a), std::cos(a));
+  }
+  return t;
+}
+
+TEST(LabelGeneratorTest, MeanEvidenceDoesNotLetALongTrajectoryWinByItsLength) {
+  // 60 s of a bench the classifier scores 0.56 a frame: the paper's product reaches P ~ 1.
+  LabelGeneratorOptions o = paper();
+  o.human.min_extent_m = 1.0;  // (the paper's P-expert would also pass the bench's jitter)
+  const Track bench = jittery_static(60.0, 0.56);
+  EXPECT_GT(label_trajectory(bench, o).diagnostics.probability, 0.999);
+  EXPECT_EQ(label_trajectory(bench, o).diagnostics.decision, TrajectoryDecision::kHuman);
+  o.evidence = EvidenceRule::kMean;
+  const TrajectoryLabels l = label_trajectory(bench, o);
+  EXPECT_NEAR(l.diagnostics.probability, 0.56, 1e-9);
+  EXPECT_EQ(l.diagnostics.decision, TrajectoryDecision::kRejected);
+  // A person the classifier is sure of stays human however short.
+  EXPECT_EQ(label_trajectory(jittery_static(1.0, 0.9), o).diagnostics.decision, TrajectoryDecision::kHuman);
+}
+
+TEST(LabelGeneratorTest, TheMotionTestStaysOnAfterIterationZeroIn3dOnlyMode) {
+  const LabelGeneratorOptions o;  // MOTL's defaults
+  // Static and classifier-confirmed: not a positive in 3D-only mode (motion is the only
+  // independent evidence it has).
+  EXPECT_EQ(label_trajectory(jittery_static(10.0, 0.95), o).diagnostics.decision, TrajectoryDecision::kRejected);
+  // A walker still is, unless vetoed.
+  EXPECT_EQ(label_trajectory(scripted(6.0, {0.9, 0.0}, 0.6), o).diagnostics.reason,
+            DecisionReason::kMotionNotVetoed);
+  EXPECT_EQ(label_trajectory(scripted(6.0, {0.9, 0.0}, 0.1), o).diagnostics.reason, DecisionReason::kVetoed);
+  LabelGeneratorOptions p = o;
+  p.require_motion = false;
+  EXPECT_EQ(label_trajectory(jittery_static(10.0, 0.95), p).diagnostics.reason, DecisionReason::kProbability);
+}
+
+TEST(LabelGeneratorTest, AFewStrayLegDetectionsDoNotMakeATrolleyAPerson) {
+  LabelGeneratorOptions o;
+  o.mode = LabelMode::k3dPlus2d;
+  Track trolley = scripted(10.0, {0.7, 0.0}, -1.0);  // 101 3D detections
+  for (int k = 0; k < 6; ++k) {  // its pusher's legs, now and then
+    TrackObservation legs = trolley.history[static_cast<std::size_t>(k * 15)];
+    legs.detector = DetectorId::kLegs2d;
+    legs.features.reset();
+    legs.cluster_id = 0;
+    trolley.history.push_back(legs);
+  }
+  EXPECT_EQ(label_trajectory(trolley, o).diagnostics.reason, DecisionReason::kNoStaticDetection);
+  EXPECT_EQ(label_trajectory(trolley, paper_multisensor()).diagnostics.reason, DecisionReason::kStaticDetector);
+  // A person the leg detector follows is one.
+  EXPECT_EQ(label_trajectory(with_legs(-1.0), o).diagnostics.reason, DecisionReason::kStaticDetector);
+}
+
+TEST(LabelGeneratorTest, TheJitterOfAStandingObjectIsNotAWalk) {
+  const Track bench = jittery_static(30.0, -1.0);
+  // The paper's P-expert: path 3 m+ at 0.3 m/s, a "person".
+  EXPECT_EQ(label_trajectory(bench, paper()).diagnostics.reason, DecisionReason::kMotion);
+  // With the extent test it goes nowhere, so it is not.
+  EXPECT_EQ(label_trajectory(bench, LabelGeneratorOptions{}).diagnostics.reason, DecisionReason::kNotHumanMotion);
+  EXPECT_EQ(label_trajectory(scripted(6.0, {0.8, 0.0}, -1.0), LabelGeneratorOptions{}).diagnostics.reason,
+            DecisionReason::kMotion);
+}
+
+TEST(LabelGeneratorTest, TheNExpertFiresOnWhatTheTrackerReportsForStaticClutter) {
+  const LabelGeneratorOptions o;
+  const TrajectoryLabels bench = label_trajectory(jittery_static(20.0, 0.1), o);
+  EXPECT_LT(bench.diagnostics.motion.extent_m, 0.06);
+  EXPECT_GT(bench.diagnostics.motion.path_length_m, 5.0);  // the old path bound (0.2 m) never held
+  EXPECT_EQ(bench.diagnostics.decision, TrajectoryDecision::kStatic);
+  EXPECT_FALSE(bench.samples.empty());
+  // Too short, or moving, is not static.
+  EXPECT_NE(label_trajectory(jittery_static(2.0, 0.1), o).diagnostics.decision, TrajectoryDecision::kStatic);
+  EXPECT_NE(label_trajectory(scripted(10.0, {0.4, 0.0}, 0.1), o).diagnostics.decision, TrajectoryDecision::kStatic);
+  // Seen by the leg detector: not a negative, whatever the 3D classifier says.
+  LabelGeneratorOptions m = o;
+  m.mode = LabelMode::k3dPlus2d;
+  Track t = jittery_static(20.0, 0.1);
+  const Track legs = scripted(20.0, {0.0, 0.0}, -1.0, DetectorId::kLegs2d);
+  t.history.insert(t.history.end(), legs.history.begin(), legs.history.end());
+  EXPECT_NE(label_trajectory(t, m).diagnostics.decision, TrajectoryDecision::kStatic);
+}
+
+TEST(LabelGeneratorTest, ATrajectoryGivesAtMostOneSampleASecondAndABoundedNumber) {
+  LabelGeneratorOptions o;
+  const TrajectoryLabels walk = label_trajectory(scripted(12.0, {0.8, 0.0}, -1.0), o);  // 121 clusters
+  ASSERT_EQ(walk.diagnostics.clusters, 121u);
+  ASSERT_EQ(walk.samples.size(), 13u);  // t = 0, 1, ..., 12 s
+  for (std::size_t i = 1; i < walk.samples.size(); ++i)
+    EXPECT_GE(walk.samples[i].stamp_ns - walk.samples[i - 1].stamp_ns, kNsPerS);
+  EXPECT_EQ(walk.diagnostics.samples, 13u);
+  o.sampling.max_samples = 5;
+  const TrajectoryLabels capped = label_trajectory(scripted(12.0, {0.8, 0.0}, -1.0), o);
+  ASSERT_EQ(capped.samples.size(), 5u);
+  EXPECT_EQ(capped.samples.front().stamp_ns, kT0);  // spread over the whole trajectory
+  EXPECT_GE(capped.samples.back().stamp_ns, kT0 + 9 * kNsPerS);
+  o.sampling = {0.0, 0};
+  EXPECT_EQ(label_trajectory(scripted(12.0, {0.8, 0.0}, -1.0), o).samples.size(), 121u);
 }
 
 }  // namespace

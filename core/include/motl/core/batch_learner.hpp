@@ -49,6 +49,13 @@ struct LearnerOptions {
   bool halt_on_stability = true;
   double stability_min_growth = 0.005;    // mean |delta P(human)| per validation sample
   std::uint64_t reservoir_seed = 0x4D4F544CULL;
+  // Negatives paced by the positives: a negative is taken into the batch only while the batch's
+  // negatives are no more than `pace_slack` ahead of its positives (in the batch quotas' ratio).
+  // Negatives come every revolution, positives only when a trajectory ends; without pacing a
+  // batch's negatives are the first few seconds' (the surplus is kQuotaFull), with it they are
+  // spread over the same minutes as its positives. false: the paper's first-come quota.
+  bool pace_negatives = true;
+  std::size_t pace_slack = 20;
   SvmOptions svm;
 };
 
@@ -69,7 +76,8 @@ struct LearnerState {
 
 // kQuotaFull: the current batch already holds its quota of this class (the paper's 1:1 batches:
 // the surplus of the more frequent class waits for the next batch, i.e. is not used).
-enum class AddResult { kStored, kNotKept, kQuotaFull, kRejected, kHalted };
+// kPaced: a negative ahead of the batch's positives (LearnerOptions::pace_negatives), not used.
+enum class AddResult { kStored, kNotKept, kQuotaFull, kPaced, kRejected, kHalted };
 
 struct TrainingJob {
   std::uint32_t iteration = 0;          // the iteration this job produces

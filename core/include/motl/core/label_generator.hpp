@@ -16,6 +16,14 @@
 // Detections with no probability (negative after the transformation, e.g. 3D detections made
 // before a classifier existed) do not enter the product.
 //
+// The defaults differ from the paper where measurement showed its rules teach the classifier
+// furniture (README "The learning loop"): evidence is the mean log-odds per detector
+// (EvidenceRule), the 3D-only mode keeps the motion test after iteration 0 (require_motion),
+// static trajectories the classifier rejects become human-sized negatives (StaticExpertOptions),
+// and each trajectory gives at most one sample a second, 30 in all (TrajectorySampling). Each is
+// an option; the paper's behaviour is evidence kSum, require_motion false, static expert off,
+// interval 0 and no bound.
+//
 // Modes (`LabelMode`):
 //  - k3dOnly: the 3D LiDAR alone. Iteration 0 (no 3D probabilities on the trajectory): a
 //    trajectory is human iff it moves like a person (the P-expert, below). Once 3D detections
@@ -33,7 +41,7 @@
 // the true speed ‖v‖ (the original averaged |vx + vy|), and at least min_in_range_fraction (0.5)
 // of the detections with a speed in that range (a consistency test: a track that jumps once and
 // stands still otherwise does not pass on its mean alone).
-// N-expert: path <= 0.2 m, mean speed <= 0.2 m/s, mean var(x)+var(y) <= 0.02 m².
+// N-expert: see StaticExpertOptions.
 //
 // Pure functions; thread-compatible.
 
@@ -72,21 +80,65 @@ struct HumanExpertOptions {  // P-expert
   // machines; 1.8 m/s keeps walking and rejects running and vehicles.
   double max_speed_mps = 1.8;
   double min_in_range_fraction = 0.5;
+  // The trajectory must also get somewhere: its filtered positions spread at least this far from
+  // their mean. Path length and filtered speed alone let a standing object pass (its positions
+  // jitter by centimetres a frame, which adds up to metres of "path" at ~0.3 m/s). 0 = the
+  // paper's test.
+  double min_extent_m = 1.0;
 };
 
-struct StaticExpertOptions {  // N-expert
-  bool enabled = false;
-  double max_path_m = 0.2;
-  double max_speed_mps = 0.2;
-  double max_variance_m2 = 0.02;
+// N-expert: a trajectory that stays in place. The IROS 2017 thresholds (path <= 0.2 m, mean
+// speed <= 0.2 m/s) never fire on what the tracker reports: a standing object's filtered
+// positions jitter by centimetres every frame, so the path grows with the track's length, and
+// its filtered speeds are 0.25–0.32 m/s. So "in place" is measured by the extent of the filtered
+// positions (largest distance from their mean) over a minimum duration, and the speed bound is
+// set above that jitter.
+struct StaticExpertOptions {
+  bool enabled = true;
+  double max_extent_m = 0.3;
+  double max_speed_mps = 0.45;       // mean filtered speed
+  double min_duration_s = 3.0;
+  std::size_t min_detections = 10;   // 3D detections on the trajectory
+  // A static trajectory becomes negatives only once the classifier scores it this low (mean
+  // P over its 3D detections; none at iteration 0, when a sitter and a bench look alike to the
+  // motion test), and, in the multisensor modes, only when no static detector saw it.
+  double max_probability = 0.3;
+};
+
+// How Eq. 1-3 weigh a trajectory's detections.
+enum class EvidenceRule : std::uint8_t {
+  kSum,   // the paper: the product over every detection (a sum of log-odds), so a long static
+          // trajectory scoring just above 0.5 per frame reaches P ~ 1 by its length alone
+  kMean,  // per detector, the mean log-odds of its detections; summed over the detectors
+};
+
+// Which of a trajectory's clusters become samples (positives, static negatives).
+struct TrajectorySampling {
+  // At most one cluster per interval of the trajectory's time (the first at or after each
+  // interval's start); 0 = every cluster (the paper). Consecutive clusters of one person are
+  // nearly the same sample; spreading them in time makes a batch come from many trajectories.
+  double interval_s = 1.0;
+  // Then at most this many, evenly spread over the trajectory; 0 = no bound.
+  std::size_t max_samples = 30;
 };
 
 struct LabelGeneratorOptions {
   LabelMode mode = LabelMode::k3dOnly;
   double sigma_t = 0.7;                  // Eq. 4 threshold
   double probability_clamp = 0.99;       // P into [1 − c, c] before the odds
+  EvidenceRule evidence = EvidenceRule::kMean;
   double motion_veto_probability = 0.3;  // 3D-only, with a classifier: see above
-  std::size_t min_static_detections = 1; // multisensor modes
+  // 3D-only after iteration 0: a trajectory must still move like a person (and not be vetoed by
+  // the classifier); false: the paper's rule, P >= sigma_t alone suffices (which lets static
+  // furniture the classifier half-likes teach itself).
+  bool require_motion = true;
+  TrajectorySampling sampling;
+  // Multisensor modes: the static detectors must have seen the trajectory at least this many
+  // times (the authors' code: once) and for at least this share of its detections of the mode's
+  // detectors. One stray leg detection on a trolley's track (its pusher's legs) would otherwise
+  // make every cluster of the trolley a positive.
+  std::size_t min_static_detections = 10;
+  double min_static_share = 0.2;
   // 3D: identity (the SVM's probability); legs and upper body: fixed 0.5, as in the paper.
   std::array<DetectorProbabilityOptions, kDetectorCount> detectors{
       {{ProbabilityTransform::kIdentity, 0.5},
@@ -114,6 +166,7 @@ enum class DecisionReason : std::uint8_t {
 const char* to_string(DecisionReason reason);
 
 struct TrajectoryMotion {
+  double extent_m = 0.0;            // largest distance of a filtered position from their mean
   double path_length_m = 0.0;
   double mean_speed_mps = 0.0;
   double in_range_fraction = 0.0;   // of detections with speed in the P-expert's range
@@ -134,7 +187,8 @@ struct TrajectoryDiagnostics {
   std::array<std::size_t, kDetectorCount> detections{};  // per detector, in the mode
   TrajectoryMotion motion;
   std::size_t clusters = 0;  // distinct 3D clusters with features on the trajectory
-  std::size_t samples = 0;
+  std::size_t samples = 0;   // after TrajectorySampling
+  double mean_lidar_probability = std::numeric_limits<double>::quiet_NaN();  // of its 3D detections
 };
 
 struct TrajectoryLabels {
@@ -146,6 +200,9 @@ struct TrajectoryLabels {
 TrajectoryMotion trajectory_motion(const Track& track, const HumanExpertOptions& human);
 bool moves_like_person(const TrajectoryMotion& motion, const HumanExpertOptions& options);
 bool is_static_trajectory(const TrajectoryMotion& motion, const StaticExpertOptions& options);
+// The clusters `sampling` keeps of `clusters` (in history order, stamps non-decreasing).
+std::vector<const TrackObservation*> sample_clusters(const std::vector<const TrackObservation*>& clusters,
+                                                     const TrajectorySampling& sampling);
 
 // Labels one finished trajectory (Tracker::take_finished()). Positives: label +1, source_id =
 // track id; N-expert negatives: label −1, source_id = cluster id. Each sample's stamp is its

@@ -74,7 +74,16 @@ struct LabelsConfig {
   double motion_veto_probability = 0.3;
   double human_min_path_m = 3.0, human_min_speed_mps = 0.3, human_max_speed_mps = 1.8;
   double human_min_in_range_fraction = 0.5;
-  bool static_negatives = false;               // N-expert negatives
+  double human_min_extent_m = 1.0;             // 0: the paper's P-expert
+  std::uint32_t min_static_detections = 10;    // multisensor: static-detector detections needed
+  double min_static_share = 0.2;               // ... and their share of the trajectory's detections
+  std::string evidence = "mean";               // mean | sum (the paper's product over every detection)
+  bool require_motion = true;                  // 3d-only: the motion test stays on after iteration 0
+  bool static_negatives = true;                // N-expert negatives (static, rejected by the classifier)
+  double static_max_extent_m = 0.3, static_max_speed_mps = 0.45, static_min_duration_s = 3.0;
+  double static_max_probability = 0.3;
+  double sample_interval_s = 1.0;              // at most one sample per trajectory per interval (0: all)
+  std::uint32_t max_samples_per_trajectory = 30;  // 0: no bound
 };
 
 // Batch incremental training (LearnerThreadOptions).
@@ -85,6 +94,8 @@ struct LearnerConfig {
   std::uint32_t validation_per_class = 300;
   bool halt_on_stability = true;
   double stability_min_growth = 0.005;
+  bool pace_negatives = true;                  // negatives paced by the batch's positives
+  std::uint32_t pace_slack = 20;
   double svm_c = 8.0, svm_gamma = 0.02;
   bool grid_search = false;
   std::uint32_t queue_capacity = 8192;
