@@ -96,7 +96,7 @@ void PerceptionPipeline::start() {
       const auto l = level == hokuyo::LogLevel::kError     ? spdlog::level::err
                      : level == hokuyo::LogLevel::kWarning ? spdlog::level::warn
                                                            : spdlog::level::info;
-      spdlog::log(l, "hokuyo: {}", message);
+      spdlog::log(l, "{}", message);  // the client names itself ("hokuyo: ...")
     });
   }
   learner_.start();
