@@ -131,11 +131,12 @@ void Stream::to_laser_scan(const scip::ScanData& data, TimeNs stamp_ns, LaserSca
   bool any_error = false;
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t d = data.distance_mm[i];
-    if (d < geometry_.min_distance_mm) {
-      // An error code of the sensor (no echo, too near, ...), not a range.
+    if (d < geometry_.min_distance_mm || d > geometry_.max_distance_mm) {
+      // An error code of the sensor (no echo, too near, ...), not a range; or a value beyond
+      // DMAX, which no sensor sends (corrupt data or parameters): no measurement either.
       if (!any_error) out.error_code.assign(n, 0);
       any_error = true;
-      out.error_code[i] = static_cast<std::uint16_t>(d);
+      out.error_code[i] = d < geometry_.min_distance_mm ? static_cast<std::uint16_t>(d) : kBeyondMaxRangeCode;
       out.range_m[i] = std::numeric_limits<float>::quiet_NaN();
     } else {
       out.range_m[i] = static_cast<float>(d / kMmPerM);

@@ -26,11 +26,13 @@
 
 #include "learning_test_data.hpp"  // tests/unit: the toy training sets of the classifier tests
 #include "motl/core/learner_state_codec.hpp"
+#include "motl/core/leg_classifier.hpp"
 #include "motl/core/model_codec.hpp"
 #include "motl/core/svm_training.hpp"
 #include "motl/daemon/config.hpp"
 #include "motl/drivers/odometry_codec.hpp"
 #include "motl/drivers/pcap_source.hpp"
+#include "motl/drivers/scip_encoder.hpp"
 #include "motl/drivers/vlp16_packet.hpp"
 #include "vlp16_stream_input.hpp"
 
@@ -370,6 +372,51 @@ void codec_seeds(const fs::path& out) {
   write_file(out / "sample_store" / "two_iterations.bin", motl::serialize_learner_state(state));
 }
 
+// Hokuyo streams: the handshake replies and ME and MD scans as a UTM-30LX sends them (the
+// committed text seeds of scip_reply are reused too); leg models: two small trained forests.
+void hokuyo_seeds(const fs::path& out) {
+  namespace scip = motl::scip;
+  std::string stream;
+  scip::append_version_reply("VV", scip::utm30lx::version_info(), stream);
+  scip::append_parameters_reply("PP", scip::utm30lx::parameters(), stream);
+  std::vector<std::uint32_t> distances(1081), intensities(1081);
+  for (std::size_t i = 0; i < distances.size(); ++i) {
+    distances[i] = i % 97 == 0 ? 1 : static_cast<std::uint32_t>(800 + (i * 37) % 5000);
+    intensities[i] = static_cast<std::uint32_t>(1000 + i);
+  }
+  scip::ScanRequest me;
+  me.type = scip::ScanType::kMe;
+  for (std::uint32_t k = 0; k < 3; ++k) scip::append_scan_reply(me, "", 1000 + 25 * k, distances, intensities, stream);
+  write_text(out / "hokuyo_stream" / "handshake_me3", std::string("\x05\x04") + stream);
+  std::string md;
+  scip::ScanRequest mdr;
+  mdr.start_step = 100;
+  mdr.end_step = 300;
+  mdr.cluster_count = 2;
+  const std::vector<std::uint32_t> few(distances.begin(), distances.begin() + 101);
+  scip::append_scan_reply(mdr, "", 16777200, few, {}, md);
+  scip::append_scan_reply(mdr, "", 10, few, {}, md);  // the counter wrapped
+  write_text(out / "hokuyo_stream" / "md_wrap", std::string("\x20\x01") + md);
+
+  std::vector<motl::LegFeatureVector> x;
+  std::vector<std::uint8_t> leg;
+  for (int i = 0; i < 200; ++i) {
+    motl::LegFeatureVector f{};
+    for (std::size_t j = 0; j < f.size(); ++j) f[j] = static_cast<float>((i * 31 + static_cast<int>(j) * 7) % 100) / 50.0f;
+    x.push_back(f);
+    leg.push_back(static_cast<std::uint8_t>(f[4] < 0.6f));
+  }
+  motl::LegForestOptions options;
+  options.tree_count = 3;
+  options.max_depth = 3;
+  const auto small = motl::serialize(motl::train_leg_forest(x, leg, options));
+  write_file(out / "leg_model" / "three_trees.bin", Bytes(small.begin(), small.end()));
+  options.tree_count = 1;
+  options.max_depth = 1;
+  const auto stump = motl::serialize(motl::train_leg_forest(x, leg, options));
+  write_file(out / "leg_model" / "stump.bin", Bytes(stump.begin(), stump.end()));
+}
+
 void config_seeds(const fs::path& source, const fs::path& out) {
   const fs::path dir = out / "config";
   fs::copy_file(source / "config" / "motld.yaml", dir / "motld.yaml", fs::copy_options::overwrite_existing);
@@ -421,12 +468,13 @@ int main(int argc, char** argv) {
   try {
     const fs::path source = argv[1], out = argv[2];
     for (const char* target : {"vlp16_stream", "pcap_frame", "pcap_file", "odometry", "model", "sample_store",
-                               "config", "http_request"}) {
+                               "config", "http_request", "hokuyo_stream", "leg_model"}) {
       fs::create_directories(out / target);
     }
     packet_seeds(source / "tests" / "data", out);
     odometry_seeds(out / "odometry");
     codec_seeds(out);
+    hokuyo_seeds(out);
     config_seeds(source, out);
     for (const auto& entry : fs::directory_iterator(out)) {
       if (entry.is_directory()) {

@@ -97,6 +97,7 @@ TEST(HokuyoStreamTest, RangesInMetresErrorCodesKeptIntensitiesForMe) {
   d[10] = 22;
   d[11] = 23;
   d[1080] = 60000;
+  d[1079] = 60001;  // beyond DMAX: no sensor sends it (found by fuzz_hokuyo_stream)
   std::vector<std::uint32_t> intensity(1081);
   for (std::size_t i = 0; i < intensity.size(); ++i) intensity[i] = static_cast<std::uint32_t>(i * 11);
   const scip::ScanRequest me{scip::ScanType::kMe, 0, 1080, 1, 0, 0};
@@ -111,6 +112,9 @@ TEST(HokuyoStreamTest, RangesInMetresErrorCodesKeptIntensitiesForMe) {
   ASSERT_EQ(s.error_code.size(), 1081u);
   EXPECT_EQ(s.error_code[0], 0u);
   EXPECT_EQ(s.error_code[10], 22u);
+  EXPECT_TRUE(std::isnan(s.range_m[1079]));
+  EXPECT_EQ(s.error_code[1079], kBeyondMaxRangeCode);
+  EXPECT_EQ(s.error_code[1080], 0u);
   ASSERT_EQ(s.intensity.size(), 1081u);
   EXPECT_FLOAT_EQ(s.intensity[100], 1100.0f);
   EXPECT_FLOAT_EQ(s.min_range_m, 0.023f);

@@ -15,6 +15,8 @@
 
 namespace motl {
 
+inline constexpr std::uint16_t kBeyondMaxRangeCode = 0xFFFF;
+
 struct LaserScan {
   // Host timeline (ARCHITECTURE.md "Time") of the measurement of range_m[0]; range_m[i] was
   // measured at first_step_ns + i * step_period_ns.
@@ -26,7 +28,9 @@ struct LaserScan {
   float max_range_m = 0.0f;          // DMAX
   std::vector<float> range_m;        // NaN: no measurement
   std::vector<float> intensity;      // empty when the scan carried none (MD); else one per range
-  std::vector<std::uint16_t> error_code;  // empty, or one per range: the raw value when < DMIN
+  // Empty, or one per range: the raw value when < DMIN, kBeyondMaxRangeCode for a value > DMAX
+  // (which no sensor sends), 0 for a measurement.
+  std::vector<std::uint16_t> error_code;
   std::uint64_t sequence = 0;        // scans since the driver started (gaps = lost scans)
 
   // Time of the scan as a whole, the stamp of the DetectionFrame made from it: the middle step.
