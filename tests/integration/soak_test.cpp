@@ -7,6 +7,7 @@
 //   hostile odometry far-future, far-past and absurd odometry messages (one used to poison the buffer)
 //   broken state dir the state directory becomes a file (disk gone), then comes back
 //   slowloris        more idle /status connections than the cap, sending a byte at a time
+//   (the Hokuyo streams over the simulator's pty throughout; motld learns in 3d+2d)
 //   SIGKILL          motld killed at an arbitrary moment (saves run every 50 samples, so often
 //                    mid-save), then restarted on the same state directory
 // After each fault, tracking must go on within a bound (frames tracked and tracks born grow), no
@@ -177,7 +178,11 @@ class Soak {
                                                   {"detection.sensor_x_m=0.1", "detection.sensor_z_m=0.85",
                                                    "learner.batch_positives=50", "learner.batch_negatives=50",
                                                    "learner.max_iterations=100000", "learner.halt_on_stability=false",
-                                                   "learner.save_every_samples=20", "status.client_timeout_s=1"});
+                                                   "learner.save_every_samples=20", "status.client_timeout_s=1",
+                                                   // The Hokuyo on the simulator's pty, teaching in 3d+2d.
+                                                   "hokuyo.enabled=true", "hokuyo.address=serial:" + tty(),
+                                                   "hokuyo.mount_x_m=0.25", "hokuyo.reconnect_min_s=0.2",
+                                                   "hokuyo.reconnect_max_s=1", "labels.mode=3d+2d"});
     for (std::size_t i = 0; i + 1 < args.size(); ++i)
       if (args[i + 1].rfind("vlp16.position_port=", 0) == 0) args[i + 1] = "vlp16.position_port=" + std::to_string(position_port_);
     pid = spawn(args, dir_ / (name + ".out"), dir_ / (name + ".err"));
@@ -190,6 +195,7 @@ class Soak {
     return true;
   }
   std::string status() const { return http_get(status_port, "/status"); }
+  std::string tty() const { return (dir_ / "ttyACM0").string(); }
   long long tracking(const std::string& key) const {
     const std::string s = status();
     const std::size_t at = s.find("\"tracking\":", s.find("\"perception\":"));
@@ -221,7 +227,7 @@ TEST(SoakTest, KeepsTrackingThroughFieldFaultsWithoutLossLeaksOrCorruption) {
                            "--seed", "5", "--duration", std::to_string(2 * seconds + 120), "--live",
                            "127.0.0.1:" + std::to_string(proxy.data_port()), "--position-port",
                            std::to_string(soak.position_port_), "--odom-port", std::to_string(proxy.odometry_port()),
-                           "--quiet"},
+                           "--hokuyo", "pty:" + soak.tty(), "--quiet"},
                           dir / "sim.out", dir / "sim.err");
   ASSERT_GT(sim, 0);
   const std::shared_ptr<void> stop_sim(nullptr, [sim](void*) {
@@ -356,6 +362,12 @@ TEST(SoakTest, KeepsTrackingThroughFieldFaultsWithoutLossLeaksOrCorruption) {
                             json_number(s, "truncated", odometry);
   EXPECT_GE(refused, 1) << s;
   EXPECT_EQ(json_number(s, "samples_dropped", perception), 0) << s;
+  // The restarted motld found the Hokuyo again (the dead one's pty client was released) and its
+  // scans went through the leg detector.
+  const std::size_t hokuyo = s.find("\"hokuyo\":", perception);
+  EXPECT_GT(json_number(s, "connects", hokuyo), 0) << s.substr(hokuyo, 400);
+  EXPECT_GT(json_number(s, "scans", hokuyo), 100) << s.substr(hokuyo, 400);
+  EXPECT_GT(json_number(s, "detections", s.find("\"legs\":", perception)), 0) << s;
   // Memory levels off after the restart.
   ASSERT_GE(rss.size(), 4u);
   const long early = *std::max_element(rss.begin(), rss.begin() + static_cast<std::ptrdiff_t>(rss.size() / 2));
