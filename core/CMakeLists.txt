@@ -9,6 +9,8 @@ add_library(motl_core STATIC
   src/ring_merge.cpp
   src/cluster_features.cpp
   src/volume_filter.cpp
+  src/person_split.cpp
+  src/static_map.cpp
   src/detector3d.cpp
   src/odometry.cpp
   src/track_filter.cpp

@@ -122,6 +122,8 @@ motl_test(NAME daemon_output_test LABELS unit SOURCES unit/daemon_output_test.cp
 motl_test(NAME clustering_test LABELS unit SOURCES unit/clustering_test.cpp LIBS motl_core motl_tools_common)
 motl_test(NAME features_test LABELS unit SOURCES unit/features_test.cpp LIBS motl_core)
 motl_test(NAME detector3d_test LABELS unit SOURCES unit/detector3d_test.cpp LIBS motl_core motl_tools_common)
+motl_test(NAME segmentation_test LABELS unit SOURCES unit/segmentation_test.cpp LIBS motl_core motl_tools_common)
+motl_test(NAME evaluation_test LABELS unit SOURCES unit/evaluation_test.cpp LIBS motl_tools_common)
 # The 3D classifier and its learning loop: libsvm model, model files, model slot, Batch
 # Incremental Training, the sample store and the learner thread.
 motl_test(NAME svm_classifier_test LABELS unit SOURCES unit/svm_classifier_test.cpp LIBS motl_core)

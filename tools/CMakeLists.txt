@@ -28,7 +28,7 @@ motl_warnings(motl_sim)
 
 # Ground-truth-labelled revolutions (recordings or in-memory renders) for eval, run and bench.
 add_library(motl_tools_common STATIC src/labelled_revolutions.cpp src/cluster_truth.cpp src/svg_plot.cpp
-  src/offline_run.cpp src/run_report.cpp src/evaluation.cpp
+  src/offline_run.cpp src/run_report.cpp src/evaluation.cpp src/person_truth.cpp
   src/scene_mount.cpp src/recorded_scans.cpp
   src/leg_scans.cpp src/leg_evaluation.cpp)
 target_include_directories(motl_tools_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)

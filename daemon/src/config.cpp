@@ -148,6 +148,18 @@ constexpr const char* kFilters[] = {"ukf", "ekf"};
 constexpr const char* kAssociations[] = {"optimal", "greedy"};
 constexpr const char* kObservationModels[] = {"polar", "cartesian"};
 constexpr const char* kLabelModes[] = {"3d-only", "3d+2d", "3d+rgbd", "all"};
+constexpr const char* kSegmentations[] = {"separated", "adaptive"};
+void check_segmentation(const std::string& s) { check_choice<kSegmentations, 2>(s); }
+void check_split_cell_m(const double& v) { check_in(v, 0.02, 0.5, "metres"); }
+void check_head_height_m(const double& v) { check_in(v, 0.3, 3.0, "metres"); }
+void check_split_radius_m(const double& v) { check_in(v, 0.05, 3.0, "metres"); }
+void check_head_drop_m(const double& v) { check_in(v, 0.0, 1.0, "metres"); }
+void check_static_cell_m(const double& v) { check_in(v, 0.05, 1.0, "metres"); }
+void check_static_size_m(const double& v) { check_in(v, 10.0, 200.0, "metres"); }
+void check_static_seconds(const double& v) { check_in(v, 0.5, 7200.0, "seconds"); }
+void check_static_decay(const double& v) { check_in(v, 0.0, 100.0, "seconds per second"); }
+void check_static_margin_m(const double& v) { check_in(v, 0.0, 2.0, "metres"); }
+void check_static_fall(const double& v) { check_in(v, 0.0, 10.0, "m/s"); }
 void check_filter(const std::string& s) { check_choice<kFilters, 2>(s); }
 void check_association(const std::string& s) { check_choice<kAssociations, 2>(s); }
 void check_observation_model(const std::string& s) { check_choice<kObservationModels, 2>(s); }
@@ -248,6 +260,23 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("min_cluster_points", d.min_cluster_points, &check_cluster_points);
     v.field("max_cluster_points", d.max_cluster_points, &check_cluster_points);
     v.field("merge_ring_splits", d.merge_ring_splits);
+    v.field("segmentation", d.segmentation, &check_segmentation);
+    v.field("separated_tolerance_step_m", d.separated_tolerance_step_m, &check_tolerance_step_m);
+    v.field("separated_merge_ring_splits", d.separated_merge_ring_splits);
+    v.field("split_cell_m", d.split_cell_m, &check_split_cell_m);
+    v.field("split_min_head_height_m", d.split_min_head_height_m, &check_head_height_m);
+    v.field("split_max_head_width_m", d.split_max_head_width_m, &check_split_radius_m);
+    v.field("split_separation_m", d.split_separation_m, &check_split_radius_m);
+    v.field("split_head_drop_m", d.split_head_drop_m, &check_head_drop_m);
+    v.field("split_max_radius_m", d.split_max_radius_m, &check_split_radius_m);
+    v.field("static_map", d.static_map);
+    v.field("static_cell_m", d.static_cell_m, &check_static_cell_m);
+    v.field("static_size_m", d.static_size_m, &check_static_size_m);
+    v.field("static_after_s", d.static_after_s, &check_static_seconds);
+    v.field("static_max_evidence_s", d.static_max_evidence_s, &check_static_seconds);
+    v.field("static_decay_per_s", d.static_decay_per_s, &check_static_decay);
+    v.field("static_height_margin_m", d.static_height_margin_m, &check_static_margin_m);
+    v.field("static_top_fall_mps", d.static_top_fall_mps, &check_static_fall);
     v.field("min_width_m", d.min_width_m, &check_min_size_m);
     v.field("max_width_m", d.max_width_m, &check_max_size_m);
     v.field("min_depth_m", d.min_depth_m, &check_min_size_m);
@@ -637,6 +666,11 @@ DaemonConfig parse_config(const std::string& yaml_text, const std::string& sourc
   require_order(d.min_height_m, d.max_height_m, "detection.min_height_m", "detection.max_height_m");
   require_order(d.min_cluster_points, d.max_cluster_points, "detection.min_cluster_points",
                 "detection.max_cluster_points");
+  require_order(d.static_after_s, d.static_max_evidence_s, "detection.static_after_s",
+                "detection.static_max_evidence_s");
+  if (d.static_size_m / d.static_cell_m > 2000.0)  // 2000² cells of 24 bytes: 96 MB
+    throw ConfigError(loader.location("detection.static_size_m") +
+                      ": detection.static_size_m: more than 2000 cells of detection.static_cell_m per side");
   require_order(config.labels.human_min_speed_mps, config.labels.human_max_speed_mps, "labels.human_min_speed_mps",
                 "labels.human_max_speed_mps");
   const HokuyoConfig& h = config.hokuyo;

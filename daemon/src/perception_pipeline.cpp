@@ -45,6 +45,7 @@ PerceptionPipeline::PerceptionPipeline(const DaemonConfig& config, std::filesyst
       revolutions_(config.detection.queue_capacity),
       frames_(config.tracker.queue_capacity),
       odometry_(config.odometry.queue_capacity),
+      detection_odometry_(config.odometry.queue_capacity),
       hokuyo_config_(config.hokuyo),
       scans_(config.hokuyo.queue_capacity),
       leg_frames_(config.legs.queue_capacity) {
@@ -156,6 +157,9 @@ void PerceptionPipeline::detection_loop() {
       revolutions_bell_.wait_for(kIdleWait, [this] { return revolutions_.front() != nullptr || stop_detection_.load(); });
       continue;
     }
+    // Odometry up to now: the revolution's pose for the static map.
+    Odometry odometry;
+    while (detection_odometry_.try_pop(odometry)) stage.add_odometry(odometry);
     // One model snapshot per revolution (ARCHITECTURE.md): training never blocks this thread.
     const std::shared_ptr<const Model> model = slot_.snapshot();
     const Clock::time_point started = Clock::now();
@@ -234,6 +238,9 @@ void PerceptionPipeline::odometry_loop() {
     }
     odometry_received_.fetch_add(1, std::memory_order_relaxed);
     if (!odometry_.try_push(decoded.odometry)) odometry_dropped_.fetch_add(1, std::memory_order_relaxed);
+    // The 3D detection thread's own queue (one consumer per queue): the static map's poses. It
+    // drains it once per revolution, so it needs no doorbell.
+    if (!detection_odometry_.try_push(decoded.odometry)) odometry_dropped_.fetch_add(1, std::memory_order_relaxed);
     tracker_bell_.ring();
   }
 }

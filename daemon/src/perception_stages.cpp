@@ -13,7 +13,14 @@ Detection3dStage::Detection3dStage(Detection3dStageOptions options)
 
 void Detection3dStage::process(const Revolution& revolution, const Model* model, Detection3dOutput& out) {
   // IROS 2018 §III-A: cluster, then classify the clusters that pass the volume filter.
-  const std::vector<Cluster3d>& clusters = detector_.detect(revolution);
+  // The robot's pose at the revolution's first and last firing, for the static map.
+  RevolutionPose pose;
+  pose.start_ns = revolution.start_ns;
+  pose.end_ns = revolution.end_ns;
+  const auto known = [](OdometryLookup l) { return l == OdometryLookup::kOk || l == OdometryLookup::kHeld; };
+  const bool has_pose =
+      known(odometry_.pose_at(pose.start_ns, pose.start)) && known(odometry_.pose_at(pose.end_ns, pose.end));
+  const std::vector<Cluster3d>& clusters = detector_.detect(revolution, has_pose ? &pose : nullptr);
   clusters_ = &clusters;
   first_cluster_id_ = next_cluster_id_;
   next_cluster_id_ += clusters.size();
@@ -22,6 +29,8 @@ void Detection3dStage::process(const Revolution& revolution, const Model* model,
   out.frame.detections.clear();
   out.negatives.clear();
   out.clusters = clusters.size();
+  out.pose = has_pose;
+  out.static_points = detector_.static_point_count();
   out.model_iteration = model != nullptr ? static_cast<std::int64_t>(model->iteration()) : -1;
 
   std::vector<std::size_t> negative_candidates;

@@ -85,7 +85,8 @@ TEST_F(OfflineDeterminismTest, TwoEvaluationsGiveIdenticalTables) {
               0)
         << read_text(dir_ / (std::string(out) + ".err"));
   }
-  for (const char* file : {"results.csv", "results.md", "pr_online_3d_only.csv", "pr_offline.csv", "ap.svg", "pr.svg"}) {
+  for (const char* file :
+       {"results.csv", "results.md", "recall.csv", "pr_online_3d_only.csv", "pr_offline.csv", "ap.svg", "pr.svg"}) {
     const std::string a = read_text(dir_ / "eval-a" / file);
     EXPECT_FALSE(a.empty()) << file;
     EXPECT_EQ(a, read_text(dir_ / "eval-b" / file)) << file;
@@ -96,6 +97,20 @@ TEST_F(OfflineDeterminismTest, TwoEvaluationsGiveIdenticalTables) {
   EXPECT_NE(csv.find("\n3d-only,online,1,"), std::string::npos) << csv;
   EXPECT_NE(csv.find("\n3d-only,online,2,"), std::string::npos) << csv;
   EXPECT_NE(csv.find("\noffline,offline,0,300,300,"), std::string::npos) << csv;
+  // After the first nine columns: the surviving-box scores and the segmentation's ceiling; the
+  // old baseline and the perfect classifier as rows of their own.
+  EXPECT_EQ(csv.rfind("mode,classifier,iteration,positives,negatives,wrong_positives,wrong_positive_rate,ap,"
+                      "clustering_recall,ap_surviving,clustering_recall_surviving,human_sized_share\n",
+                      0),
+            0u)
+      << csv;
+  EXPECT_NE(csv.find("\noffline,offline_any_negatives,0,300,300,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\nceiling,perfect,0,"), std::string::npos) << csv;
+  const std::string recall = read_text(dir_ / "eval-a" / "recall.csv");
+  EXPECT_EQ(recall.rfind("breakdown,value,people,clustered,recall,", 0), 0u) << recall;
+  for (const char* row : {"\nall,all,", "\nposture,walking,", "\ngroup,", "\nrange,0-5 m,"}) {
+    EXPECT_NE(recall.find(row), std::string::npos) << row << "\n" << recall;
+  }
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +15,7 @@
 #include "motl/sim/hits_file.hpp"
 #include "motl/sim/recording.hpp"
 #include "motl/sim/scene.hpp"
+#include "motl/sim/utm30lx_renderer.hpp"
 #include "motl/sim/vlp16_renderer.hpp"
 #include "motl/sim/world.hpp"
 
@@ -39,6 +41,59 @@ TEST(SceneParserTest, ShippedScenesParse) {
   EXPECT_FALSE(atrium.movers.empty());
   const Scene empty = load_scene_file(kScenes + "empty.yaml");
   EXPECT_EQ(empty.statics.size(), 4u);
+}
+
+// Every scene in config/scenes/ parses, and a few seconds of it render with people in view of both
+// sensors (the evaluation trains on one scene and tests on another, README "Evaluation").
+TEST(SceneParserTest, EveryShippedSceneRendersPeopleForBothSensors) {
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(kScenes)) {
+    if (entry.path().extension() == ".yaml") names.push_back(entry.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  for (const char* required : {"atrium", "hall", "corridor", "empty"}) {
+    EXPECT_NE(std::find(names.begin(), names.end(), required), names.end()) << required;
+  }
+  for (const std::string& name : names) {
+    SCOPED_TRACE(name);
+    const Scene scene = load_scene_file(kScenes + name + ".yaml");
+    EXPECT_EQ(scene.name, name);
+    const World world(scene, 3, 30.0);
+    Vlp16Renderer vlp16(world, scene.vlp16, kStartNs, 3);
+    std::map<std::uint32_t, std::uint32_t> person_returns;
+    RenderedPacket packet;
+    for (int i = 0; i < 3 * 754; ++i) {  // 3 s
+      vlp16.render(packet);
+      for (const EmittedPoint& e : packet.points) {
+        if (e.object_class == ObjectClass::kPerson) ++person_returns[e.object_id];
+      }
+    }
+    std::size_t hokuyo_person_steps = 0;
+    if (scene.hokuyo.enabled) {
+      Utm30lxRenderer hokuyo(world, scene.hokuyo, kStartNs, 3);
+      RenderedScan scan;
+      for (int i = 0; i < 120; ++i) {  // 3 s
+        hokuyo.render(scan);
+        for (const StepHit& h : scan.hits) hokuyo_person_steps += h.object_class == ObjectClass::kPerson;
+      }
+    }
+    if (world.people().empty()) continue;  // the test room
+    std::size_t seen = 0;
+    for (const auto& [id, n] : person_returns) seen += n >= 50;  // 50 returns in 30 revolutions
+    EXPECT_GE(seen, 3u);
+    EXPECT_TRUE(scene.hokuyo.enabled);
+    EXPECT_GT(hokuyo_person_steps, 100u);
+  }
+  // The two scenes of other kinds than the atrium: seating rows, and a corridor with a bench.
+  const Scene hall = load_scene_file(kScenes + "hall.yaml");
+  EXPECT_GE(std::count_if(hall.statics.begin(), hall.statics.end(),
+                          [](const StaticSpec& s) { return s.kind == StaticKind::kBench; }),
+            12);
+  const Scene corridor = load_scene_file(kScenes + "corridor.yaml");
+  EXPECT_GE(std::count_if(corridor.statics.begin(), corridor.statics.end(),
+                          [](const StaticSpec& s) { return s.kind == StaticKind::kBench; }),
+            1);
+  EXPECT_FALSE(corridor.movers.empty());
 }
 
 TEST(SceneParserTest, UnknownKeyNamesPathAndLine) {

@@ -2,7 +2,8 @@
 // against the PCL reference (pcl::EuclideanClusterExtraction per ring, as the paper's code), on
 // the same height-filtered revolutions in the same process. Prints per-revolution median and p99
 // of each, their ratio, and whether every revolution's clusters are identical (exit 1 if not);
-// also the whole Detector3d::detect (filter, clustering, boxes, features; no classifier).
+// also the whole Detector3d::detect (filter, segmentation, boxes, features; no classifier) with
+// the paper's adaptive segmentation and with the separated one, and their ratio.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -50,11 +51,15 @@ int bench_clustering(const BenchOptions& options) {
   std::vector<double> filter_ms, grid_ms, pcl_ms, ratio;
   std::vector<double> points, kept, clusters;
   std::size_t identical = 0;
-  // The whole detection stage as the 3D thread runs it (filter, grid clustering, boxes, features).
+  // The whole detection stage as the 3D thread runs it (filter, segmentation, boxes, features),
+  // with each segmentation: the paper's and the separated one (static map fed a pose).
   Detection3dOptions detection;
   detection.height = height;
+  detection.segmentation = Segmentation::kAdaptive;
   Detector3d detector(detection);
-  std::vector<double> detect_ms;
+  detection.segmentation = Segmentation::kSeparated;
+  Detector3d separated(detection);
+  std::vector<double> detect_ms, separated_ms, separated_ratio;
   for (int rep = 0; rep < options.repetitions; ++rep) {
     for (const Revolution& rev : revolutions) {
       auto start = Clock::now();
@@ -69,6 +74,15 @@ int bench_clustering(const BenchOptions& options) {
       start = Clock::now();
       detector.detect(rev);
       detect_ms.push_back(ms_since(start));
+      // The rendered scene carries no odometry: the pose is held at the origin, which costs
+      // what a real pose costs (every point placed, looked up and added to the map).
+      RevolutionPose pose;
+      pose.start_ns = rev.start_ns;
+      pose.end_ns = rev.end_ns;
+      start = Clock::now();
+      separated.detect(rev, &pose);
+      separated_ms.push_back(ms_since(start));
+      separated_ratio.push_back(separated_ms.back() / std::max(detect_ms.back(), 1e-6));
       ratio.push_back(pcl_ms.back() / std::max(grid_ms.back(), 1e-6));
       if (rep == 0) {
         identical += grid == reference;
@@ -89,8 +103,14 @@ int bench_clustering(const BenchOptions& options) {
   std::printf("%-34s %10.3f %10.3f\n", "adaptive clustering, grid", percentile(grid_ms, 0.5), percentile(grid_ms, 0.99));
   std::printf("%-34s %10.3f %10.3f\n", "adaptive clustering, PCL reference", percentile(pcl_ms, 0.5),
               percentile(pcl_ms, 0.99));
-  std::printf("%-34s %10.3f %10.3f\n", "Detector3d::detect (all of it)", percentile(detect_ms, 0.5),
+  std::printf("%-34s %10.3f %10.3f\n", "Detector3d::detect, adaptive", percentile(detect_ms, 0.5),
               percentile(detect_ms, 0.99));
+  std::printf("%-34s %10.3f %10.3f\n", "Detector3d::detect, separated", percentile(separated_ms, 0.5),
+              percentile(separated_ms, 0.99));
+  std::printf("ratio separated / adaptive: %.2fx (ratio of medians), %.2fx (median of per-revolution ratios); "
+              "budget: separated median <= 3 ms\n",
+              percentile(separated_ms, 0.5) / std::max(percentile(detect_ms, 0.5), 1e-6),
+              percentile(separated_ratio, 0.5));
   std::printf("ratio PCL / grid: %.1fx (ratio of medians), %.1fx (median of per-revolution ratios); goal >= 20x\n",
               percentile(pcl_ms, 0.5) / std::max(percentile(grid_ms, 0.5), 1e-6), percentile(ratio, 0.5));
   const bool all_identical = identical == revolutions.size();

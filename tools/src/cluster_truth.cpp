@@ -55,6 +55,27 @@ std::vector<VisiblePerson> visible_people(const LabelledRevolution& r) {
   return out;
 }
 
+std::vector<VisiblePerson> visible_people(const LabelledRevolution& r, const FilteredCloud& filtered,
+                                          const VolumeFilterOptions& volume) {
+  std::vector<VisiblePerson> people = visible_people(r);  // ordered by object id
+  std::vector<std::vector<Eigen::Vector3f>> robot_points(people.size());  // the volume filter's frame
+  for (VisiblePerson& p : people) p.surviving_box = empty_box();
+  for (std::size_t k = 0; k < filtered.size(); ++k) {
+    const std::uint32_t i = filtered.index[k];
+    if (r.object_class[i] != sim::ObjectClass::kPerson) continue;
+    const auto it = std::lower_bound(people.begin(), people.end(), r.object_id[i],
+                                     [](const VisiblePerson& p, std::uint32_t id) { return p.object_id < id; });
+    grow(it->surviving_box, r.revolution.points[i]);
+    ++it->surviving_points;
+    robot_points[static_cast<std::size_t>(it - people.begin())].push_back(filtered.robot_m[k]);
+  }
+  for (std::size_t j = 0; j < people.size(); ++j) {
+    if (robot_points[j].empty()) continue;
+    people[j].surviving_human_sized = is_human_sized(bounding_box(robot_points[j].data(), robot_points[j].size()), volume);
+  }
+  return people;
+}
+
 ClusterTruth cluster_truth(const LabelledRevolution& r, const std::vector<std::uint32_t>& indices,
                            const std::vector<VisiblePerson>& people) {
   ClusterTruth t;
@@ -85,6 +106,12 @@ ClusterTruth cluster_truth(const LabelledRevolution& r, const std::vector<std::u
     if (o > t.best_iou) {
       t.best_iou = o;
       t.best_person = p.object_id;
+    }
+    if (p.surviving_points == 0) continue;
+    const double s = iou(t.box, p.surviving_box);
+    if (s > t.best_iou_surviving) {
+      t.best_iou_surviving = s;
+      t.best_person_surviving = p.object_id;
     }
   }
   return t;

@@ -3,6 +3,12 @@
 // and how well its box overlaps each person's visible box (the axis-aligned box of every point
 // that hit the person in that revolution, sensor frame). Used by `motl eval` (VOC matching,
 // IoU > 0.5), by the offline baseline's labels and by the label-audit figures.
+//
+// Two boxes per person: the strict one (every return, down to the floor) is the headline of the
+// evaluation; the surviving one holds only the returns the height filter keeps (README "3D
+// detection"), i.e. the best box any cluster of the pipeline can have. The pipeline never sees a
+// person's lowest 0.2 m, so for some people even a perfect cluster has IoU <= 0.5 with the strict
+// box; the surviving box measures the segmentation without that handicap.
 
 #include <cstdint>
 #include <unordered_map>
@@ -10,6 +16,8 @@
 
 #include "labelled_revolutions.hpp"
 #include "motl/core/detection.hpp"
+#include "motl/core/height_filter.hpp"
+#include "motl/core/volume_filter.hpp"
 
 namespace motl::tools {
 
@@ -17,6 +25,10 @@ struct VisiblePerson {
   std::uint32_t object_id = 0;
   Box3 box;                 // sensor frame, of every point that hit this person
   std::uint32_t points = 0;
+  // Filled only by the overload of visible_people() that takes the filtered cloud.
+  Box3 surviving_box;                // sensor frame, of the points that pass the height filter
+  std::uint32_t surviving_points = 0;
+  bool surviving_human_sized = false;  // their robot-frame box passes the volume filter
 };
 
 struct ClusterTruth {
@@ -26,10 +38,16 @@ struct ClusterTruth {
   double majority_fraction = 0.0;
   std::uint32_t best_person = 0;    // the person with the highest IoU (0 = none overlaps)
   double best_iou = 0.0;
+  std::uint32_t best_person_surviving = 0;  // the same against the surviving boxes
+  double best_iou_surviving = 0.0;
 };
 
 // Every person visible in the revolution, ordered by object id.
 std::vector<VisiblePerson> visible_people(const LabelledRevolution& revolution);
+// The same with the surviving boxes: `filtered` is filter_height() of this revolution with the
+// pipeline's options, `volume` the pipeline's volume filter.
+std::vector<VisiblePerson> visible_people(const LabelledRevolution& revolution, const FilteredCloud& filtered,
+                                          const VolumeFilterOptions& volume);
 
 // Truth of one cluster given the indices of its points in revolution.points.
 ClusterTruth cluster_truth(const LabelledRevolution& revolution, const std::vector<std::uint32_t>& indices,

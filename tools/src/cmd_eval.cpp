@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -22,16 +23,21 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: motl eval --train DIR --test DIR --out DIR [--mode MODE[,MODE...]] [--iterations N]\n"
-    "                 [--test-frames N] [--baseline-samples N] [--min-person-points N]\n"
+    "                 [--test-frames N] [--baseline-samples N] [--baseline-negatives KIND]\n"
+    "                 [--min-person-points N]\n"
     "                 [--config FILE] [--set KEY=VALUE]... [--quiet]\n"
     "\n"
     "The paper's experiment on two simulated recordings (`motl sim --out`): online learning on\n"
     "--train (deterministic), the classifier of every iteration scored on --test-frames revolutions\n"
-    "of --test, beside an offline classifier trained on ground-truth clusters of --train. Writes to\n"
-    "--out: results.csv and results.md (mode, iteration, samples, wrong positive labels, AP,\n"
-    "clustering recall; and the offline baseline), pr_online_<mode>.csv and pr_offline.csv\n"
-    "(precision-recall of each mode's final online classifier and of the offline one), ap.svg and\n"
-    "pr.svg. The same inputs give the same numbers.\n"
+    "of --test (any scene), beside offline classifiers trained on ground-truth clusters of --train.\n"
+    "Writes to --out: results.csv and results.md (mode, iteration, samples, wrong positive labels,\n"
+    "AP and clustering recall against the strict box of all of a person's returns and against the\n"
+    "box of the returns that survive the height filter; the offline baselines; a perfect classifier\n"
+    "on the pipeline's clusters), recall.csv (clustering recall by posture, group and range band,\n"
+    "the share of people whose surviving points are human-sized, and why the others are missed:\n"
+    "merged, split, volume filter, box; also in results.md),\n"
+    "pr_online_<mode>.csv and pr_offline.csv (precision-recall of each mode's final online\n"
+    "classifier and of the offline one), ap.svg and pr.svg. The same inputs give the same numbers.\n"
     "\n"
     "  --mode MODES             comma-separated label modes, each learned on its own from the same\n"
     "                           recording: 3d-only (default), 3d+2d (needs the recording's\n"
@@ -39,6 +45,9 @@ constexpr const char* kUsage =
     "  --iterations N           online iterations to run (default 7, as the paper)\n"
     "  --test-frames N          test revolutions, evenly spread (default 100)\n"
     "  --baseline-samples N     ground-truth positives and as many negatives (default 2100)\n"
+    "  --baseline-negatives K   human-sized: the offline negatives are human-sized non-person clusters,\n"
+    "                           as the test detections are; both (default): also the old baseline,\n"
+    "                           negatives from every non-person cluster (row offline_any_negatives)\n"
     "  --min-person-points N    people with fewer points are don't care (default 10)\n";
 
 std::string write_file(const std::filesystem::path& path, const std::string& text) {
@@ -135,6 +144,11 @@ int cmd_eval(int argc, char** argv) {
         test_options.frames = std::stoul(value);
       } else if (arg == "--baseline-samples") {
         baseline_options.positives = baseline_options.negatives = std::stoul(value);
+      } else if (arg == "--baseline-negatives") {
+        if (value != "human-sized" && value != "both") {
+          throw std::invalid_argument("--baseline-negatives must be human-sized or both");
+        }
+        baseline_options.any_negatives = value == "both";
       } else if (arg == "--min-person-points") {
         test_options.min_person_points = static_cast<std::uint32_t>(std::stoul(value));
       } else {
@@ -176,18 +190,43 @@ int cmd_eval(int argc, char** argv) {
     if (!r.result.has_truth) throw std::runtime_error(train + ": no ground truth (vlp16_hits.bin)");
     runs.push_back(std::move(r));
   }
-  if (!quiet) std::fprintf(stderr, "motl eval: offline baseline from %s\n", train.c_str());
-  std::size_t baseline_positives = 0, baseline_negatives = 0;
-  const Model baseline = train_offline_baseline(train, run.perception.detection, run.perception.learner.learner.svm,
-                                                baseline_options, &baseline_positives, &baseline_negatives);
+  if (!quiet) std::fprintf(stderr, "motl eval: offline baselines from %s\n", train.c_str());
+  const Baselines baselines = train_offline_baselines(train, run.perception.detection,
+                                                      run.perception.learner.learner.svm, baseline_options);
   if (!quiet) std::fprintf(stderr, "motl eval: test set from %s\n", test_dir.c_str());
   const TestSet test = build_test_set(test_dir, run.perception.detection, test_options);
 
+  // results.csv keeps its first nine columns; the surviving-box scores and the segmentation's
+  // ceiling come after them.
   std::string csv =
-      "mode,classifier,iteration,positives,negatives,wrong_positives,wrong_positive_rate,ap,clustering_recall\n";
-  std::string md = "| mode | classifier | iteration | samples (+/-) | wrong positives | AP | clustering recall |\n"
-                   "|---|---|---:|---:|---:|---:|---:|\n";
-  char line[320];
+      "mode,classifier,iteration,positives,negatives,wrong_positives,wrong_positive_rate,ap,clustering_recall,"
+      "ap_surviving,clustering_recall_surviving,human_sized_share\n";
+  std::string md =
+      "| mode | classifier | iteration | samples (+/-) | wrong positives | AP | AP (surviving box) | clustering "
+      "recall | recall (surviving box) |\n"
+      "|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
+  char line[400];
+  // One row of both tables; the Markdown one shows "–" for what does not apply.
+  auto add_row = [&](const char* mode, const char* classifier, const char* md_classifier, const std::string& iteration,
+                     std::size_t positives, std::size_t negatives, std::size_t wrong, const Score& strict,
+                     const Score& surviving, bool has_samples) {
+    const double wrong_rate = positives ? static_cast<double>(wrong) / static_cast<double>(positives) : 0.0;
+    std::snprintf(line, sizeof line, "%s,%s,%s,%zu,%zu,%zu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", mode, classifier,
+                  iteration.empty() ? "0" : iteration.c_str(), positives, negatives, wrong, wrong_rate, strict.ap,
+                  test.clustering_recall(), surviving.ap, test.clustering_recall_surviving(),
+                  test.human_sized_share());
+    csv += line;
+    char samples[64] = "–", wrong_text[64] = "–";
+    if (has_samples) {
+      std::snprintf(samples, sizeof samples, "%zu / %zu", positives, negatives);
+      std::snprintf(wrong_text, sizeof wrong_text, "%zu (%.1f%%)", wrong, 100.0 * wrong_rate);
+    }
+    std::snprintf(line, sizeof line, "| %s | %s | %s | %s | %s | %.3f | %.3f | %.3f | %.3f |\n",
+                  iteration.empty() ? "–" : mode, md_classifier,
+                  iteration.empty() ? "–" : iteration.c_str(), samples, wrong_text, strict.ap, surviving.ap,
+                  test.clustering_recall(), test.clustering_recall_surviving());
+    md += line;
+  };
   PlotSpec ap_plot;
   ap_plot.title = "AP of the 3D classifier per iteration";
   ap_plot.x_label = "iteration";
@@ -204,15 +243,8 @@ int cmd_eval(int argc, char** argv) {
     Score last_online;
     for (const IterationRecord& r : m.result.iterations) {
       const Score s = score_model(test, *r.model);
-      const double wrong_rate =
-          r.positives ? static_cast<double>(r.wrong_positives) / static_cast<double>(r.positives) : 0.0;
-      std::snprintf(line, sizeof line, "%s,online,%u,%zu,%zu,%zu,%.4f,%.4f,%.4f\n", to_string(m.mode), r.iteration,
-                    r.positives, r.negatives, r.wrong_positives, wrong_rate, s.ap, test.clustering_recall());
-      csv += line;
-      std::snprintf(line, sizeof line, "| %s | online | %u | %zu / %zu | %zu (%.1f%%) | %.3f | %.3f |\n",
-                    to_string(m.mode), r.iteration, r.positives, r.negatives, r.wrong_positives, 100.0 * wrong_rate,
-                    s.ap, test.clustering_recall());
-      md += line;
+      add_row(to_string(m.mode), "online", "online", std::to_string(r.iteration), r.positives, r.negatives,
+              r.wrong_positives, s, score_model(test, *r.model, TruthBox::kSurviving), true);
       ap_points.emplace_back(r.iteration, s.ap);
       last_online = s;
     }
@@ -222,24 +254,74 @@ int cmd_eval(int argc, char** argv) {
                               false, false});
     write_file(dir / (std::string("pr_online_") + file_name(m.mode) + ".csv"), pr_csv(last_online));
   }
-  const Score offline = score_model(test, baseline);
-  std::snprintf(line, sizeof line, "offline,offline,0,%zu,%zu,0,0.0000,%.4f,%.4f\n", baseline_positives,
-                baseline_negatives, offline.ap, test.clustering_recall());
-  csv += line;
-  std::snprintf(line, sizeof line, "| – | offline (ground truth) | – | %zu / %zu | 0 (0.0%%) | %.3f | %.3f |\n",
-                baseline_positives, baseline_negatives, offline.ap, test.clustering_recall());
-  md += line;
+  const Score offline = score_model(test, *baselines.human_sized.model);
+  add_row("offline", "offline", "offline (ground truth, human-sized negatives)", "", baselines.human_sized.positives,
+          baselines.human_sized.negatives, 0, offline,
+          score_model(test, *baselines.human_sized.model, TruthBox::kSurviving), true);
+  if (baselines.any.model) {
+    add_row("offline", "offline_any_negatives", "offline (ground truth, any negatives)", "", baselines.any.positives,
+            baselines.any.negatives, 0, score_model(test, *baselines.any.model),
+            score_model(test, *baselines.any.model, TruthBox::kSurviving), true);
+  }
+  const Score perfect = score_perfect(test, TruthBox::kStrict);
+  add_row("ceiling", "perfect", "perfect classifier (segmentation ceiling)", "", 0, 0, 0, perfect,
+          score_perfect(test, TruthBox::kSurviving), false);
   std::snprintf(line, sizeof line,
-                "\nTest set: %zu revolutions of %s, %zu people counted (%zu don't care, < %u points), %zu "
-                "human-sized clusters. Training: %s, %llu revolutions.\n",
+                "\nTest set: %zu revolutions of %s, %zu people counted (%zu don't care, < %u points; %zu counted by "
+                "their surviving points), %zu human-sized clusters. Training: %s, %llu revolutions.\n"
+                "Segmentation ceiling: %.1f%% of counted people have surviving points (height filter %.2f..%.2f m) "
+                "whose box passes the volume filter.\n",
                 test.frames, test_dir.c_str(), test.people, test.dont_care_people, test_options.min_person_points,
-                test.clusters.size(), train.c_str(), static_cast<unsigned long long>(runs.front().result.revolutions));
+                test.people_surviving, test.clusters.size(), train.c_str(),
+                static_cast<unsigned long long>(runs.front().result.revolutions), 100.0 * test.human_sized_share(),
+                run.perception.detection.detection.height.z_min_m, run.perception.detection.detection.height.z_max_m);
   md += line;
+
+  // Clustering recall by posture, group and range band (recall.csv, and results.md).
+  std::string recall_csv =
+      "breakdown,value,people,clustered,recall,people_surviving,clustered_surviving,recall_surviving,"
+      "human_sized,human_sized_share";
+  for (std::size_t m = 1; m < kMissKinds; ++m) recall_csv += std::string(",") + to_string(static_cast<Miss>(m));
+  recall_csv += "\n";
+  std::string misses_md =
+      "\nWhy counted people have no cluster (strict box), share of the counted people: merged with another "
+      "person, with structure (furniture, walls, clutter) or with a mover, split, their own cluster but not "
+      "human-sized, their own human-sized cluster with IoU <= 0.5, no cluster at all.\n\n"
+      "| people | counted | merged person | merged structure | merged mover | split | volume filter | box | "
+      "no cluster |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  md += "\n| people | counted | clustering recall | counted (surviving) | recall (surviving box) | human-sized "
+        "surviving box |\n|---|---:|---:|---:|---:|---:|\n";
+  for (const RecallRow& r : recall_breakdown(test)) {
+    const double recall = TestSet::ratio(r.clustered, r.people);
+    const double recall_s = TestSet::ratio(r.clustered_surviving, r.people_surviving);
+    const double share = TestSet::ratio(r.human_sized, r.people);
+    std::snprintf(line, sizeof line, "%s,%s,%zu,%zu,%.4f,%zu,%zu,%.4f,%zu,%.4f\n", r.breakdown.c_str(),
+                  r.value.c_str(), r.people, r.clustered, recall, r.people_surviving, r.clustered_surviving, recall_s,
+                  r.human_sized, share);
+    recall_csv.append(line, std::strlen(line) - 1);  // without the newline: the misses follow
+    for (std::size_t m = 1; m < kMissKinds; ++m) recall_csv += "," + std::to_string(r.misses[m]);
+    recall_csv += "\n";
+    std::string misses_row = std::string("| ") + (r.breakdown == "all" ? "all" : r.value.c_str()) + " | " +
+                             std::to_string(r.people);
+    for (std::size_t m = 1; m < kMissKinds; ++m) {
+      std::snprintf(line, sizeof line, " | %.3f", TestSet::ratio(r.misses[m], r.people));
+      misses_row += line;
+    }
+    misses_md += misses_row + " |\n";
+    std::snprintf(line, sizeof line, "| %s | %zu | %.3f | %zu | %.3f | %.3f |\n",
+                  r.breakdown == "all" ? "all" : r.value.c_str(), r.people, recall, r.people_surviving, recall_s,
+                  share);
+    md += line;
+  }
+
+  md += misses_md;
 
   write_file(dir / "results.csv", csv);
   write_file(dir / "results.md", md);
+  write_file(dir / "recall.csv", recall_csv);
   write_file(dir / "pr_offline.csv", pr_csv(offline));
   ap_plot.series.push_back({"offline", {{0.0, offline.ap}, {ap_plot.x_max, offline.ap}}, false, true});
+  ap_plot.series.push_back({"perfect classifier", {{0.0, perfect.ap}, {ap_plot.x_max, perfect.ap}}, false, true});
   write_file(dir / "ap.svg", render_svg(ap_plot));
   pr_plot.series.push_back({"offline", pr_points(offline), false, true});
   write_file(dir / "pr.svg", render_svg(pr_plot));

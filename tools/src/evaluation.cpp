@@ -1,10 +1,12 @@
 #include "evaluation.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <map>
 #include <stdexcept>
 
 #include "cluster_truth.hpp"
+#include "offline_run.hpp"
 #include "motl/core/splitmix64.hpp"
 #include "motl/core/svm_training.hpp"
 
@@ -34,7 +36,79 @@ class Reservoir {
   std::vector<Sample> samples_;
 };
 
+// The recording's odometry (odom.csv, if any) handed to the stage up to each revolution, a little
+// beyond its end as run_recording() does (the pose is interpolated at the last firing).
+class OdometryFeed {
+ public:
+  explicit OdometryFeed(const std::string& recording_dir)
+      : odometry_(read_odometry_csv(std::filesystem::path(recording_dir) / "odom.csv")) {}
+  void feed_until(TimeNs end_ns, daemon::Detection3dStage& stage) {
+    while (next_ < odometry_.size() && odometry_[next_].stamp_ns <= end_ns + 50 * kNsPerMs) {
+      stage.add_odometry(odometry_[next_++]);
+    }
+  }
+
+ private:
+  std::vector<Odometry> odometry_;
+  std::size_t next_ = 0;
+};
+
+// The Miss of a counted person who has no matching cluster. `cluster_of` maps each point of the
+// revolution to its cluster (-1: none).
+Miss classify_miss(const LabelledRevolution& r, const std::vector<Cluster3d>& clusters,
+                   const std::vector<int>& cluster_of, const FilteredCloud& filtered, std::uint32_t person,
+                   std::uint32_t surviving_points) {
+  std::map<int, std::uint32_t> in_cluster;  // cluster -> this person's points in it
+  for (const std::uint32_t i : filtered.index) {
+    if (r.object_id[i] == person && r.object_class[i] == sim::ObjectClass::kPerson && cluster_of[i] >= 0) {
+      ++in_cluster[cluster_of[i]];
+    }
+  }
+  if (in_cluster.empty()) return Miss::kNoCluster;
+  int main_cluster = -1;
+  std::uint32_t own = 0;
+  for (const auto& [c, n] : in_cluster) {
+    if (n > own) {
+      own = n;
+      main_cluster = c;
+    }
+  }
+  const Cluster3d& c = clusters[static_cast<std::size_t>(main_cluster)];
+  std::uint32_t other_person = 0, structure = 0, mover = 0;
+  for (const std::uint32_t i : c.point_indices) {
+    if (r.object_id[i] == person) continue;
+    switch (r.object_class[i]) {
+      case sim::ObjectClass::kPerson: ++other_person; break;
+      case sim::ObjectClass::kTrolley:
+      case sim::ObjectClass::kCleaningMachine: ++mover; break;
+      default: ++structure; break;
+    }
+  }
+  const std::uint32_t foreign = other_person + structure + mover;
+  if (foreign >= 5 && 5 * foreign >= c.point_indices.size()) {
+    if (other_person >= structure && other_person >= mover) return Miss::kMergedPerson;
+    return mover >= structure ? Miss::kMergedMover : Miss::kMergedStructure;
+  }
+  if (10 * own < 7 * surviving_points) return Miss::kSplit;
+  if (!c.human_sized) return Miss::kVolumeFilter;
+  return Miss::kBox;
+}
+
 }  // namespace
+
+const char* to_string(Miss miss) {
+  switch (miss) {
+    case Miss::kNone: return "clustered";
+    case Miss::kMergedPerson: return "merged_person";
+    case Miss::kMergedStructure: return "merged_structure";
+    case Miss::kMergedMover: return "merged_mover";
+    case Miss::kSplit: return "split";
+    case Miss::kVolumeFilter: return "volume_filter";
+    case Miss::kBox: return "box";
+    case Miss::kNoCluster: return "no_cluster";
+  }
+  return "?";
+}
 
 TestSet build_test_set(const std::string& recording_dir, const daemon::Detection3dStageOptions& detection,
                        const TestSetOptions& options) {
@@ -50,87 +124,201 @@ TestSet build_test_set(const std::string& recording_dir, const daemon::Detection
   std::vector<std::size_t> picks;
   for (std::size_t k = 0; k < frames; ++k) picks.push_back((2 * k + 1) * total / (2 * frames));
 
+  const PersonTruth truth = PersonTruth::read(recording_dir);
   TestSet test;
   daemon::Detection3dStage stage(detection);
   daemon::Detection3dOutput out;
+  FilteredCloud filtered;
+  OdometryFeed odometry(recording_dir);
   auto source = open_recording(recording_dir);
   LabelledRevolution r;
   std::size_t index = 0, next = 0;
   while (next < picks.size() && source->next(r)) {
+    // Every revolution goes through the stage with the recording's odometry, as in motld, so
+    // that a segmentation with memory (the static map) has the same history at a test frame.
+    odometry.feed_until(r.revolution.end_ns, stage);
+    stage.process(r.revolution, nullptr, out);
     if (index++ != picks[next]) continue;
     const auto frame = static_cast<std::uint32_t>(next++);
-    stage.process(r.revolution, nullptr, out);
-    const std::vector<VisiblePerson> people = visible_people(r);
-    std::map<std::uint32_t, bool> dont_care, clustered;
+    // The height filter's survivors, as the stage's own Detector3d computes them.
+    filter_height(r.revolution, detection.detection.height, filtered);
+    const std::vector<VisiblePerson> people = visible_people(r, filtered, detection.detection.volume);
+    const TimeNs mid_ns = r.revolution.start_ns + (r.revolution.end_ns - r.revolution.start_ns) / 2;
+    const std::size_t first_person = test.persons.size();
+    std::map<std::uint32_t, std::size_t> person_index;  // id -> test.persons
     for (const VisiblePerson& p : people) {
-      const bool small = p.points < options.min_person_points;
-      dont_care[p.object_id] = small;
-      if (small) {
-        ++test.dont_care_people;
-      } else {
+      TestPerson t;
+      t.frame = frame;
+      t.id = p.object_id;
+      PersonState state;
+      t.truth_known = truth.find(mid_ns, p.object_id, state);
+      t.activity = state.activity;
+      t.in_group = state.in_group;
+      t.range_m = (0.5f * (p.box.min_m + p.box.max_m)).head<2>().norm();
+      t.points = p.points;
+      t.surviving_points = p.surviving_points;
+      t.counted = p.points >= options.min_person_points;
+      t.counted_surviving = p.surviving_points >= options.min_person_points;
+      t.human_sized_surviving = p.surviving_human_sized;
+      if (t.counted) {
         ++test.people;
+        if (t.human_sized_surviving) ++test.people_human_sized;
+      } else {
+        ++test.dont_care_people;
       }
+      if (t.counted_surviving) ++test.people_surviving;
+      person_index[p.object_id] = test.persons.size();
+      test.persons.push_back(t);
     }
     for (const Cluster3d& c : stage.clusters()) {
       if (!c.human_sized) continue;
-      const ClusterTruth truth = cluster_truth(r, c.point_indices, people);
+      const ClusterTruth ct = cluster_truth(r, c.point_indices, people);
       TestCluster t;
       t.features = c.features;
       t.frame = frame;
       t.range_m = c.centroid_m.head<2>().norm();
-      if (truth.best_iou > options.iou_threshold) {
-        t.person = truth.best_person;
-        t.dont_care = dont_care[truth.best_person];
-        if (!t.dont_care) clustered[truth.best_person] = true;
+      if (ct.best_iou > options.iou_threshold) {
+        TestPerson& p = test.persons[person_index.at(ct.best_person)];
+        t.person = ct.best_person;
+        t.dont_care = !p.counted;
+        if (p.counted) p.clustered = true;
+      }
+      if (ct.best_iou_surviving > options.iou_threshold) {
+        TestPerson& p = test.persons[person_index.at(ct.best_person_surviving)];
+        t.person_surviving = ct.best_person_surviving;
+        t.dont_care_surviving = !p.counted_surviving;
+        if (p.counted_surviving) p.clustered_surviving = true;
       }
       test.clusters.push_back(t);
     }
-    test.people_clustered += clustered.size();
+    const std::vector<Cluster3d>& clusters = stage.clusters();
+    std::vector<int> cluster_of(r.revolution.points.size(), -1);
+    for (std::size_t c = 0; c < clusters.size(); ++c) {
+      for (const std::uint32_t i : clusters[c].point_indices) cluster_of[i] = static_cast<int>(c);
+    }
+    for (std::size_t k = first_person; k < test.persons.size(); ++k) {
+      TestPerson& p = test.persons[k];
+      test.people_clustered += p.clustered;
+      test.people_clustered_surviving += p.clustered_surviving;
+      if (p.counted && !p.clustered) p.miss = classify_miss(r, clusters, cluster_of, filtered, p.id, p.surviving_points);
+    }
   }
   test.frames = next;
   return test;
 }
 
-Score score_model(const TestSet& test, const Model& model) {
-  struct Scored {
-    double score;
-    std::size_t index;
-  };
-  std::vector<Scored> order;
-  order.reserve(test.clusters.size());
-  for (std::size_t i = 0; i < test.clusters.size(); ++i) {
-    order.push_back({model.predict_probability(test.clusters[i].features), i});
-  }
-  std::stable_sort(order.begin(), order.end(), [](const Scored& a, const Scored& b) { return a.score > b.score; });
+namespace {
+
+// VOC matching in descending score order, then all-point AP.
+Score score_clusters(const TestSet& test, const std::vector<double>& scores, TruthBox box) {
+  const bool strict = box == TruthBox::kStrict;
+  std::vector<std::size_t> order(test.clusters.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return scores[a] > scores[b]; });
   std::map<std::pair<std::uint32_t, std::uint32_t>, bool> matched;  // (frame, person)
   std::vector<ScoredDetection> detections;
-  for (const Scored& s : order) {
-    const TestCluster& c = test.clusters[s.index];
-    if (c.person != 0 && c.dont_care) continue;  // neither right nor wrong
+  for (const std::size_t i : order) {
+    const TestCluster& c = test.clusters[i];
+    const std::uint32_t person = strict ? c.person : c.person_surviving;
+    const bool dont_care = strict ? c.dont_care : c.dont_care_surviving;
+    if (person != 0 && dont_care) continue;  // neither right nor wrong
     bool tp = false;
-    if (c.person != 0) {
-      bool& taken = matched[{c.frame, c.person}];
+    if (person != 0) {
+      bool& taken = matched[{c.frame, person}];
       tp = !taken;
       taken = true;
     }
-    detections.push_back({s.score, tp});
+    detections.push_back({scores[i], tp});
   }
   Score score;
-  score.curve = precision_recall_curve(std::move(detections), test.people);
+  score.curve = precision_recall_curve(std::move(detections), strict ? test.people : test.people_surviving);
   score.ap = average_precision(score.curve);
   return score;
 }
 
-Model train_offline_baseline(const std::string& recording_dir, const daemon::Detection3dStageOptions& detection,
-                             const SvmOptions& svm, const BaselineOptions& options, std::size_t* positives_used,
-                             std::size_t* negatives_used) {
+}  // namespace
+
+Score score_model(const TestSet& test, const Model& model, TruthBox box) {
+  std::vector<double> scores;
+  scores.reserve(test.clusters.size());
+  for (const TestCluster& c : test.clusters) scores.push_back(model.predict_probability(c.features));
+  return score_clusters(test, scores, box);
+}
+
+Score score_perfect(const TestSet& test, TruthBox box) {
+  std::vector<double> scores;
+  scores.reserve(test.clusters.size());
+  for (const TestCluster& c : test.clusters) {
+    scores.push_back((box == TruthBox::kStrict ? c.person : c.person_surviving) != 0 ? 1.0 : 0.0);
+  }
+  return score_clusters(test, scores, box);
+}
+
+std::vector<RecallRow> recall_breakdown(const TestSet& test) {
+  const char* postures[] = {"walking", "standing", "sitting"};
+  auto posture_of = [&](const TestPerson& p) -> std::string {
+    return p.truth_known ? postures[static_cast<int>(p.activity)] : "unknown";
+  };
+  auto group_of = [](const TestPerson& p) -> std::string {
+    return !p.truth_known ? "unknown" : p.in_group ? "in group" : "alone";
+  };
+  auto band_of = [](const TestPerson& p) -> std::string {
+    return p.range_m < 5.0f ? "0-5 m" : p.range_m < 10.0f ? "5-10 m" : p.range_m < 15.0f ? "10-15 m" : ">15 m";
+  };
+  // Rows in a fixed order, whatever the data.
+  std::vector<RecallRow> rows;
+  auto row = [&](const std::string& breakdown, const std::string& value) -> RecallRow& {
+    for (RecallRow& r : rows) {
+      if (r.breakdown == breakdown && r.value == value) return r;
+    }
+    rows.push_back({breakdown, value});
+    return rows.back();
+  };
+  row("all", "all");
+  for (const char* p : postures) row("posture", p);
+  row("posture", "unknown");
+  row("group", "alone");
+  row("group", "in group");
+  row("group", "unknown");
+  for (const char* p : postures) {
+    row("posture+group", std::string(p) + " alone");
+    row("posture+group", std::string(p) + " in group");
+  }
+  for (const char* b : {"0-5 m", "5-10 m", "10-15 m", ">15 m"}) row("range", b);
+  for (const TestPerson& p : test.persons) {
+    const std::string both = p.truth_known ? posture_of(p) + " " + group_of(p) : "unknown";
+    for (RecallRow* r : {&row("all", "all"), &row("posture", posture_of(p)), &row("group", group_of(p)),
+                         &row("posture+group", both), &row("range", band_of(p))}) {
+      if (p.counted) {
+        ++r->people;
+        r->clustered += p.clustered;
+        r->human_sized += p.human_sized_surviving;
+        ++r->misses[static_cast<std::size_t>(p.miss)];
+      }
+      if (p.counted_surviving) {
+        ++r->people_surviving;
+        r->clustered_surviving += p.clustered_surviving;
+      }
+    }
+  }
+  rows.erase(std::remove_if(rows.begin(), rows.end(),
+                            [](const RecallRow& r) { return r.people == 0 && r.people_surviving == 0; }),
+             rows.end());
+  return rows;
+}
+
+Baselines train_offline_baselines(const std::string& recording_dir, const daemon::Detection3dStageOptions& detection,
+                                  const SvmOptions& svm, const BaselineOptions& options) {
   Reservoir positives(options.positives, options.seed);
-  Reservoir negatives(options.negatives, options.seed ^ 0xFFFFULL);
+  Reservoir any_negatives(options.negatives, options.seed ^ 0xFFFFULL);
+  Reservoir human_sized_negatives(options.negatives, options.seed ^ 0xFF00FFULL);
   daemon::Detection3dStage stage(detection);
   daemon::Detection3dOutput out;
+  OdometryFeed odometry(recording_dir);
   auto source = open_recording(recording_dir);
   LabelledRevolution r;
   while (source->next(r)) {
+    odometry.feed_until(r.revolution.end_ns, stage);
     stage.process(r.revolution, nullptr, out);
     const std::vector<VisiblePerson> people = visible_people(r);
     for (const Cluster3d& c : stage.clusters()) {
@@ -144,15 +332,24 @@ Model train_offline_baseline(const std::string& recording_dir, const daemon::Det
         positives.offer(s);
       } else {
         s.label = -1;
-        negatives.offer(s);
+        if (options.any_negatives) any_negatives.offer(s);
+        if (c.human_sized) human_sized_negatives.offer(s);
       }
     }
   }
-  std::vector<Sample> samples = positives.samples();
-  samples.insert(samples.end(), negatives.samples().begin(), negatives.samples().end());
-  if (positives_used) *positives_used = positives.samples().size();
-  if (negatives_used) *negatives_used = negatives.samples().size();
-  return train_svm(samples, svm, 0);
+  auto train = [&](const Reservoir& negatives) {
+    Baseline b;
+    std::vector<Sample> samples = positives.samples();
+    samples.insert(samples.end(), negatives.samples().begin(), negatives.samples().end());
+    b.positives = positives.samples().size();
+    b.negatives = negatives.samples().size();
+    b.model.emplace(train_svm(samples, svm, 0));
+    return b;
+  };
+  Baselines baselines;
+  baselines.human_sized = train(human_sized_negatives);
+  if (options.any_negatives) baselines.any = train(any_negatives);
+  return baselines;
 }
 
 }  // namespace motl::tools

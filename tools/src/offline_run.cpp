@@ -173,6 +173,7 @@ OfflineRunResult run_recording(const std::string& recording_dir, const OfflineRu
     result.has_truth = result.has_truth || labelled.labelled();
     // Odometry up to this revolution (plus a little: the tracker interpolates at its end).
     while (next_odometry < odometry.size() && odometry[next_odometry].stamp_ns <= revolution.end_ns + 50 * kNsPerMs) {
+      detection.add_odometry(odometry[next_odometry]);  // the static map's poses
       tracking.add_odometry(odometry[next_odometry++]);
       ++result.odometry_messages;
     }

@@ -3,6 +3,14 @@
 // are candidate people (and the rest, which are negative samples) out, each with its 61-D
 // features. Classification is not here: the 3D detection thread classifies the human-sized
 // clusters with the current SVM.
+//
+// Two segmentations (README "3D detection"):
+//   kAdaptive   the paper's: height filter -> adaptive clustering. Bit for bit the paper's
+//               clusters (with merge_ring_splits off), for a faithful reproduction.
+//   kSeparated  the same ring clustering, coarser (separated_tolerance_step_m) and with ring
+//               splits merged; points on static structure (StaticMap, when the robot's pose is
+//               known) are clustered apart from the others, and every cluster is then split at
+//               its people's heads (PersonSplitter).
 
 #include <cstdint>
 #include <vector>
@@ -14,14 +22,37 @@
 #include "motl/core/detection.hpp"
 #include "motl/core/height_filter.hpp"
 #include "motl/core/lidar_point.hpp"
+#include "motl/core/odometry.hpp"
+#include "motl/core/person_split.hpp"
+#include "motl/core/static_map.hpp"
 #include "motl/core/volume_filter.hpp"
 
 namespace motl {
+
+enum class Segmentation : std::uint8_t { kAdaptive, kSeparated };
+const char* to_string(Segmentation segmentation);
 
 struct Detection3dOptions {
   HeightFilterOptions height;
   AdaptiveClusteringOptions clustering;
   VolumeFilterOptions volume;
+  Segmentation segmentation = Segmentation::kSeparated;
+  // kSeparated only: the clustering's tolerance step and ring merge (replacing those of
+  // `clustering`), the head split, and the static map (only with a pose).
+  float separated_tolerance_step_m = 0.15f;
+  bool separated_merge_ring_splits = true;
+  PersonSplitOptions split;
+  bool static_map = true;
+  StaticMapOptions map;
+};
+
+// The robot in the odometry frame at the first and last firing of a revolution; a point's pose
+// is interpolated at its own stamp (the robot turns up to ~0.1 rad during one revolution, which
+// moves a wall 10 m away by a metre).
+struct RevolutionPose {
+  TimeNs start_ns = 0, end_ns = 0;
+  Pose2d start, end;
+  Pose2d at(TimeNs stamp_ns) const;
 };
 
 struct Cluster3d {
@@ -38,23 +69,50 @@ class Detector3d {
   explicit Detector3d(Detection3dOptions options = {});
 
   // Clusters of `revolution` in canonical order (ascending smallest point index). The reference
-  // stays valid until the next call.
-  const std::vector<Cluster3d>& detect(const Revolution& revolution);
+  // stays valid until the next call. `pose` is the robot in the odometry frame during the
+  // revolution; without it (nullptr) the static map is neither used nor updated (it would need
+  // a robot that never moves).
+  const std::vector<Cluster3d>& detect(const Revolution& revolution, const RevolutionPose* pose = nullptr);
 
   // The intermediate results of the last detect(), for benchmarks and diagnostics.
   const FilteredCloud& filtered() const { return filtered_; }
   const Clusters& clusters() const { return clusters_; }  // indices into filtered()
+  // Per filtered() point: on static structure (kSeparated with a pose), else all 0.
+  const std::vector<std::uint8_t>& static_points() const { return is_static_; }
+  std::size_t static_point_count() const { return static_count_; }
+  const StaticMap& static_map() const { return map_; }
   const Detection3dOptions& options() const { return options_; }
 
  private:
+  // Appends the cluster of filtered() points `members` (ascending) to out_. A human-sized
+  // cluster with a head (PersonSplitter) protects its cells in the static map.
+  void emit(const std::uint32_t* members, std::size_t count, bool has_head);
+  void cluster_separated(const Revolution& revolution, const RevolutionPose* pose);
+
   Detection3dOptions options_;
   AdaptiveClusterer clusterer_;
+  PersonSplitter splitter_;
+  StaticMap map_;
+  std::vector<std::uint8_t> is_static_;
+  std::size_t static_count_ = 0;
+  std::vector<Eigen::Vector3f> subset_m_;
+  std::vector<std::uint32_t> subset_index_;
+  Clusters subset_clusters_;
+  Clusters unordered_;
+  std::vector<std::uint32_t> part_;
+  std::vector<std::uint32_t> members_;
+  std::vector<std::uint8_t> protect_;
+  std::vector<Eigen::Vector2d> odom_xy_m_;  // per filtered point
+  std::vector<float> z_m_;
+  std::vector<std::uint32_t> order_;
+  std::vector<Cluster3d> sorted_;
   FilteredCloud filtered_;
   Clusters clusters_;
   std::vector<Eigen::Vector3f> gathered_robot_m_;
   std::vector<float> gathered_range_m_;
   std::vector<std::uint8_t> gathered_intensity_;
   std::vector<Cluster3d> out_;
+  std::size_t used_ = 0;  // of out_, while detect() fills it
 };
 
 // Convenience for tests and tools: a fresh Detector3d per call.

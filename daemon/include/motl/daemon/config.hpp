@@ -45,6 +45,23 @@ struct DetectionConfig {
   double tolerance_step_m = 0.1;               // ring i clusters with (i+1)·step
   std::uint32_t min_cluster_points = 5, max_cluster_points = 30000;
   bool merge_ring_splits = false;              // join clusters a ring boundary cut in two
+  std::string segmentation = "separated";      // separated | adaptive (the paper's)
+  double separated_tolerance_step_m = 0.15;    // separated: the clustering's step and ring merge
+  bool separated_merge_ring_splits = true;
+  double split_cell_m = 0.1;                   // separated: head peaks of a height map
+  double split_min_head_height_m = 0.9;
+  double split_max_head_width_m = 0.6;
+  double split_separation_m = 0.35;
+  double split_head_drop_m = 0.1;
+  double split_max_radius_m = 0.55;
+  bool static_map = true;                      // separated: static structure in the odometry frame
+  double static_cell_m = 0.1;
+  double static_size_m = 80.0;
+  double static_after_s = 5.0;
+  double static_max_evidence_s = 10.0;
+  double static_decay_per_s = 0.3;
+  double static_height_margin_m = 0.05;
+  double static_top_fall_mps = 0.02;
   double min_width_m = 0.2, max_width_m = 1.0;  // human volume filter
   double min_depth_m = 0.2, max_depth_m = 1.0;
   double min_height_m = 0.2, max_height_m = 2.0;

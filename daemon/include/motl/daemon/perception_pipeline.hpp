@@ -141,7 +141,8 @@ class PerceptionPipeline {
 
   SpscQueue<Revolution> revolutions_;
   SpscQueue<Bundle> frames_;
-  SpscQueue<Odometry> odometry_;
+  SpscQueue<Odometry> odometry_;            // odometry receiver -> tracker
+  SpscQueue<Odometry> detection_odometry_;  // odometry receiver -> 3D detection (static map)
   // Hokuyo: the client's thread pushes scans, the legs thread detects, the tracker merges.
   HokuyoConfig hokuyo_config_;
   SpscQueue<LaserScan> scans_;

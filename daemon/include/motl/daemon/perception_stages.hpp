@@ -39,12 +39,17 @@ struct Detection3dOutput {
   DetectionFrame frame;            // the human-sized clusters, robot frame, at the revolution's end
   std::vector<Sample> negatives;   // volume-filter negatives
   std::size_t clusters = 0;        // all clusters of the revolution
+  bool pose = false;               // the robot's pose was known (static map in use)
+  std::size_t static_points = 0;   // points on the static map's structure
   std::int64_t model_iteration = -1;  // of the classifier used, -1 = none yet
 };
 
 class Detection3dStage {
  public:
   explicit Detection3dStage(Detection3dStageOptions options = {});
+  // Odometry for the static map (separated segmentation): the robot's pose is interpolated at
+  // the revolution's first and last firing. Without odometry the map is off.
+  void add_odometry(const Odometry& odometry) { odometry_.add(odometry); }
   // `model` may be nullptr (no classifier yet): detections then carry probability -1.
   void process(const Revolution& revolution, const Model* model, Detection3dOutput& out);
   // The clusters of the last process() call (indices into that revolution's points).
@@ -55,6 +60,7 @@ class Detection3dStage {
  private:
   Detection3dStageOptions options_;
   Detector3d detector_;
+  OdometryBuffer odometry_;
   const std::vector<Cluster3d>* clusters_ = nullptr;
   std::uint64_t next_cluster_id_ = 1;
   std::uint64_t first_cluster_id_ = 1;

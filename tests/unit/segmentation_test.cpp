@@ -1,0 +1,318 @@
+// The separated segmentation (README "3D detection"): the head split, the static map, and the
+// two together in Detector3d, on hand-built clouds and on a rendered scene.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <set>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "cluster_truth.hpp"
+#include "labelled_revolutions.hpp"
+#include "motl/core/detector3d.hpp"
+#include "motl/core/person_split.hpp"
+#include "motl/core/static_map.hpp"
+
+namespace motl {
+namespace {
+
+constexpr float kSensorZ = 0.8f;  // Detection3dOptions' default mount
+constexpr double kPi = 3.14159265358979;
+
+// Robot-frame surface points of simple shapes, as a dense sensor would see them.
+struct Cloud {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<int> owner;  // which shape
+  void cylinder(int id, float cx, float cy, float r, float z0, float z1) {
+    for (float z = z0; z <= z1 + 1e-4f; z += 0.05f) {
+      for (int a = 0; a < 24; ++a) {
+        const double t = 2.0 * kPi * a / 24;
+        add(id, cx + r * static_cast<float>(std::cos(t)), cy + r * static_cast<float>(std::sin(t)), z);
+      }
+    }
+  }
+  void box(int id, float x0, float x1, float y0, float y1, float z0, float z1) {
+    for (float z = z0; z <= z1 + 1e-4f; z += 0.05f) {
+      for (float x = x0; x <= x1 + 1e-4f; x += 0.05f) {
+        for (float y = y0; y <= y1 + 1e-4f; y += 0.05f) {
+          const bool surface = z > z1 - 0.03f || x < x0 + 0.03f || x > x1 - 0.03f || y < y0 + 0.03f || y > y1 - 0.03f;
+          if (surface) add(id, x, y, z);
+        }
+      }
+    }
+  }
+  // A standing person: torso and legs, head on top (top at `height`).
+  void person(int id, float cx, float cy, float height = 1.75f) {
+    cylinder(id, cx, cy, 0.18f, 0.25f, height - 0.3f);
+    cylinder(id, cx, cy, 0.09f, height - 0.25f, height);
+  }
+  // A person seated facing -y at seat height 0.45 m: torso over the seat, shins in front.
+  void sitter(int id, float cx, float cy) {
+    cylinder(id, cx, cy, 0.16f, 0.5f, 0.95f);
+    cylinder(id, cx, cy, 0.08f, 1.0f, 1.2f);
+    box(id, cx - 0.15f, cx + 0.15f, cy - 0.45f, cy - 0.1f, 0.52f, 0.62f);  // thighs
+    box(id, cx - 0.15f, cx + 0.15f, cy - 0.5f, cy - 0.4f, 0.25f, 0.45f);   // shins
+  }
+  void add(int id, float x, float y, float z) {
+    points.emplace_back(x, y, z);
+    owner.push_back(id);
+  }
+  Revolution revolution(std::uint64_t index) const {
+    Revolution r;
+    r.index = index;
+    r.start_ns = static_cast<TimeNs>(index) * 100 * kNsPerMs;
+    r.end_ns = r.start_ns + 99 * kNsPerMs;
+    for (const Eigen::Vector3f& p : points) {
+      LidarPoint q;
+      q.x_m = p.x();
+      q.y_m = p.y();
+      q.z_m = p.z() - kSensorZ;
+      q.distance_m = std::sqrt(q.x_m * q.x_m + q.y_m * q.y_m + q.z_m * q.z_m);
+      q.stamp_ns = r.start_ns;
+      r.points.push_back(q);
+    }
+    return r;
+  }
+};
+
+RevolutionPose standing_robot(const Revolution& r) {
+  RevolutionPose pose;
+  pose.start_ns = r.start_ns;
+  pose.end_ns = r.end_ns;
+  return pose;
+}
+
+// The clusters holding points of shape `id`, with how many of their points are someone else's.
+struct Hit {
+  std::size_t own = 0, foreign = 0;
+  bool human_sized = false;
+};
+std::vector<Hit> clusters_of(const std::vector<Cluster3d>& clusters, const Cloud& cloud, int id) {
+  std::vector<Hit> out;
+  for (const Cluster3d& c : clusters) {
+    Hit h;
+    for (const std::uint32_t i : c.point_indices) (cloud.owner[i] == id ? h.own : h.foreign)++;
+    h.human_sized = c.human_sized;
+    if (h.own > 0) out.push_back(h);
+  }
+  return out;
+}
+
+std::size_t points_of(const Cloud& cloud, int id) {
+  std::size_t n = 0;
+  for (const int o : cloud.owner) n += o == id;
+  return n;
+}
+
+TEST(PersonSplitterTest, TwoPeopleSideBySideAreTwoParts) {
+  Cloud cloud;
+  cloud.person(1, 4.0f, 0.0f, 1.75f);
+  cloud.person(2, 4.0f, 0.5f, 1.65f);
+  PersonSplitter splitter;
+  std::vector<std::uint32_t> part;
+  const std::size_t parts = splitter.split(cloud.points.data(), cloud.points.size(), VolumeFilterOptions{}, part);
+  ASSERT_EQ(parts, 3u);  // two people and an (empty) remainder
+  ASSERT_EQ(splitter.heads().size(), 2u);
+  for (std::size_t i = 0; i < part.size(); ++i) EXPECT_EQ(part[i], static_cast<std::uint32_t>(cloud.owner[i] - 1));
+}
+
+TEST(PersonSplitterTest, OnePersonIsLeftWhole) {
+  Cloud cloud;
+  cloud.person(1, 3.0f, 1.0f);
+  PersonSplitter splitter;
+  std::vector<std::uint32_t> part;
+  EXPECT_EQ(splitter.split(cloud.points.data(), cloud.points.size(), VolumeFilterOptions{}, part), 1u);
+  EXPECT_EQ(splitter.heads().size(), 1u);
+}
+
+TEST(PersonSplitterTest, AFlatTopHasNoHead) {
+  Cloud cloud;
+  cloud.box(1, 5.0f, 8.0f, 0.0f, 0.3f, 0.25f, 2.0f);  // a wall cut by the height filter
+  cloud.box(2, 3.0f, 3.8f, 0.0f, 0.8f, 0.2f, 1.2f);  // a desk
+  PersonSplitter splitter;
+  std::vector<std::uint32_t> part;
+  EXPECT_EQ(splitter.split(cloud.points.data(), cloud.points.size(), VolumeFilterOptions{}, part), 1u);
+  EXPECT_TRUE(splitter.heads().empty());
+}
+
+TEST(PersonSplitterTest, APersonIsCutFromTheTrolleyTheyPush) {
+  Cloud cloud;
+  cloud.person(1, 4.0f, 0.0f);
+  cloud.box(2, 4.25f, 5.25f, -0.3f, 0.3f, 0.3f, 1.0f);  // trolley, handle at the person's hands
+  PersonSplitter splitter;
+  std::vector<std::uint32_t> part;
+  ASSERT_EQ(splitter.split(cloud.points.data(), cloud.points.size(), VolumeFilterOptions{}, part), 2u);
+  std::size_t person_in_person = 0, trolley_in_remainder = 0;
+  for (std::size_t i = 0; i < part.size(); ++i) {
+    person_in_person += cloud.owner[i] == 1 && part[i] == 0;
+    trolley_in_remainder += cloud.owner[i] == 2 && part[i] == 1;
+  }
+  EXPECT_EQ(person_in_person, points_of(cloud, 1));
+  // The trolley's end within split_max_radius_m of the head stays with the person.
+  EXPECT_GT(trolley_in_remainder, points_of(cloud, 2) * 2 / 3);
+}
+
+TEST(SeparatedSegmentationTest, TwoPeopleSideBySideAreTwoClusters) {
+  Cloud cloud;
+  cloud.person(1, 4.0f, 0.0f, 1.75f);
+  cloud.person(2, 4.0f, 0.5f, 1.65f);
+  const Revolution rev = cloud.revolution(0);
+  Detection3dOptions adaptive;
+  adaptive.segmentation = Segmentation::kAdaptive;
+  const std::vector<Cluster3d> joined = detect_clusters(rev, adaptive);
+  ASSERT_EQ(clusters_of(joined, cloud, 1).size(), 1u);
+  EXPECT_GT(clusters_of(joined, cloud, 1)[0].foreign, 0u) << "the paper's clustering joins them";
+
+  const std::vector<Cluster3d> separated = detect_clusters(rev, Detection3dOptions{});
+  for (const int id : {1, 2}) {
+    const std::vector<Hit> hits = clusters_of(separated, cloud, id);
+    ASSERT_EQ(hits.size(), 1u) << id;
+    EXPECT_EQ(hits[0].own, points_of(cloud, id));
+    EXPECT_EQ(hits[0].foreign, 0u);
+    EXPECT_TRUE(hits[0].human_sized);
+  }
+}
+
+TEST(SeparatedSegmentationTest, ASitterIsCutFromTheBenchOnceTheBenchIsStatic) {
+  Cloud bench;
+  bench.box(1, 2.0f, 3.8f, 3.0f, 3.45f, 0.25f, 0.45f);  // seat
+  bench.box(1, 2.0f, 3.8f, 3.45f, 3.55f, 0.45f, 0.85f);  // back
+  Cloud scene = bench;
+  scene.sitter(2, 2.9f, 3.25f);
+
+  Detector3d detector;
+  // The bench alone for 10 s: it becomes static.
+  for (std::uint64_t k = 0; k < 100; ++k) {
+    const Revolution rev = bench.revolution(k);
+    const RevolutionPose pose = standing_robot(rev);
+    detector.detect(rev, &pose);
+  }
+  // Then someone sits on it.
+  const Revolution rev = scene.revolution(100);
+  const RevolutionPose pose = standing_robot(rev);
+  std::vector<Hit> hits = clusters_of(detector.detect(rev, &pose), scene, 2);
+  ASSERT_FALSE(hits.empty());
+  std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) { return a.own > b.own; });
+  EXPECT_EQ(hits[0].foreign, 0u) << "no bench points in the sitter's cluster";
+  // The thighs lie on the seat, above its top + static_height_margin_m.
+  EXPECT_GT(hits[0].own, points_of(scene, 2) * 9 / 10);
+  EXPECT_TRUE(hits[0].human_sized);
+  EXPECT_GT(detector.static_point_count(), points_of(scene, 1) * 9 / 10);
+
+  // The paper's clustering joins them.
+  Detection3dOptions adaptive;
+  adaptive.segmentation = Segmentation::kAdaptive;
+  const std::vector<Hit> joined = clusters_of(detect_clusters(rev, adaptive), scene, 2);
+  ASSERT_EQ(joined.size(), 1u);
+  EXPECT_GT(joined[0].foreign, 100u);
+  EXPECT_FALSE(joined[0].human_sized);
+}
+
+TEST(SeparatedSegmentationTest, APersonStandingStillForMinutesStaysDetected) {
+  Cloud cloud;
+  cloud.person(1, 3.0f, -1.0f);
+  cloud.box(2, 6.0f, 9.0f, -3.0f, -2.7f, 0.25f, 2.0f);  // a wall: it does become static
+  Detector3d detector;
+  const std::size_t n = points_of(cloud, 1);
+  for (std::uint64_t k = 0; k < 3000; ++k) {  // 5 minutes at 10 Hz
+    const Revolution rev = cloud.revolution(k);
+    const RevolutionPose pose = standing_robot(rev);
+    const std::vector<Hit> hits = clusters_of(detector.detect(rev, &pose), cloud, 1);
+    ASSERT_EQ(hits.size(), 1u) << "revolution " << k;
+    ASSERT_EQ(hits[0].own, n) << "revolution " << k;
+    ASSERT_TRUE(hits[0].human_sized) << "revolution " << k;
+  }
+  std::size_t person_static = 0;
+  for (std::size_t i = 0; i < detector.filtered().size(); ++i)
+    person_static += detector.static_points()[i] != 0 && cloud.owner[detector.filtered().index[i]] == 1;
+  EXPECT_EQ(person_static, 0u);
+  EXPECT_GT(detector.static_point_count(), points_of(cloud, 2) / 2) << "the wall is static";
+}
+
+TEST(SeparatedSegmentationTest, WithoutAPoseTheStaticMapIsOff) {
+  Cloud cloud;
+  cloud.box(1, 6.0f, 9.0f, -3.0f, -2.7f, 0.25f, 2.0f);
+  Detector3d detector;
+  for (std::uint64_t k = 0; k < 200; ++k) detector.detect(cloud.revolution(k));
+  EXPECT_EQ(detector.static_point_count(), 0u);
+  EXPECT_EQ(detector.static_map().static_cells(cloud.revolution(200).end_ns), 0u);
+}
+
+TEST(SeparatedSegmentationTest, AdaptiveIsThePapersClusteringUnchanged) {
+  Cloud cloud;
+  cloud.person(1, 4.0f, 0.0f);
+  cloud.person(2, 4.0f, 0.5f);
+  const Revolution rev = cloud.revolution(0);
+  Detection3dOptions options;
+  options.segmentation = Segmentation::kAdaptive;
+  Detector3d detector(options);
+  const std::vector<Cluster3d>& clusters = detector.detect(rev);
+  FilteredCloud filtered;
+  filter_height(rev, options.height, filtered);
+  AdaptiveClusterer clusterer(options.clustering);
+  Clusters expected;
+  clusterer.cluster(filtered.sensor_m, expected);
+  EXPECT_EQ(detector.clusters(), expected);
+  ASSERT_EQ(clusters.size(), expected.size());
+}
+
+TEST(StaticMapTest, EvidenceGrowsDecaysAndIsHeldBackWhereAPersonIs) {
+  StaticMapOptions options;
+  StaticMap map(options);
+  const std::vector<Eigen::Vector2d> xy = {{1.05, 1.05}, {2.05, 2.05}};
+  const std::vector<float> z = {0.5f, 1.7f};
+  const std::vector<std::uint8_t> protect = {0, 1};
+  TimeNs t = 0;
+  for (int k = 0; k < 100; ++k, t += 100 * kNsPerMs) map.update(xy.data(), z.data(), protect.data(), 2, {0, 0}, t, 0.1f);
+  EXPECT_TRUE(map.is_static_cell(1.05, 1.05, t));
+  EXPECT_FALSE(map.is_static_cell(2.05, 2.05, t)) << "a person's cell never turns static";
+  std::vector<std::uint8_t> is_static;
+  const std::vector<Eigen::Vector2d> query = {{1.05, 1.05}, {1.05, 1.05}, {2.05, 2.05}};
+  const std::vector<float> qz = {0.55f, 0.9f, 1.0f};  // within the margin, above the top, person
+  EXPECT_EQ(map.classify(query.data(), qz.data(), 3, is_static), 1u);
+  EXPECT_EQ(is_static, (std::vector<std::uint8_t>{1, 0, 0}));
+  // Taken away: forgotten after (max - after) / decay seconds.
+  EXPECT_FALSE(map.is_static_cell(1.05, 1.05, t + static_cast<TimeNs>(20 * kNsPerS)));
+}
+
+// Rendered atrium: the separated segmentation cuts out clearly more people than the paper's.
+TEST(SeparatedSegmentationTest, AtriumClusteringRecallRises) {
+  std::vector<tools::LabelledRevolution> revolutions;
+  {
+    auto source = tools::render_scene(tools::default_scene_path("atrium"), 5, 2.0);
+    tools::LabelledRevolution r;
+    while (source->next(r)) revolutions.push_back(r);
+  }
+  ASSERT_GE(revolutions.size(), 15u);
+  const auto recall = [&](Segmentation segmentation) {
+    Detection3dOptions options;
+    options.height.sensor_to_robot = Eigen::Isometry3f(Eigen::Translation3f(0.1f, 0.0f, 0.85f));
+    options.segmentation = segmentation;
+    Detector3d detector(options);
+    std::size_t people = 0, clustered = 0;
+    for (const tools::LabelledRevolution& r : revolutions) {
+      const std::vector<tools::VisiblePerson> visible = tools::visible_people(r);
+      std::set<std::uint32_t> found;
+      for (const Cluster3d& c : detector.detect(r.revolution)) {
+        if (!c.human_sized) continue;
+        const tools::ClusterTruth truth = tools::cluster_truth(r, c.point_indices, visible);
+        if (truth.best_iou > 0.5) found.insert(truth.best_person);
+      }
+      for (const tools::VisiblePerson& p : visible) {
+        if (p.points < 10) continue;
+        ++people;
+        clustered += found.count(p.object_id);
+      }
+    }
+    return static_cast<double>(clustered) / static_cast<double>(people);
+  };
+  const double adaptive = recall(Segmentation::kAdaptive);
+  const double separated = recall(Segmentation::kSeparated);
+  EXPECT_GT(separated, adaptive + 0.1) << "adaptive " << adaptive << ", separated " << separated;
+}
+
+}  // namespace
+}  // namespace motl
