@@ -93,6 +93,9 @@ void check_cluster_points(const std::uint32_t& v) { check_count_in(v, 1, 1000000
 void check_seq_size(const std::uint32_t& v) { check_count_in(v, 1, 1000, "detections"); }
 void check_revolution_queue(const std::uint32_t& v) { check_count_in(v, 1, 256, "revolutions"); }
 void check_frame_queue(const std::uint32_t& v) { check_count_in(v, 1, 1024, "frames"); }
+void check_reorder_window(const double& v) {
+  if (!(v > 0.0 && v <= 60.0)) throw std::invalid_argument("expected (0, 60] s");
+}
 void check_sample_queue(const std::uint32_t& v) { check_count_in(v, 1, 65536, "samples"); }
 void check_odometry_queue(const std::uint32_t& v) { check_count_in(v, 1, 65536, "messages"); }
 void check_sample_count(const std::uint32_t& v) { check_count_in(v, 1, 100000, "samples"); }
@@ -299,6 +302,8 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("lidar3d_seq_size", t.lidar3d_seq_size, &check_seq_size);
     v.field("lidar3d_seq_time_s", t.lidar3d_seq_time_s, &check_seq_time_s);
     v.field("queue_capacity", t.queue_capacity, &check_frame_queue);
+    v.field("reorder_window_s", t.reorder_window_s, &check_reorder_window);
+    v.field("idle_after_s", t.idle_after_s, &check_reorder_window);
   });
   v.section("labels", [&] {
     auto& l = c.labels;
@@ -673,6 +678,8 @@ DaemonConfig parse_config(const std::string& yaml_text, const std::string& sourc
                       ": detection.static_size_m: more than 2000 cells of detection.static_cell_m per side");
   require_order(config.labels.human_min_speed_mps, config.labels.human_max_speed_mps, "labels.human_min_speed_mps",
                 "labels.human_max_speed_mps");
+  require_order(config.tracker.reorder_window_s, config.tracker.idle_after_s, "tracker.reorder_window_s",
+                "tracker.idle_after_s");
   const HokuyoConfig& h = config.hokuyo;
   if (h.first_step > h.last_step)
     throw ConfigError(loader.location("hokuyo.last_step") + ": hokuyo.last_step: must not be before hokuyo.first_step");

@@ -1,5 +1,6 @@
 #include "motl/daemon/perception_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -79,6 +80,12 @@ PerceptionOptions perception_options(const DaemonConfig& config) {
   tracker.accel_std_x_mps2 = t.accel_std_mps2;
   tracker.accel_std_y_mps2 = t.accel_std_mps2;
   tracker.std_limit_m = t.std_limit_m;
+  o.tracking.merge.reorder_window_ns = static_cast<TimeNs>(t.reorder_window_s * 1e9);
+  o.tracking.merge.idle_after_ns = static_cast<TimeNs>(t.idle_after_s * 1e9);
+  // Room for a whole window of the fastest detector (legs, 40 Hz) with a margin: a bound below
+  // that would release frames early exactly when the window is needed.
+  o.tracking.merge.max_queued_per_detector =
+      std::max<std::size_t>(64, static_cast<std::size_t>(std::ceil(t.reorder_window_s * 100.0)));
   DetectorTrackingOptions& lidar = tracker.detectors[static_cast<std::size_t>(DetectorId::kLidar3d)];
   lidar.model = t.lidar3d_model == "cartesian" ? ObservationModelType::kCartesian : ObservationModelType::kPolar;
   lidar.noise_x = t.lidar3d_noise_x;

@@ -93,19 +93,19 @@ class MultisensorTest : public ::testing::Test {
   // motld on ephemeral ports with the Hokuyo at `hokuyo_address`, the replay at `speed` serving
   // the scans at `serve_address`; returns what motld published and its status at the end.
   ReplayRun replay(const std::string& name, double speed, const std::string& serve_address,
-             const std::string& hokuyo_address) {
+                   const std::string& hokuyo_address, const std::vector<std::string>& extra_sets = {}) {
     ReplayRun run;
     const fs::path work = dir_ / name;
     fs::create_directories(work);
     OutputSink sink;
     const fs::path ready = work / "motld.ready";
-    const pid_t motld = spawn(
-        motld_command(MOTLD_PATH, work, ready,
-                      {"hokuyo.enabled=true", "hokuyo.address=" + hokuyo_address, "hokuyo.reconnect_min_s=0.1",
-                       "hokuyo.reconnect_max_s=0.5", "labels.mode=3d+2d", "learner.batch_positives=100",
-                       "learner.batch_negatives=100", "output.address=127.0.0.1",
-                       "output.port=" + std::to_string(sink.port()), "status.log_interval_s=1"}),
-        work / "motld.out", work / "motld.err");
+    std::vector<std::string> sets = {"hokuyo.enabled=true", "hokuyo.address=" + hokuyo_address,
+                                     "hokuyo.reconnect_min_s=0.1", "hokuyo.reconnect_max_s=0.5", "labels.mode=3d+2d",
+                                     "learner.batch_positives=100", "learner.batch_negatives=100",
+                                     "output.address=127.0.0.1", "output.port=" + std::to_string(sink.port()),
+                                     "status.log_interval_s=1"};
+    sets.insert(sets.end(), extra_sets.begin(), extra_sets.end());
+    const pid_t motld = spawn(motld_command(MOTLD_PATH, work, ready, sets), work / "motld.out", work / "motld.err");
     EXPECT_GT(motld, 0);
     EXPECT_TRUE(poll_until([&] { return fs::exists(ready); }, std::chrono::seconds(10)))
         << read_text(work / "motld.err");
@@ -203,10 +203,15 @@ std::pair<double, std::size_t> mean_track_speed(const std::vector<json>& docs) {
 TEST_F(MultisensorTest, ATenTimesFasterReplayGivesTheRecordedSpeeds) {
   // TCP this time (the UTM-30LX-EW's transport), the sensor on an ephemeral-ish free port.
   const std::uint16_t port1 = free_udp_port(), port10 = free_udp_port();
+  // Queues and the merge window sized for ten times the data rate on a busy machine: a frame
+  // dropped or merged late changes which tracks there are, and the comparison is about time.
+  const std::vector<std::string> roomy = {"detection.queue_capacity=128", "tracker.queue_capacity=512",
+                                          "hokuyo.queue_capacity=1024", "legs.queue_capacity=1024",
+                                          "tracker.reorder_window_s=10", "tracker.idle_after_s=20"};
   const ReplayRun normal = replay("speed1", 1.0, "tcp:127.0.0.1:" + std::to_string(port1),
-                            "tcp:127.0.0.1:" + std::to_string(port1));
+                                  "tcp:127.0.0.1:" + std::to_string(port1), roomy);
   const ReplayRun fast = replay("speed10", 10.0, "tcp:127.0.0.1:" + std::to_string(port10),
-                          "tcp:127.0.0.1:" + std::to_string(port10));
+                                "tcp:127.0.0.1:" + std::to_string(port10), roomy);
   const auto [speed1, n1] = mean_track_speed(normal.tracks);
   const auto [speed10, n10] = mean_track_speed(fast.tracks);
   std::printf("mean track speed: %.4f m/s at 1x (%zu states), %.4f m/s at 10x (%zu states), ratio %.4f\n", speed1,
@@ -216,6 +221,12 @@ TEST_F(MultisensorTest, ATenTimesFasterReplayGivesTheRecordedSpeeds) {
     std::printf("hokuyo scans %s drops %s, legs %s, merge %s, tracking frames %s\n", p["hokuyo"]["scans"].dump().c_str(),
                 p["hokuyo"]["queue_drops"].dump().c_str(), p["legs"]["scans"].dump().c_str(), p["merge"].dump().c_str(),
                 p["tracking"]["frames"].dump().c_str());
+  }
+  // Every revolution reached the tracker in both runs (the comparison is like for like).
+  for (const ReplayRun* r : {&normal, &fast}) {
+    const json& p = r->status["perception"];
+    EXPECT_EQ(p["detection"]["revolutions_dropped"].get<int>(), 0) << p["detection"].dump();
+    EXPECT_EQ(p["merge"]["late"]["lidar3d"].get<int>(), 0) << p["merge"].dump();
   }
   ASSERT_GT(n1, 1000u);
   ASSERT_GT(n10, 500u);  // a busy machine may drop some frames at 10x, never most

@@ -81,6 +81,8 @@ struct TrackerConfig {
   std::uint32_t lidar3d_seq_size = 4;
   double lidar3d_seq_time_s = 0.3;
   std::uint32_t queue_capacity = 16;           // detection frames waiting for the tracker
+  double reorder_window_s = 1.0;               // merging the detectors' frames: longest wait (data time)
+  double idle_after_s = 2.0;                   // a detector this far behind holds nothing back
 };
 
 // The label generator (LabelGeneratorOptions).
