@@ -172,6 +172,8 @@ void PerceptionPipeline::detection_loop() {
     part.clusters += bundle.detection.clusters;
     part.detections += bundle.detection.frame.detections.size();
     part.negatives += bundle.detection.negatives.size();
+    part.revolutions_with_pose += bundle.detection.pose ? 1 : 0;
+    part.static_points += bundle.detection.static_points;
     if (!frames_.try_push(std::move(bundle))) frames_dropped_.fetch_add(1, std::memory_order_relaxed);
     tracker_bell_.ring();
     std::lock_guard<std::mutex> lock(snapshot_mutex_);
@@ -327,6 +329,8 @@ PerceptionSnapshot PerceptionPipeline::snapshot() const {
     s.clusters = d.clusters;
     s.detections = d.detections;
     s.negatives = d.negatives;
+    s.revolutions_with_pose = d.revolutions_with_pose;
+    s.static_points = d.static_points;
     s.legs_enabled = legs_part_.legs_enabled;
     s.leg_scans = legs_part_.leg_scans;
     s.leg_detections = legs_part_.leg_detections;
@@ -384,11 +388,11 @@ std::string perception_status_json(const PerceptionSnapshot& s) {
   const LearnerStats& l = s.learner;
   std::string d = fmt::format(
       "\"detection\":{{\"revolutions_received\":{},\"revolutions_processed\":{},\"revolutions_dropped\":{},"
-      "\"clusters\":{},\"detections\":{},\"negatives\":{},\"frames_dropped\":{},\"queue_depth\":{},"
-      "\"queue_capacity\":{},\"latency\":{},\"revolution_age\":{}}}",
+      "\"clusters\":{},\"detections\":{},\"negatives\":{},\"revolutions_with_pose\":{},\"static_points\":{},"
+      "\"frames_dropped\":{},\"queue_depth\":{},\"queue_capacity\":{},\"latency\":{},\"revolution_age\":{}}}",
       s.revolutions_received, s.revolutions_processed, s.revolutions_dropped, s.clusters, s.detections, s.negatives,
-      s.frames_dropped, s.revolution_queue_depth, s.revolution_queue_capacity, latency_json(s.detection_latency),
-      latency_json(s.revolution_age));
+      s.revolutions_with_pose, s.static_points, s.frames_dropped, s.revolution_queue_depth,
+      s.revolution_queue_capacity, latency_json(s.detection_latency), latency_json(s.revolution_age));
   std::string t = fmt::format(
       "\"tracking\":{{\"frames\":{},\"queue_depth\":{},\"queue_capacity\":{},\"live_tracks\":{},\"tracks_born\":{},"
       "\"tracks_lost\":{},\"out_of_order_frames\":{},\"duplicate_detections\":{},\"trajectories\":{},"

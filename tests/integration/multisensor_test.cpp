@@ -170,6 +170,9 @@ TEST_F(MultisensorTest, LearnsFromTheLegDetectorAndPublishesTracksBothSensorsFed
       << merge.dump();
   EXPECT_EQ(p["tracking"]["out_of_order_frames"].get<int>(), 0) << p["tracking"].dump();
   EXPECT_LT(p["odometry"]["frames_without_pose"].get<std::uint64_t>(), 50u) << p["odometry"].dump();
+  // The static map had the robot's pose for most revolutions and found static structure.
+  EXPECT_GT(p["detection"]["revolutions_with_pose"].get<std::uint64_t>(), 200u) << p["detection"].dump();
+  EXPECT_GT(p["detection"]["static_points"].get<std::uint64_t>(), 0u) << p["detection"].dump();
   // It learned in 3d+2d: trajectories the leg detector confirmed gave positives, a model came out.
   EXPECT_GE(p["learner"]["iteration"].get<int>(), 1) << p["learner"].dump();
   EXPECT_GT(p["learner"]["positives_seen"].get<int>(), 100) << p["learner"].dump();

@@ -53,6 +53,8 @@ struct PerceptionSnapshot {
   std::uint64_t clusters = 0;
   std::uint64_t detections = 0;            // human-sized clusters sent to the tracker
   std::uint64_t negatives = 0;             // volume-filter negatives sent to the learner
+  std::uint64_t revolutions_with_pose = 0; // the static map had the robot's pose (odometry)
+  std::uint64_t static_points = 0;         // points on the static map's structure, all revolutions
   std::uint64_t frames_dropped = 0;        // frame queue full
   LatencySummary detection_latency;        // per revolution: filter, cluster, features, classify
   LatencySummary revolution_age;           // revolution end -> detections ready (host clock)
