@@ -188,24 +188,12 @@ void check_hokuyo_address(const std::string& s) {
   }
   throw std::invalid_argument("expected serial:DEVICE or tcp:HOST:PORT");
 }
-void check_hokuyo_step(const std::uint32_t& v) {
-  if (v > 1080) throw std::invalid_argument("expected a step within 0..1080 (the UTM-30LX's AMIN..AMAX)");
-}
-void check_hokuyo_cluster(const std::uint32_t& v) {
-  if (v < 1 || v > 99) throw std::invalid_argument("expected 1..99 steps");
-}
-void check_hokuyo_skip(const std::uint32_t& v) {
-  if (v > 9) throw std::invalid_argument("expected 0..9 scans");
-}
-void check_hokuyo_timeout(const double& v) {
-  if (!(v >= 0.05 && v <= 60.0)) throw std::invalid_argument("expected 0.05..60 s");
-}
-void check_hokuyo_backoff(const double& v) {
-  if (!(v >= 0.05 && v <= 3600.0)) throw std::invalid_argument("expected 0.05..3600 s");
-}
-void check_scan_queue(const std::uint32_t& v) {
-  if (v < 2 || v > 4096) throw std::invalid_argument("expected 2..4096 entries");
-}
+void check_hokuyo_step(const std::uint32_t& v) { check_count_in(v, 0, 1080, "a step (the UTM-30LX's AMIN..AMAX)"); }
+void check_hokuyo_cluster(const std::uint32_t& v) { check_count_in(v, 1, 99, "steps"); }
+void check_hokuyo_skip(const std::uint32_t& v) { check_count_in(v, 0, 9, "scans"); }
+void check_hokuyo_timeout(const double& v) { check_in(v, 0.05, 60.0, "seconds"); }
+void check_hokuyo_backoff(const double& v) { check_in(v, 0.05, 3600.0, "seconds"); }
+void check_scan_queue(const std::uint32_t& v) { check_count_in(v, 2, 4096, "entries"); }
 void check_connection_threshold(const double& v) {
   if (!(v > 0.0 && v <= 0.5)) throw std::invalid_argument("expected (0, 0.5] m");
 }
@@ -215,12 +203,8 @@ void check_pair_separation(const double& v) {
 
 constexpr const char* kEvidenceRules[] = {"mean", "sum"};
 void check_evidence(const std::string& s) { check_choice<kEvidenceRules, 2>(s); }
-void check_sample_interval(const double& v) {
-  if (!(v >= 0.0 && v <= 600.0)) throw std::invalid_argument("expected 0..600 s");
-}
-void check_sample_count_or_zero(const std::uint32_t& v) {
-  if (v > 100000) throw std::invalid_argument("expected 0..100000");
-}
+void check_sample_interval(const double& v) { check_in(v, 0.0, 600.0, "seconds"); }
+void check_sample_count_or_zero(const std::uint32_t& v) { check_count_in(v, 0, 100000, "a count"); }
 
 void check_non_empty(const std::string& s) {
   if (s.empty()) throw std::invalid_argument("expected a non-empty path");

@@ -56,7 +56,7 @@ scene, seed and options give the same bytes.
   -h, --help            this text
 )";
 
-constexpr const char* kDefaultStart = "2026-01-01T12:00:00Z";
+constexpr const char* kDefaultStart = sim::kDefaultStartUtc;
 
 [[noreturn]] void usage_error(const std::string& message) {
   std::fprintf(stderr, "motl sim: %s\n(run 'motl sim --help' for usage)\n", message.c_str());

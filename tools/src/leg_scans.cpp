@@ -63,7 +63,7 @@ class RenderedSource final : public LabelledScanSource {
   RenderedSource(const std::string& scene_path, std::uint64_t seed, double seconds)
       : scene_(sim::load_scene_file(scene_path)),
         world_(scene_, seed, seconds + 60.0),
-        renderer_(world_, scene_.hokuyo, start_ns(), seed),
+        renderer_(world_, scene_.hokuyo, sim::default_start_utc_ns(), seed),
         end_ns_(renderer_.start_utc_ns() + static_cast<TimeNs>(seconds * 1e9)) {}
 
   bool next(LabelledScan& out) override {
@@ -76,11 +76,6 @@ class RenderedSource final : public LabelledScanSource {
   }
 
  private:
-  static TimeNs start_ns() {
-    TimeNs t = 0;
-    sim::parse_utc("2026-01-01T12:00:00Z", t);
-    return t;
-  }
   sim::Scene scene_;
   sim::World world_;
   sim::Utm30lxRenderer renderer_;

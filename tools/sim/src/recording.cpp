@@ -32,6 +32,12 @@ std::string base_name(const std::string& path) {
 
 }  // namespace
 
+TimeNs default_start_utc_ns() {
+  TimeNs t = 0;
+  parse_utc(kDefaultStartUtc, t);
+  return t;
+}
+
 bool parse_utc(const std::string& text, TimeNs& out) {
   int y = 0, mo = 0, d = 0, h = 0, mi = 0, s = 0;
   char z = 0;

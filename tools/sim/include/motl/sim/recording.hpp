@@ -77,6 +77,10 @@ class RecordingWriter {
   std::uint64_t hokuyo_scans_ = 0;
 };
 
+// Sim time 0 unless `motl sim --start` says otherwise; also what in-memory renders use.
+inline constexpr const char* kDefaultStartUtc = "2026-01-01T12:00:00Z";
+TimeNs default_start_utc_ns();
+
 // "2026-01-01T12:00:00Z" <-> UTC ns since the epoch. parse returns false on a malformed time.
 bool parse_utc(const std::string& text, TimeNs& out);
 std::string format_utc(TimeNs utc_ns);
