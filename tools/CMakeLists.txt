@@ -27,12 +27,15 @@ target_link_libraries(motl_sim PRIVATE Boost::boost Threads::Threads)
 motl_warnings(motl_sim)
 
 # Ground-truth-labelled revolutions (recordings or in-memory renders) for eval, run and bench.
-add_library(motl_tools_common STATIC src/labelled_revolutions.cpp src/cluster_truth.cpp src/svg_plot.cpp
+add_library(motl_tools_common STATIC src/labelled_revolutions.cpp src/cluster_truth.cpp src/plot.cpp
   src/offline_run.cpp src/run_report.cpp src/evaluation.cpp src/person_truth.cpp
   src/scene_mount.cpp src/recorded_scans.cpp
   src/leg_scans.cpp src/leg_evaluation.cpp)
 target_include_directories(motl_tools_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(motl_tools_common PUBLIC motl_sim motl_drivers motl_daemon)
+# cairo: the evaluation's figures as SVG and PNG (plot.cpp only).
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+target_link_libraries(motl_tools_common PRIVATE PkgConfig::CAIRO)
 target_compile_definitions(motl_tools_common PRIVATE
   MOTL_SCENES_DIR="${PROJECT_SOURCE_DIR}/config/scenes"
   MOTL_INSTALLED_SCENES_DIR="${CMAKE_INSTALL_FULL_DATADIR}/motl/scenes")

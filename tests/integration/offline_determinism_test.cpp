@@ -86,11 +86,17 @@ TEST_F(OfflineDeterminismTest, TwoEvaluationsGiveIdenticalTables) {
         << read_text(dir_ / (std::string(out) + ".err"));
   }
   for (const char* file :
-       {"results.csv", "results.md", "recall.csv", "pr_online_3d_only.csv", "pr_offline.csv", "ap.svg", "pr.svg"}) {
+       {"results.csv", "results.md", "recall.csv", "pr_online_3d_only.csv", "pr_offline.csv", "ap.svg", "pr.svg", "ap.png", "pr.png"}) {
     const std::string a = read_text(dir_ / "eval-a" / file);
     EXPECT_FALSE(a.empty()) << file;
     EXPECT_EQ(a, read_text(dir_ / "eval-b" / file)) << file;
   }
+  // The figures are real images: an SVG document and a 640x440 PNG.
+  EXPECT_NE(read_text(dir_ / "eval-a" / "ap.svg").find("<svg"), std::string::npos);
+  const std::string png = read_text(dir_ / "eval-a" / "pr.png");
+  ASSERT_GE(png.size(), 24u);
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_EQ(png.substr(16, 8), std::string("\0\0\x02\x80\0\0\x01\xb8", 8));  // IHDR width 640, height 440
   // The table has the two online iterations and the offline baseline, with APs in [0, 1].
   const std::string csv = read_text(dir_ / "eval-a" / "results.csv");
   EXPECT_EQ(csv.rfind("mode,classifier,iteration,", 0), 0u) << csv;

@@ -15,7 +15,7 @@
 #include "motl/daemon/config.hpp"
 #include "motl/daemon/perception_config.hpp"
 #include "run_report.hpp"
-#include "svg_plot.hpp"
+#include "plot.hpp"
 
 namespace motl::tools {
 
@@ -37,7 +37,7 @@ constexpr const char* kUsage =
     "the share of people whose surviving points are human-sized, and why the others are missed:\n"
     "merged, split, volume filter, box; also in results.md),\n"
     "pr_online_<mode>.csv and pr_offline.csv (precision-recall of each mode's final online\n"
-    "classifier and of the offline one), ap.svg and pr.svg. The same inputs give the same numbers.\n"
+    "classifier and of the offline one), ap.svg/.png and pr.svg/.png. The same inputs give the same numbers.\n"
     "\n"
     "  --mode MODES             comma-separated label modes, each learned on its own from the same\n"
     "                           recording: 3d-only (default), 3d+2d (needs the recording's\n"
@@ -322,9 +322,9 @@ int cmd_eval(int argc, char** argv) {
   write_file(dir / "pr_offline.csv", pr_csv(offline));
   ap_plot.series.push_back({"offline", {{0.0, offline.ap}, {ap_plot.x_max, offline.ap}}, false, true});
   ap_plot.series.push_back({"perfect classifier", {{0.0, perfect.ap}, {ap_plot.x_max, perfect.ap}}, false, true});
-  write_file(dir / "ap.svg", render_svg(ap_plot));
+  write_plot(ap_plot, dir / "ap");
   pr_plot.series.push_back({"offline", pr_points(offline), false, true});
-  write_file(dir / "pr.svg", render_svg(pr_plot));
+  write_plot(pr_plot, dir / "pr");
 
   std::fputs(md.c_str(), stdout);
   std::printf("motl eval: wrote %s (%.1f s)\n", out.c_str(),
