@@ -193,6 +193,21 @@ void check_hokuyo_cluster(const std::uint32_t& v) { check_count_in(v, 1, 99, "st
 void check_hokuyo_skip(const std::uint32_t& v) { check_count_in(v, 0, 9, "scans"); }
 void check_hokuyo_timeout(const double& v) { check_in(v, 0.05, 60.0, "seconds"); }
 void check_hokuyo_backoff(const double& v) { check_in(v, 0.05, 3600.0, "seconds"); }
+void check_xtion_width(const std::uint32_t& v) {
+  if (v != 640 && v != 320) throw std::invalid_argument("expected 640 or 320 (the Xtion's VGA and QVGA depth modes)");
+}
+void check_xtion_height(const std::uint32_t& v) {
+  if (v != 480 && v != 240) throw std::invalid_argument("expected 480 or 240 (the Xtion's VGA and QVGA depth modes)");
+}
+void check_xtion_fps(const std::uint32_t& v) {
+  if (v != 30 && v != 60) throw std::invalid_argument("expected 30 or 60 frames per second");
+}
+void check_camera_pitch(const double& v) { check_in(v, -60.0, 60.0, "degrees"); }
+void check_head_height(const double& v) { check_in(v, 0.3, 3.0, "metres"); }
+void check_ubd_distance(const double& v) { check_in(v, 1.0, 10.0, "metres"); }
+void check_occupancy_threshold(const double& v) { check_in(v, 1.0, 1e6, "weighted points"); }
+void check_region_bins(const std::uint32_t& v) { check_count_in(v, 1, 10000, "bins"); }
+void check_template_score(const double& v) { check_in(v, 0.01, 2.0, "a mean squared distance"); }
 void check_scan_queue(const std::uint32_t& v) { check_count_in(v, 2, 4096, "entries"); }
 void check_connection_threshold(const double& v) {
   if (!(v > 0.0 && v <= 0.5)) throw std::invalid_argument("expected (0, 0.5] m");
@@ -368,6 +383,38 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("noise_m", l.noise_m, &check_noise);
     v.field("seq_size", l.seq_size, &check_seq_size);
     v.field("seq_time_s", l.seq_time_s, &check_seq_time_s);
+  });
+  v.section("xtion", [&] {
+    auto& x = c.xtion;
+    v.field("enabled", x.enabled);
+    v.field("uri", x.uri);
+    v.field("width", x.width, &check_xtion_width);
+    v.field("height", x.height, &check_xtion_height);
+    v.field("fps", x.fps, &check_xtion_fps);
+    v.field("mount_x_m", x.mount_x_m, &check_offset_m);
+    v.field("mount_y_m", x.mount_y_m, &check_offset_m);
+    v.field("mount_z_m", x.mount_z_m, &check_offset_m);
+    v.field("mount_pitch_deg", x.mount_pitch_deg, &check_camera_pitch);
+    v.field("mount_yaw_deg", x.mount_yaw_deg, &check_angle);
+    v.field("frame_timeout_s", x.frame_timeout_s, &check_hokuyo_timeout);
+    v.field("reconnect_min_s", x.reconnect_min_s, &check_hokuyo_timeout);
+    v.field("reconnect_max_s", x.reconnect_max_s, &check_hokuyo_backoff);
+    v.field("queue_capacity", x.queue_capacity, &check_scan_queue);
+  });
+  v.section("upper_body", [&] {
+    auto& u = c.upper_body;
+    v.field("template_file", u.template_file);
+    v.field("min_height_m", u.min_height_m, &check_head_height);
+    v.field("max_height_m", u.max_height_m, &check_head_height);
+    v.field("max_distance_m", u.max_distance_m, &check_ubd_distance);
+    v.field("occupancy_threshold", u.occupancy_threshold, &check_occupancy_threshold);
+    v.field("min_region_bins", u.min_region_bins, &check_region_bins);
+    v.field("max_score", u.max_score, &check_template_score);
+    v.field("nms_overlap", u.nms_overlap, &check_fraction);
+    v.field("queue_capacity", u.queue_capacity, &check_scan_queue);
+    v.field("noise_m", u.noise_m, &check_noise);
+    v.field("seq_size", u.seq_size, &check_seq_size);
+    v.field("seq_time_s", u.seq_time_s, &check_seq_time_s);
   });
   v.section("output", [&] {
     v.field("address", c.output.address, &check_optional_ipv4_output);
@@ -668,6 +715,14 @@ DaemonConfig parse_config(const std::string& yaml_text, const std::string& sourc
   if (h.first_step > h.last_step)
     throw ConfigError(loader.location("hokuyo.last_step") + ": hokuyo.last_step: must not be before hokuyo.first_step");
   require_order(h.reconnect_min_s, h.reconnect_max_s + 1e-9, "hokuyo.reconnect_min_s", "hokuyo.reconnect_max_s");
+  const XtionConfig& x = config.xtion;
+  if ((x.width == 640) != (x.height == 480))
+    throw ConfigError(loader.location("xtion.height") + ": xtion.height: 640 goes with 480 and 320 with 240");
+  if (x.width == 640 && x.fps == 60)
+    throw ConfigError(loader.location("xtion.fps") + ": xtion.fps: 60 frames per second only at 320x240");
+  require_order(x.reconnect_min_s, x.reconnect_max_s + 1e-9, "xtion.reconnect_min_s", "xtion.reconnect_max_s");
+  require_order(config.upper_body.min_height_m, config.upper_body.max_height_m, "upper_body.min_height_m",
+                "upper_body.max_height_m");
   // Each UDP socket owns its port (no SO_REUSEADDR outside multicast): odometry on a VLP-16 port
   // of an overlapping address would stop startup, so refuse it here.
   const OdometryConfig& o = config.odometry;

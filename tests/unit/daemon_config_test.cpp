@@ -260,5 +260,18 @@ TEST(DaemonConfigTest, UdpPortsThatWouldCollideAtStartupAreRefused) {
                                          "odometry.bind_address=127.0.0.1", "vlp16.bind_address=192.168.1.10"}));
 }
 
+TEST(DaemonConfigTest, XtionDepthModesAreTheCamerasOwn) {
+  const DaemonConfig c = parse_config("xtion:\n  width: 320\n  height: 240\n  fps: 60\n", "t.yaml");
+  EXPECT_EQ(c.xtion.width, 320u);
+  EXPECT_EQ(c.xtion.fps, 60u);
+  EXPECT_NE(error_of([] { parse_config("xtion:\n  width: 640\n  height: 240\n", "t.yaml"); }).find("xtion.height"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("xtion:\n  fps: 60\n", "t.yaml"); }).find("only at 320x240"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("xtion:\n  width: 800\n", "t.yaml"); }).find("640 or 320"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("upper_body:\n  min_height_m: 2.5\n  max_height_m: 2.0\n", "t.yaml"); })
+                .find("upper_body.min_height_m"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace motl::daemon

@@ -161,6 +161,35 @@ struct LegsConfig {
   double seq_time_s = 0.2;
 };
 
+// The ASUS Xtion PRO LIVE through OpenNI2 (README "RGB-D camera"). The mount is the camera's pose
+// on the robot base; pitch > 0 tilts it down.
+struct XtionConfig {
+  bool enabled = false;
+  std::string uri;                             // empty = the first OpenNI2 device; a device URI or an .oni file
+  std::uint32_t width = 640, height = 480, fps = 30;  // 640x480@30 or 320x240@60 (or @30)
+  double mount_x_m = 0.2, mount_y_m = 0.0, mount_z_m = 1.3;
+  double mount_pitch_deg = 0.0, mount_yaw_deg = 0.0;
+  double frame_timeout_s = 2.0;                // no frame this long: close, back off, reopen
+  double reconnect_min_s = 0.5, reconnect_max_s = 30.0;  // back-off, doubling
+  std::uint32_t queue_capacity = 4;            // depth frames waiting for upper-body detection
+};
+
+// The RGB-D upper-body detector (UpperBodyDetectorOptions; STRANDS upper_body_detector
+// defaults), the teacher of 3d+rgbd and all.
+struct UpperBodyConfig {
+  std::string template_file;                   // empty = the template installed with MOTL
+  double min_height_m = 1.0, max_height_m = 2.1;  // the head's top above the floor
+  double max_distance_m = 7.0;                 // distance_range_accepted_detections
+  double occupancy_threshold = 500.0;          // freespace_threshold at 640x480
+  std::uint32_t min_region_bins = 10;          // region_size_threshold
+  double max_score = 0.25;                     // evaluation_NMS_threshold_LM (a distance)
+  double nms_overlap = 0.3;                    // evaluation_greedy_NMS_overlap_threshold
+  std::uint32_t queue_capacity = 16;           // upper-body frames waiting for the tracker
+  double noise_m = 0.5;                        // tracker: Cartesian observation noise
+  std::uint32_t seq_size = 5;                  // tracker: detections that start a track
+  double seq_time_s = 0.2;
+};
+
 // Track and detection JSON datagrams (README "Output").
 struct OutputConfig {
   std::string address;                         // empty = no output
@@ -179,6 +208,8 @@ struct DaemonConfig {
   OdometryConfig odometry;
   HokuyoConfig hokuyo;
   LegsConfig legs;
+  XtionConfig xtion;
+  UpperBodyConfig upper_body;
   OutputConfig output;
   std::string state_dir = "/var/lib/motl";  // learned models and samples (next issues)
 };
