@@ -43,6 +43,11 @@ find_package(nlohmann_json 3.10 REQUIRED)
 pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
 # PCL only inside a few core/ .cpp files (the clustering oracle); its headers are slow to compile.
 find_package(PCL 1.12 REQUIRED COMPONENTS common search kdtree segmentation)
+# OpenNI2 (the Xtion): only motl_xtion and the programs that read the camera link it. Not under
+# the prefix OPENNI2: PCL's configuration links OpenNI2 into every PCL user when it finds
+# OPENNI2_* set (also from the cache of an earlier configure).
+pkg_check_modules(MOTL_OPENNI2 REQUIRED IMPORTED_TARGET libopenni2)
+include(cmake/openni2_runtime.cmake)
 # libsvm ships neither a CMake config nor a pkg-config file.
 find_path(LIBSVM_INCLUDE_DIR libsvm/svm.h REQUIRED)
 find_library(LIBSVM_LIBRARY svm REQUIRED)

@@ -18,4 +18,9 @@ set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA
     ${PROJECT_SOURCE_DIR}/systemd/debian/prerm
     ${PROJECT_SOURCE_DIR}/systemd/debian/postrm)
 set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
+# The simulated Xtion's OpenNI2 driver, where Debian's libOpenNI2 looks for drivers (lib*.so.0);
+# it lists a device only for a process that names a simulator socket (MOTL_SIM_XTION_SOCKET).
+if(TARGET motl_sim_xtion_openni2)
+  install(TARGETS motl_sim_xtion_openni2 LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/OpenNI2/Drivers)
+endif()
 include(CPack)

@@ -94,6 +94,18 @@ odometry:
   # port: 2370
   # queue_capacity: 512
 
+xtion:
+  # enabled: false               # read an ASUS Xtion PRO LIVE through OpenNI2
+  # uri: ""                      # empty: the first device; or a URI / an .oni file
+  # width: 640                   # 640x480@30 or 320x240@60
+  # height: 480
+  # fps: 30
+  # mount_z_m: 1.59              # the camera's height; mount_x_m, mount_pitch_deg, ...
+
+upper_body:
+  # template_file: ""            # empty: the template installed with MOTL
+  # max_score: 0.25              # template distance a head and shoulders must stay below
+
 output:
   # address: ""                  # where track and detection JSON datagrams go; empty = none
   # port: 7300

@@ -31,6 +31,9 @@ add_library(motl_core STATIC
   src/leg_classifier.cpp
   src/leg_forest_training.cpp
   src/leg_detector.cpp
+  src/upper_body_template.cpp
+  src/upper_body_rois.cpp
+  src/upper_body_detector.cpp
 )
 target_include_directories(motl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(motl_core PUBLIC Eigen3::Eigen)

@@ -20,15 +20,17 @@ add_library(motl_daemon STATIC
   src/sensor_status.cpp
 )
 target_include_directories(motl_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(motl_daemon PUBLIC motl_core motl_drivers spdlog::spdlog PRIVATE yaml-cpp Boost::boost Threads::Threads nlohmann_json::nlohmann_json)
+target_link_libraries(motl_daemon PUBLIC motl_core motl_drivers motl_xtion spdlog::spdlog PRIVATE yaml-cpp Boost::boost Threads::Threads nlohmann_json::nlohmann_json)
 motl_warnings(motl_daemon)
 include(GNUInstallDirs)
 set_source_files_properties(src/leg_model_file.cpp PROPERTIES COMPILE_DEFINITIONS
-  "MOTL_INSTALLED_LEGS_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/motl/legs\";MOTL_SOURCE_LEGS_DIR=\"${PROJECT_SOURCE_DIR}/config/legs\"")
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/legs DESTINATION ${CMAKE_INSTALL_DATADIR}/motl)
+  "MOTL_INSTALLED_LEGS_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/motl/legs\";MOTL_SOURCE_LEGS_DIR=\"${PROJECT_SOURCE_DIR}/config/legs\";MOTL_INSTALLED_UPPER_BODY_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/motl/upper_body\";MOTL_SOURCE_UPPER_BODY_DIR=\"${PROJECT_SOURCE_DIR}/config/upper_body\"")
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/legs ${PROJECT_SOURCE_DIR}/config/upper_body
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/motl)
 
 add_executable(motld src/motld_main.cpp)
 target_link_libraries(motld PRIVATE motl_daemon)
+motl_use_openni2(motld)
 target_compile_definitions(motld PRIVATE MOTL_VERSION="${PROJECT_VERSION}")
 motl_warnings(motld)
 

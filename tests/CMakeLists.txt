@@ -113,9 +113,18 @@ target_compile_definitions(motld_cli_test PRIVATE MOTLD_PATH="$<TARGET_FILE:motl
 add_dependencies(motld_cli_test motld)
 motl_test(NAME sim_test LABELS unit SOURCES unit/sim_test.cpp LIBS motl_sim)
 motl_test(NAME hokuyo_sim_test LABELS unit SOURCES unit/hokuyo_sim_test.cpp LIBS motl_sim)
+motl_test(NAME xtion_renderer_test LABELS unit SOURCES unit/xtion_renderer_test.cpp LIBS motl_sim)
 motl_test(NAME scip_recording_test LABELS unit SOURCES unit/scip_recording_test.cpp LIBS motl_drivers)
 motl_test(NAME scip_server_test LABELS unit SOURCES unit/scip_server_test.cpp LIBS motl_sim)
 motl_test(NAME hokuyo_client_test LABELS integration SOURCES integration/hokuyo_client_test.cpp LIBS motl_sim motl_drivers)
+# The Xtion: the simulator's wire format, and xtion::Client / OniWriter / OniReader against the
+# real libOpenNI2 with MOTL's driver plugin (the build tree's OpenNI2 runtime).
+motl_test(NAME xtion_wire_test LABELS unit SOURCES unit/xtion_wire_test.cpp LIBS motl_sim)
+if(TARGET motl_sim_oni)
+  motl_test(NAME xtion_client_test LABELS integration SOURCES integration/xtion_client_test.cpp
+            LIBS motl_sim_oni motl_xtion motl_sim)
+  motl_use_openni2(xtion_client_test)
+endif()
 motl_test(NAME average_precision_test LABELS unit SOURCES unit/average_precision_test.cpp LIBS motl_core)
 motl_test(NAME daemon_output_test LABELS unit SOURCES unit/daemon_output_test.cpp LIBS motl_daemon)
 # 3D detection: height filter, adaptive clustering (grid vs the PCL oracle), features, volume filter.
@@ -154,6 +163,9 @@ target_include_directories(leg_classifier_test PRIVATE ${PROJECT_SOURCE_DIR}/cor
 motl_test(NAME leg_detector_test LABELS unit SOURCES unit/leg_detector_test.cpp LIBS motl_core)
 # The shipped leg model on held-out scans rendered in memory (precision / recall floors).
 motl_test(NAME leg_detector_sim_test LABELS unit SOURCES unit/leg_detector_sim_test.cpp LIBS motl_tools_common)
+motl_test(NAME upper_body_sim_test LABELS unit SOURCES unit/upper_body_sim_test.cpp LIBS motl_tools_common)
+# The RGB-D upper-body detector: ROIs, template matching, the template and its file.
+motl_test(NAME upper_body_detector_test LABELS unit SOURCES unit/upper_body_detector_test.cpp LIBS motl_core)
 if(MOTL_FUZZ)
   add_subdirectory(fuzz)
 endif()

@@ -236,6 +236,10 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
       sample.hokuyo_scans = p.hokuyo ? p.hokuyo->scans : 0;
       sample.leg_scans = p.leg_scans;
       sample.legs_enabled = p.legs_enabled;
+      sample.xtion_enabled = p.xtion_enabled;
+      sample.xtion_frames = p.xtion ? p.xtion->pushed : 0;
+      sample.depth_frames = p.depth_frames;
+      sample.upper_body_enabled = p.upper_body_enabled;
       HealthReport report = monitor.update(sample);
       if (!(report == last_health)) {
         // Logged once per change of the report, not at every tick.

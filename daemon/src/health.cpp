@@ -49,6 +49,12 @@ HealthReport HealthMonitor::update(const HealthSample& sample) {
     degraded.push_back("hokuyo: no scan" + in + " (see perception.hokuyo.state and last_error)");
   if (sample.legs_enabled && scans > 0 && sample.leg_scans == old.leg_scans)
     faults.push_back("legs: scans but none through the leg detector" + in);
+  // The same for the Xtion: the other sensors go on without it.
+  const std::uint64_t depth = sample.xtion_frames - old.xtion_frames;
+  if (sample.xtion_enabled && depth == 0)
+    degraded.push_back("xtion: no depth frame" + in + " (see perception.xtion.state)");
+  if (sample.upper_body_enabled && depth > 0 && sample.depth_frames == old.depth_frames)
+    faults.push_back("upper_body: depth frames but none through the upper-body detector" + in);
 
   report.state = !faults.empty() ? HealthState::kFault : !degraded.empty() ? HealthState::kDegraded : HealthState::kOk;
   report.problems = std::move(faults);

@@ -97,6 +97,11 @@ PerceptionOptions perception_options(const DaemonConfig& config) {
   legs.noise_x = legs.noise_y = config.legs.noise_m;
   legs.seq_size = static_cast<int>(config.legs.seq_size);
   legs.seq_time_s = config.legs.seq_time_s;
+  DetectorTrackingOptions& body = tracker.detectors[static_cast<std::size_t>(DetectorId::kUpperBodyRgbd)];
+  body.model = ObservationModelType::kCartesian;
+  body.noise_x = body.noise_y = config.upper_body.noise_m;
+  body.seq_size = static_cast<int>(config.upper_body.seq_size);
+  body.seq_time_s = config.upper_body.seq_time_s;
 
   const HokuyoConfig& hk = config.hokuyo;
   o.hokuyo_mount.x_m = hk.mount_x_m;
@@ -107,6 +112,20 @@ PerceptionOptions perception_options(const DaemonConfig& config) {
   o.legs.leg_min_probability = config.legs.min_leg_probability;
   o.legs.leg_pair_separation_m = config.legs.pair_separation_m;
   o.leg_model_path = config.legs.model;
+
+  const XtionConfig& xt = config.xtion;
+  o.xtion_mount = CameraMount{xt.mount_x_m, xt.mount_y_m, xt.mount_z_m, 0.0, xt.mount_pitch_deg * kDegToRad,
+                              xt.mount_yaw_deg * kDegToRad};
+  const UpperBodyConfig& ub = config.upper_body;
+  o.upper_body.rois.min_height_m = ub.min_height_m;
+  o.upper_body.rois.max_height_m = ub.max_height_m;
+  o.upper_body.rois.distance_range_accepted_detections_m = ub.max_distance_m;
+  o.upper_body.rois.freespace_threshold = ub.occupancy_threshold;
+  o.upper_body.rois.region_size_threshold = static_cast<int>(ub.min_region_bins);
+  o.upper_body.evaluation_nms_threshold_lm = ub.max_score;
+  o.upper_body.greedy_nms_threshold = ub.max_score;
+  o.upper_body.greedy_nms_overlap_threshold = ub.nms_overlap;
+  o.upper_body_template_path = ub.template_file;
 
   const LabelsConfig& l = config.labels;
   LabelGeneratorOptions& labels = o.tracking.labels;

@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include "motl/core/leg_detector.hpp"
+#include "motl/core/upper_body_detector.hpp"
 #include "motl/daemon/leg_model_file.hpp"
 #include "motl/drivers/odometry_codec.hpp"
 
@@ -48,7 +49,9 @@ PerceptionPipeline::PerceptionPipeline(const DaemonConfig& config, std::filesyst
       detection_odometry_(config.odometry.queue_capacity),
       hokuyo_config_(config.hokuyo),
       scans_(config.hokuyo.queue_capacity),
-      leg_frames_(config.legs.queue_capacity) {
+      leg_frames_(config.legs.queue_capacity),
+      xtion_config_(config.xtion),
+      body_frames_(config.upper_body.queue_capacity) {
   odometry_limits_.max_future_ns = static_cast<TimeNs>(config.odometry.max_future_s * 1e9);
   odometry_limits_.max_past_ns = static_cast<TimeNs>(config.odometry.max_past_s * 1e9);
 }
@@ -100,6 +103,37 @@ void PerceptionPipeline::start() {
       spdlog::log(l, "{}", message);  // the client names itself ("hokuyo: ...")
     });
   }
+  if (xtion_config_.enabled) {
+    // As the Hokuyo: a mode that learns from upper bodies needs the template (startup error).
+    const bool mode_uses_body = uses_detector(options_.tracking.labels.mode, DetectorId::kUpperBodyRgbd);
+    try {
+      body_template_ = load_upper_body_template(options_.upper_body_template_path);
+      UpperBodyDetector check(body_template_, options_.xtion_mount, options_.upper_body);  // options valid
+    } catch (const std::exception& e) {
+      if (mode_uses_body) throw std::runtime_error(std::string("xtion: ") + e.what());
+      body_template_.reset();
+      spdlog::warn("xtion: {}; no upper-body detection (labels.mode {} does not use it)", e.what(),
+                   to_string(options_.tracking.labels.mode));
+    }
+    xtion::ClientOptions client;
+    client.uri = xtion_config_.uri;
+    client.width = static_cast<int>(xtion_config_.width);
+    client.height = static_cast<int>(xtion_config_.height);
+    client.fps = static_cast<int>(xtion_config_.fps);
+    client.frame_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(xtion_config_.frame_timeout_s * 1000.0));
+    client.backoff_initial =
+        std::chrono::milliseconds(static_cast<std::int64_t>(xtion_config_.reconnect_min_s * 1000.0));
+    client.backoff_max = std::chrono::milliseconds(static_cast<std::int64_t>(xtion_config_.reconnect_max_s * 1000.0));
+    client.queue_capacity = xtion_config_.queue_capacity;
+    client.on_frame = [this] { depth_bell_.ring(); };
+    client.timeline_lead = [this] { return std::max<TimeNs>(0, data_clock_ns_.load(std::memory_order_relaxed) - realtime_ns()); };
+    xtion_ = std::make_unique<xtion::Client>(client, [](xtion::LogLevel level, const std::string& message) {
+      const auto l = level == xtion::LogLevel::kError     ? spdlog::level::err
+                     : level == xtion::LogLevel::kWarning ? spdlog::level::warn
+                                                          : spdlog::level::info;
+      spdlog::log(l, "{}", message);  // the client names itself ("xtion: ...")
+    });
+  }
   learner_.start();
   const std::int64_t now = steady_ns();
   detection_heartbeat_ns_ = now;
@@ -112,6 +146,11 @@ void PerceptionPipeline::start() {
     legs_thread_ = std::thread([this] { legs_loop(); });
     hokuyo_->start();
   }
+  if (xtion_) {
+    body_done_ = false;
+    body_thread_ = std::thread([this] { upper_body_loop(); });
+    xtion_->start();
+  }
   started_ = true;
 }
 
@@ -122,6 +161,10 @@ void PerceptionPipeline::stop() {
   stop_legs_ = true;
   scans_bell_.ring();
   if (legs_thread_.joinable()) legs_thread_.join();
+  if (xtion_) xtion_->stop();
+  stop_body_ = true;
+  depth_bell_.ring();
+  if (body_thread_.joinable()) body_thread_.join();
   stop_detection_ = true;
   revolutions_bell_.ring();
   if (detection_thread_.joinable()) detection_thread_.join();
@@ -217,6 +260,39 @@ void PerceptionPipeline::legs_loop() {
   tracker_bell_.ring();
 }
 
+void PerceptionPipeline::upper_body_loop() {
+  std::unique_ptr<UpperBodyDetector> detector;
+  if (body_template_) detector = std::make_unique<UpperBodyDetector>(body_template_, options_.xtion_mount, options_.upper_body);
+  PerceptionSnapshot part;
+  part.upper_body_enabled = detector != nullptr;
+  {
+    std::lock_guard<std::mutex> lock(snapshot_mutex_);
+    body_part_ = part;
+  }
+  DepthImage image;  // its pixel buffer is swapped with the client's pool: no allocation per frame
+  while (true) {
+    if (!xtion_->try_pop(image)) {
+      if (stop_body_.load()) break;
+      depth_bell_.wait_for(kIdleWait, [this] { return xtion_->frame_ready() || stop_body_.load(); });
+      continue;
+    }
+    advance_data_clock(image.stamp_ns);
+    if (detector) {
+      const Clock::time_point started = Clock::now();
+      DetectionFrame frame = detector->detect(image);
+      body_latency_.record(ms_since(started));
+      ++part.depth_frames;
+      part.upper_body_detections += frame.detections.size();
+      if (!body_frames_.try_push(std::move(frame))) body_frames_dropped_.fetch_add(1, std::memory_order_relaxed);
+      tracker_bell_.ring();
+    }
+    std::lock_guard<std::mutex> lock(snapshot_mutex_);
+    body_part_ = part;
+  }
+  body_done_ = true;
+  tracker_bell_.ring();
+}
+
 void PerceptionPipeline::odometry_loop() {
   Datagram datagram;
   while (!stop_odometry_.load()) {
@@ -278,11 +354,13 @@ void PerceptionPipeline::tracker_loop() {
     while (odometry_.try_pop(odometry)) stage.add_odometry(odometry);
     Bundle* bundle = frames_.front();
     DetectionFrame* legs = leg_frames_.front();
-    if (bundle == nullptr && legs == nullptr) {
-      if (stop_tracker_.load() && detection_done_.load() && legs_done_.load()) break;
-      tracker_bell_.wait_for(kIdleWait, [this] {
-        return frames_.front() != nullptr || leg_frames_.front() != nullptr || odometry_.front() != nullptr ||
-               (stop_tracker_.load() && detection_done_.load() && legs_done_.load());
+    DetectionFrame* bodies = body_frames_.front();
+    if (bundle == nullptr && legs == nullptr && bodies == nullptr) {
+      const auto all_done = [this] { return detection_done_.load() && legs_done_.load() && body_done_.load(); };
+      if (stop_tracker_.load() && all_done()) break;
+      tracker_bell_.wait_for(kIdleWait, [this, &all_done] {
+        return frames_.front() != nullptr || leg_frames_.front() != nullptr || body_frames_.front() != nullptr ||
+               odometry_.front() != nullptr || (stop_tracker_.load() && all_done());
       });
       continue;
     }
@@ -302,6 +380,11 @@ void PerceptionPipeline::tracker_loop() {
       if (output_ && output_config_.detections) output_->send(detections_json(*legs, model_iteration));
       stage.add(std::move(*legs));
       leg_frames_.pop();
+    }
+    if (bodies != nullptr) {
+      if (output_ && output_config_.detections) output_->send(detections_json(*bodies, model_iteration));
+      stage.add(std::move(*bodies));
+      body_frames_.pop();
     }
     const std::size_t tracked = stage.process_ready(out);
     tracking_latency_.record(ms_since(started));
@@ -334,7 +417,16 @@ PerceptionSnapshot PerceptionPipeline::snapshot() const {
     s.legs_enabled = legs_part_.legs_enabled;
     s.leg_scans = legs_part_.leg_scans;
     s.leg_detections = legs_part_.leg_detections;
+    s.upper_body_enabled = body_part_.upper_body_enabled;
+    s.depth_frames = body_part_.depth_frames;
+    s.upper_body_detections = body_part_.upper_body_detections;
   }
+  s.xtion_enabled = xtion_ != nullptr;
+  if (xtion_) s.xtion = xtion_->stats();
+  s.upper_body_frames_dropped = body_frames_dropped_.load();
+  s.upper_body_latency = body_latency_.summary();
+  s.upper_body_queue_depth = body_frames_.size();
+  s.upper_body_queue_capacity = body_frames_.capacity();
   s.hokuyo_enabled = hokuyo_ != nullptr;
   if (hokuyo_) s.hokuyo = hokuyo_->stats();
   s.leg_frames_dropped = leg_frames_dropped_.load();
@@ -428,6 +520,12 @@ std::string perception_stats_line(const PerceptionSnapshot& s) {
                          hokuyo::to_string(s.hokuyo->state), s.hokuyo->scan_rate_hz, s.hokuyo->scans,
                          s.hokuyo->queue_drops + s.leg_frames_dropped, s.hokuyo->stream.drops(), s.hokuyo->reconnects,
                          s.leg_detections);
+  }
+  if (s.xtion) {
+    hokuyo += fmt::format(", xtion {} frames {} (dropped {}, refused {}, reconnects {}) upper bodies {}",
+                          xtion::to_string(s.xtion->state), s.xtion->frames,
+                          s.xtion->dropped_queue_full + s.upper_body_frames_dropped, s.xtion->refused_total(),
+                          s.xtion->reconnects, s.upper_body_detections);
   }
   return fmt::format(
       "learning: revolutions {} (dropped {}) detection p50 {:.2f} ms p99 {:.2f} ms, tracks {} live {} born, "

@@ -1,4 +1,4 @@
-// The "hokuyo" and "legs" objects of GET /status (README "GET /status").
+// The "hokuyo", "legs", "xtion" and "upper_body" objects of GET /status (README "GET /status").
 
 #include "motl/daemon/perception_pipeline.hpp"
 
@@ -50,6 +50,29 @@ nlohmann::ordered_json hokuyo_json(const PerceptionSnapshot& s) {
   return h;
 }
 
+nlohmann::ordered_json xtion_json(const PerceptionSnapshot& s) {
+  nlohmann::ordered_json x = {{"enabled", s.xtion_enabled}};
+  if (!s.xtion) return x;
+  const xtion::ClientStats& c = *s.xtion;
+  nlohmann::ordered_json disconnects = nlohmann::ordered_json::object();
+  for (std::size_t i = 0; i < xtion::kDisconnectCount; ++i)
+    disconnects[xtion::to_string(static_cast<xtion::Disconnect>(i))] = c.disconnects[i];
+  nlohmann::ordered_json refused = nlohmann::ordered_json::object();
+  for (std::size_t i = 0; i < xtion::kRefusalCount; ++i)
+    refused[xtion::to_string(static_cast<xtion::Refusal>(i))] = c.refused[i];
+  x["state"] = xtion::to_string(c.state);
+  x["connected"] = c.state == xtion::ClientState::kStreaming;
+  x["frames"] = c.frames;
+  x["pushed"] = c.pushed;
+  x["queue_drops"] = c.dropped_queue_full;
+  x["refused"] = refused;
+  x["connects"] = c.connects;
+  x["reconnects"] = c.reconnects;
+  x["disconnects"] = disconnects;
+  x["clock_resets"] = c.clock_resets;
+  return x;
+}
+
 }  // namespace
 
 std::string sensor_status_json(const PerceptionSnapshot& s) {
@@ -60,6 +83,13 @@ std::string sensor_status_json(const PerceptionSnapshot& s) {
                          {"queue_depth", s.leg_frame_queue_depth},
                          {"queue_capacity", s.leg_frame_queue_capacity},
                          {"latency", latency(s.leg_latency)}};
+  nlohmann::ordered_json bodies = {{"enabled", s.upper_body_enabled},
+                                   {"frames", s.depth_frames},
+                                   {"detections", s.upper_body_detections},
+                                   {"frames_dropped", s.upper_body_frames_dropped},
+                                   {"queue_depth", s.upper_body_queue_depth},
+                                   {"queue_capacity", s.upper_body_queue_capacity},
+                                   {"latency", latency(s.upper_body_latency)}};
   nlohmann::ordered_json merge = {{"released", s.merge.released}, {"ignored", s.frames_ignored}};
   for (std::size_t d = 0; d < kDetectorCount; ++d) {
     const char* name = to_string(static_cast<DetectorId>(d));
@@ -67,7 +97,8 @@ std::string sensor_status_json(const PerceptionSnapshot& s) {
     merge["late"][name] = s.merge.late[d];
     merge["overflow"][name] = s.merge.overflow[d];
   }
-  nlohmann::ordered_json out = {{"hokuyo", hokuyo_json(s)}, {"legs", legs}, {"merge", merge}};
+  nlohmann::ordered_json out = {
+      {"hokuyo", hokuyo_json(s)}, {"legs", legs}, {"xtion", xtion_json(s)}, {"upper_body", bodies}, {"merge", merge}};
   // Invalid UTF-8 in a sensor's text (a garbled VV reply) is replaced, never thrown.
   return out.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
 }

@@ -93,7 +93,8 @@ class MultisensorTest : public ::testing::Test {
   // motld on ephemeral ports with the Hokuyo at `hokuyo_address`, the replay at `speed` serving
   // the scans at `serve_address`; returns what motld published and its status at the end.
   ReplayRun replay(const std::string& name, double speed, const std::string& serve_address,
-                   const std::string& hokuyo_address, const std::vector<std::string>& extra_sets = {}) {
+                   const std::string& hokuyo_address, const std::vector<std::string>& extra_sets = {},
+                   const std::vector<std::string>& extra_replay_args = {}, const std::string& recording = "rec") {
     ReplayRun run;
     const fs::path work = dir_ / name;
     fs::create_directories(work);
@@ -111,11 +112,12 @@ class MultisensorTest : public ::testing::Test {
         << read_text(work / "motld.err");
     const auto ports = read_key_values(ready);
     const auto status_port = static_cast<std::uint16_t>(std::stoi(ports.at("status_port")));
-    const pid_t replay =
-        spawn({MOTL_TOOL_PATH, "replay", (dir_ / "rec").string(), "--to", "127.0.0.1:" + ports.at("vlp16_port"),
-               "--position-port", ports.at("vlp16_position_port"), "--odom-port", ports.at("odometry_port"),
-               "--hokuyo", serve_address, "--speed", std::to_string(speed), "--quiet"},
-              work / "replay.out", work / "replay.err");
+    std::vector<std::string> replay_command = {
+        MOTL_TOOL_PATH, "replay", (dir_ / recording).string(), "--to", "127.0.0.1:" + ports.at("vlp16_port"),
+        "--position-port", ports.at("vlp16_position_port"), "--odom-port", ports.at("odometry_port"),
+        "--hokuyo", serve_address, "--speed", std::to_string(speed), "--quiet"};
+    replay_command.insert(replay_command.end(), extra_replay_args.begin(), extra_replay_args.end());
+    const pid_t replay = spawn(replay_command, work / "replay.out", work / "replay.err");
     EXPECT_GT(replay, 0);
     // Output is drained while the replay runs (the socket buffer would overflow otherwise).
     int replay_status = -1;
@@ -186,6 +188,53 @@ TEST_F(MultisensorTest, LearnsFromTheLegDetectorAndPublishesTracksBothSensorsFed
     }
   }
   EXPECT_GT(fused, 100u) << "legs-only track states: " << legs_only;
+}
+
+// All three sensors from one recording: the VLP-16 and odometry over UDP, the Hokuyo over a pty,
+// the Xtion through the real libOpenNI2 and MOTL's driver plugin (the recorded xtion.oni served
+// on the plugin's socket). motld learns in the "all" mode and publishes tracks the camera fed;
+// the camera is unplugged for 2 s meanwhile and comes back.
+TEST_F(MultisensorTest, LearnsFromAllThreeSensorsWhileTheCameraComesAndGoes) {
+  const pid_t sim = spawn({MOTL_TOOL_PATH, "sim", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/atrium.yaml",
+                           "--seed", "37", "--duration", "30", "--xtion", "--out", (dir_ / "rec-xtion").string(),
+                           "--quiet"},
+                          dir_ / "sim-xtion.out", dir_ / "sim-xtion.err");
+  const int sim_status = wait_for(sim, std::chrono::seconds(300));
+  ASSERT_TRUE(sim_status != -1 && WIFEXITED(sim_status) && WEXITSTATUS(sim_status) == 0)
+      << read_text(dir_ / "sim-xtion.err");
+  ASSERT_TRUE(fs::exists(dir_ / "rec-xtion" / "xtion.oni"));
+  const std::string tty = (dir_ / "ttyACM1").string();
+  const std::string socket = (dir_ / "xtion.sock").string();
+  const ReplayRun run = replay("all", 1.0, "pty:" + tty, "serial:" + tty,
+                               {"labels.mode=all", "xtion.enabled=true", "xtion.uri=motl-sim://xtion" + socket,
+                                "xtion.reconnect_min_s=0.1", "xtion.reconnect_max_s=0.5", "xtion.frame_timeout_s=0.5",
+                                "learner.batch_positives=50", "learner.batch_negatives=50"},
+                               {"--xtion-socket", socket, "--xtion-fault", "unplug=300"}, "rec-xtion");
+  ASSERT_FALSE(run.status.is_discarded());
+  const json& p = run.status["perception"];
+  // The camera streamed, went away at frame 300 and came back: two connections, a disconnect.
+  EXPECT_NE(run.replay_out.find("served "), std::string::npos) << run.replay_out;
+  const json& x = p["xtion"];
+  EXPECT_TRUE(x["enabled"].get<bool>());
+  EXPECT_GE(x["connects"].get<int>(), 2) << x.dump();
+  EXPECT_GE(x["disconnects"]["device_lost"].get<int>() + x["disconnects"]["frame_timeout"].get<int>(), 1) << x.dump();
+  EXPECT_GT(x["frames"].get<std::uint64_t>(), 600u) << x.dump();
+  // Every accepted frame went through the upper-body detector (or was counted), which found people.
+  const json& bodies = p["upper_body"];
+  EXPECT_TRUE(bodies["enabled"].get<bool>());
+  // (the replay ended half a second before the status was read: the queue has drained)
+  EXPECT_EQ(bodies["frames"].get<std::uint64_t>(), x["pushed"].get<std::uint64_t>()) << bodies.dump() << x.dump();
+  EXPECT_GT(bodies["detections"].get<std::uint64_t>(), 50u) << bodies.dump();
+  EXPECT_GT(p["merge"]["added"]["upper_body_rgbd"].get<std::uint64_t>(), 600u) << p["merge"].dump();
+  EXPECT_GT(p["legs"]["detections"].get<std::uint64_t>(), 500u) << p["legs"].dump();
+  // It learned in the "all" mode.
+  EXPECT_GE(p["learner"]["iteration"].get<int>(), 1) << p["learner"].dump();
+  // Fused tracks: some track took in the camera's detections and the 3D detector's.
+  std::size_t with_camera = 0;
+  for (const json& doc : run.tracks) {
+    for (const json& t : doc["tracks"]) with_camera += t["seen_by"].contains("upper_body_rgbd") && t["seen_by"].contains("lidar3d");
+  }
+  EXPECT_GT(with_camera, 20u);
 }
 
 // Mean speed over the published states of tracks with enough updates to have a velocity, and

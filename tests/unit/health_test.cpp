@@ -132,6 +132,30 @@ TEST(HealthMonitorTest, AnAbsentHokuyoIsDegradedAndTheLegStageIsWatched) {
   EXPECT_EQ(f.run(6, with_legs).state, HealthState::kOk);
 }
 
+TEST(HealthMonitorTest, AnAbsentXtionIsDegradedAndTheUpperBodyStageIsWatched) {
+  Feed f;
+  f.s.xtion_enabled = true;
+  f.s.upper_body_enabled = true;
+  auto with_camera = [](HealthSample& s) {
+    healthy(s);
+    s.xtion_frames += 3;
+    s.depth_frames += 3;
+  };
+  EXPECT_EQ(f.run(10, with_camera).state, HealthState::kOk);
+  HealthReport r = f.run(6, healthy);  // unplugged: the other sensors go on
+  EXPECT_EQ(r.state, HealthState::kDegraded);
+  ASSERT_EQ(r.problems.size(), 1u);
+  EXPECT_NE(r.problems[0].find("xtion: no depth frame"), std::string::npos) << r.problems[0];
+  r = f.run(6, [](HealthSample& s) {
+    healthy(s);
+    s.xtion_frames += 3;
+  });
+  EXPECT_EQ(r.state, HealthState::kFault);
+  ASSERT_FALSE(r.problems.empty());
+  EXPECT_NE(r.problems[0].find("upper_body:"), std::string::npos) << r.problems[0];
+  EXPECT_EQ(f.run(6, with_camera).state, HealthState::kOk);
+}
+
 TEST(HealthMonitorTest, NothingIsJudgedBeforeAWholeWindow) {
   Feed f;
   EXPECT_EQ(f.run(4, [](HealthSample&) {}).state, HealthState::kOk);

@@ -19,6 +19,7 @@ int bench_clustering(const BenchOptions& options);
 int bench_pipeline(const BenchOptions& options);
 int bench_training(const BenchOptions& options);
 int bench_legs(const BenchOptions& options);
+int bench_upper_body(const BenchOptions& options);
 int bench_scip(const BenchOptions& options);
 int bench_tracker(const BenchOptions& options);
 

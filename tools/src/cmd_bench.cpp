@@ -24,6 +24,7 @@ constexpr Stage kStages[] = {
     {"pipeline", bench_pipeline, "3D pipeline per revolution (filter, cluster, features, classify): median, p99"},
     {"training", bench_training, "SVM training time per iteration, detection latency while training"},
     {"legs", bench_legs, "2D leg detector per Hokuyo scan (segments, features, forest, pairs): median, p99"},
+    {"upper-body", bench_upper_body, "RGB-D upper-body detector per 640x480 Xtion frame (ROIs, templates, NMS): median, p99"},
     {"scip", bench_scip, "Hokuyo receive path (SCIP framing, sums, decoding, clock): scans/s on one core"},
     {"tracker", bench_tracker, "tracker with both LiDARs at full rate (3D 10 Hz, legs 40 Hz): median, p99"},
 };

@@ -41,7 +41,7 @@ constexpr const char* kUsage =
     "\n"
     "  --mode MODES             comma-separated label modes, each learned on its own from the same\n"
     "                           recording: 3d-only (default), 3d+2d (needs the recording's\n"
-    "                           hokuyo.scip); 3d+rgbd and all need the RGB-D detector (not yet built)\n"
+    "                           hokuyo.scip), 3d+rgbd (its xtion.oni: `motl sim --xtion`), all\n"
     "  --iterations N           online iterations to run (default 7, as the paper)\n"
     "  --test-frames N          test revolutions, evenly spread (default 100)\n"
     "  --baseline-samples N     ground-truth positives and as many negatives (default 2100)\n"
@@ -76,7 +76,61 @@ std::vector<std::pair<double, double>> pr_points(const Score& s) {
 struct ModeRun {
   LabelMode mode = LabelMode::k3dOnly;
   OfflineRunResult result;
+  double first_ap = 0.0, last_ap = 0.0;
+  Score last;
 };
+
+// Recall at the classifier's decision threshold (P(human) >= 0.5), as the paper compares online
+// and offline classifiers.
+double recall_at_half(const Score& s) {
+  double recall = 0.0;
+  for (const PrPoint& p : s.curve) {
+    if (p.score >= 0.5) recall = std::max(recall, p.recall);
+  }
+  return recall;
+}
+
+// "Which of the paper's observations hold here" (Yan et al. 2018 §V, Figs. 5 and 6).
+std::string observations(const std::vector<ModeRun>& runs, const Score& offline) {
+  auto find = [&](LabelMode mode) -> const ModeRun* {
+    for (const ModeRun& r : runs) {
+      if (r.mode == mode) return &r;
+    }
+    return nullptr;
+  };
+  std::string md = "\n### The paper's observations, here\n\n";
+  char line[400];
+  auto holds = [](bool b) { return b ? "holds" : "does not hold"; };
+  for (LabelMode mode : {LabelMode::k3dOnly, LabelMode::k3dPlus2d}) {
+    if (const ModeRun* r = find(mode)) {
+      std::snprintf(line, sizeof line, "- \"%s\" rises with the iterations: %s (AP %.3f at iteration 1, %.3f at the last).\n",
+                    to_string(mode), holds(r->last_ap > r->first_ap), r->first_ap, r->last_ap);
+      md += line;
+    }
+  }
+  if (const ModeRun* all = find(LabelMode::kAll)) {
+    bool above = true;
+    std::string others;
+    for (const ModeRun& r : runs) {
+      if (r.mode == LabelMode::kAll) continue;
+      above = above && all->last_ap > r.last_ap;
+      std::snprintf(line, sizeof line, "%s%s %.3f", others.empty() ? "" : ", ", to_string(r.mode), r.last_ap);
+      others += line;
+    }
+    std::snprintf(line, sizeof line, "- \"all\" (3D + 2D + RGB-D) ends above every other combination: %s (%.3f; %s).\n",
+                  runs.size() > 1 ? holds(above) : "not measured (no other mode run)", all->last_ap, others.c_str());
+    md += line;
+    std::snprintf(line, sizeof line,
+                  "- \"all\" ends at or above the offline baseline: %s (%.3f vs %.3f).\n"
+                  "- The online multisensor classifier has a higher recall than the offline one (at P >= 0.5): %s "
+                  "(%.3f vs %.3f).\n",
+                  holds(all->last_ap >= offline.ap), all->last_ap, offline.ap,
+                  holds(recall_at_half(all->last) > recall_at_half(offline)), recall_at_half(all->last),
+                  recall_at_half(offline));
+    md += line;
+  }
+  return md;
+}
 
 // "3d-only,3d+2d" -> modes, in the order given, without repeats.
 std::vector<LabelMode> parse_modes(const std::string& text) {
@@ -85,10 +139,6 @@ std::vector<LabelMode> parse_modes(const std::string& text) {
   while (begin <= text.size()) {
     const std::size_t comma = std::min(text.find(',', begin), text.size());
     const LabelMode mode = daemon::parse_label_mode(text.substr(begin, comma - begin));
-    if (mode == LabelMode::k3dPlusRgbd || mode == LabelMode::kAll) {
-      throw std::invalid_argument(std::string("mode '") + to_string(mode) +
-                                  "' needs the RGB-D upper-body detector, which this build does not have yet");
-    }
     if (std::find(modes.begin(), modes.end(), mode) == modes.end()) modes.push_back(mode);
     begin = comma + 1;
   }
@@ -238,7 +288,7 @@ int cmd_eval(int argc, char** argv) {
   pr_plot.x_label = "recall";
   pr_plot.y_label = "precision";
   const std::filesystem::path dir(out);
-  for (const ModeRun& m : runs) {
+  for (ModeRun& m : runs) {
     std::vector<std::pair<double, double>> ap_points;
     Score last_online;
     for (const IterationRecord& r : m.result.iterations) {
@@ -246,8 +296,11 @@ int cmd_eval(int argc, char** argv) {
       add_row(to_string(m.mode), "online", "online", std::to_string(r.iteration), r.positives, r.negatives,
               r.wrong_positives, s, score_model(test, *r.model, TruthBox::kSurviving), true);
       ap_points.emplace_back(r.iteration, s.ap);
+      if (ap_points.size() == 1) m.first_ap = s.ap;
+      m.last_ap = s.ap;
       last_online = s;
     }
+    m.last = last_online;
     ap_plot.x_max = std::max<double>(ap_plot.x_max, static_cast<double>(m.result.iterations.size()));
     ap_plot.series.push_back({std::string("online ") + to_string(m.mode), ap_points, true, false});
     pr_plot.series.push_back({std::string("online ") + to_string(m.mode) + ", last iteration", pr_points(last_online),
@@ -315,6 +368,7 @@ int cmd_eval(int argc, char** argv) {
   }
 
   md += misses_md;
+  md += observations(runs, offline);
 
   write_file(dir / "results.csv", csv);
   write_file(dir / "results.md", md);

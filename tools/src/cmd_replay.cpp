@@ -33,13 +33,15 @@
 #include "motl/drivers/pcap_source.hpp"
 #include "motl/drivers/vlp16_wire.hpp"
 #include "offline_run.hpp"
+#include "recorded_depth.hpp"
+#include "xtion_feed.hpp"
 
 namespace motl::tools {
 namespace {
 
 constexpr const char* kUsage =
     "usage: motl replay FILE.pcap|DIR --to HOST:PORT [--speed X] [--max-gap SECONDS] [--position-port PORT]\n"
-    "                   [--odom-port PORT] [--hokuyo tcp:HOST:PORT|pty:PATH]\n"
+    "                   [--odom-port PORT] [--hokuyo tcp:HOST:PORT|pty:PATH] [--xtion-socket PATH]\n"
     "\n"
     "Sends the UDP datagrams of a pcap (DIR means DIR/vlp16.pcap, a `motl sim` recording) to HOST,\n"
     "at the recorded pace: record times relative to the first record, divided by X, on a monotonic\n"
@@ -64,6 +66,12 @@ constexpr const char* kUsage =
     "                        (a pseudo-terminal linked at PATH, as /dev/ttyACM0); the client's\n"
     "                        handshake is answered as the sensor would, scans carry their\n"
     "                        recorded timestamps\n"
+    "  --xtion-socket PATH   also serve DIR/xtion.oni as a live Xtion PRO LIVE to MOTL's OpenNI2\n"
+    "                        driver plugin on this socket (OpenNI2 lists it as\n"
+    "                        motl-sim://xtionPATH; motld: xtion.uri), each frame at its recorded\n"
+    "                        receive time / X, with its recorded camera timestamp\n"
+    "  --xtion-fault F=N     unplug=N: after N frames the camera is gone for 2 s;\n"
+    "                        malformed=N: every Nth frame one the driver must refuse\n"
     "  --quiet               no progress lines on stderr\n"
     "  -h, --help            print this help\n"
     "\n"
@@ -80,6 +88,8 @@ struct ReplayArgs {
   int position_port = -1;  // -1: data_port + kPositionPortOffset
   int odom_port = 0;       // 0: no odometry
   std::string hokuyo;      // empty: no SCIP server
+  std::string xtion_socket;  // empty: no camera
+  std::uint64_t xtion_unplug_after = 0, xtion_malformed_every = 0;
   double speed = 1.0;
   double max_gap_s = kDefaultMaxGapS;
   bool quiet = false;
@@ -127,6 +137,17 @@ ReplayArgs parse(int argc, char** argv, bool& help) {
       a.position_port = parse_port(value(), "--position-port");
     } else if (arg == "--odom-port") {
       a.odom_port = parse_port(value(), "--odom-port");
+    } else if (arg == "--xtion-socket") {
+      a.xtion_socket = value();
+    } else if (arg == "--xtion-fault") {
+      const std::string f = value();
+      const std::size_t eq = f.find('=');
+      const std::string name = f.substr(0, eq);
+      if (eq == std::string::npos || (name != "unplug" && name != "malformed"))
+        throw std::invalid_argument("--xtion-fault expects unplug=N or malformed=N, got '" + f + "'");
+      const unsigned long long n = std::stoull(f.substr(eq + 1));
+      if (n == 0) throw std::invalid_argument("--xtion-fault " + name + ": N must be at least 1");
+      (name == "unplug" ? a.xtion_unplug_after : a.xtion_malformed_every) = n;
     } else if (arg == "--hokuyo") {
       a.hokuyo = value();
       if (a.hokuyo.rfind("tcp:", 0) != 0 && a.hokuyo.rfind("pty:", 0) != 0)
@@ -142,6 +163,8 @@ ReplayArgs parse(int argc, char** argv, bool& help) {
     }
   }
   if (a.input.empty()) throw std::invalid_argument("no recording given");
+  if (!a.xtion_socket.empty() && a.speed == 0.0)
+    throw std::invalid_argument("--xtion-socket needs a pace: a camera cannot run as fast as possible (--speed > 0)");
   if (!a.hokuyo.empty() && a.speed == 0.0)
     throw std::invalid_argument("--hokuyo needs a pace: a sensor cannot sweep as fast as possible (--speed > 0)");
   if (a.host.empty()) throw std::invalid_argument("--to HOST:PORT is required");
@@ -290,6 +313,36 @@ int cmd_replay(int argc, char** argv) {
     }
     hokuyo->start();
   }
+  // The Xtion, served from its own thread at the recorded receive times / speed, on the pcap's
+  // timeline (its first record is the replay's start).
+  std::unique_ptr<RecordedDepth> depth;
+  std::unique_ptr<XtionFeed> xtion;
+  if (!args.xtion_socket.empty()) {
+    if (!RecordedDepth::exists(args.input))
+      throw std::runtime_error("--xtion-socket needs a recording directory with xtion.oni and xtion_frames.csv");
+    depth = std::make_unique<RecordedDepth>(args.input);
+    PcapSource first(source_options);
+    Datagram d{};
+    const TimeNs zero_ns = first.read(d, std::chrono::milliseconds(0)) == ReadResult::kDatagram ? d.host_stamp_ns : 0;
+    XtionFeedOptions feed;
+    feed.socket_path = args.xtion_socket;
+    feed.server.hello.width_px = static_cast<std::uint32_t>(depth->width());
+    feed.server.hello.height_px = static_cast<std::uint32_t>(depth->height());
+    feed.server.hello.fps = static_cast<std::uint32_t>(depth->fps());
+    feed.server.hello.serial = "MOTL-REPLAY";
+    feed.speed = args.speed;
+    feed.timeline_zero_ns = zero_ns;
+    feed.unplug_after_frames = args.xtion_unplug_after;
+    feed.malformed_every_frames = args.xtion_malformed_every;
+    xtion = std::make_unique<XtionFeed>(feed, [d = depth.get()](XtionFeedFrame& out) {
+      if (!d->next(out.image)) return false;
+      out.device_timestamp_us = d->device_timestamp_us();
+      out.receive_ns = d->receive_ns();
+      return true;
+    });
+    if (!args.quiet) std::fprintf(stderr, "motl replay: Xtion PRO LIVE as OpenNI2 device %s\n", xtion->uri().c_str());
+    xtion->start(started);
+  }
   std::size_t next_odometry = 0;
   std::uint32_t odometry_sequence = 0;
   std::optional<TimeNs> odometry_shift_ns;  // realtime at the first send - its recording time
@@ -378,6 +431,13 @@ int cmd_replay(int argc, char** argv) {
   }
   const SourceStats stats = source.stats();
   const double elapsed_s = std::chrono::duration<double>(Clock::now() - started).count();
+  if (xtion) {
+    xtion->stop();
+    const sim::XtionServerCounters c = xtion->counters();
+    std::printf("served %llu recorded Xtion frames (%llu sent, %llu dropped, %llu without a client)\n",
+                static_cast<unsigned long long>(xtion->frames_read()), static_cast<unsigned long long>(c.frames_sent),
+                static_cast<unsigned long long>(c.frames_dropped), static_cast<unsigned long long>(c.frames_no_client));
+  }
   if (hokuyo) {
     const sim::ScipServerCounters c = hokuyo->counters();
     hokuyo->stop();

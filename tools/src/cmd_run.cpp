@@ -31,7 +31,9 @@ constexpr const char* kUsage =
     "  --deterministic     train synchronously at each iteration boundary: two runs give identical\n"
     "                      models (otherwise training runs in the background, as in motld)\n"
     "  --mode MODE         labels.mode: 3d-only (default), 3d+2d (the recording's hokuyo.scip through\n"
-    "                      the leg detector, legs.model), 3d+rgbd, all\n"
+    "                      the leg detector, legs.model), 3d+rgbd (the\n"
+    "                      recording's xtion.oni through the upper-body detector,\n"
+    "                      upper_body.template_file), all (both)\n"
     "  --no-odometry       ignore odom.csv: track in the robot frame\n"
     "  --config FILE       motld configuration (the same keys; README)\n"
     "  --set KEY=VALUE     override one key, e.g. --set learner.max_iterations=7\n"
@@ -110,6 +112,10 @@ int cmd_run(int argc, char** argv) {
     std::printf("motl run: %llu Hokuyo scans, %llu leg detections (people)\n",
                 static_cast<unsigned long long>(result.leg_scans),
                 static_cast<unsigned long long>(result.leg_detections));
+  if (result.depth_frames > 0)
+    std::printf("motl run: %llu Xtion depth frames, %llu upper-body detections (people)\n",
+                static_cast<unsigned long long>(result.depth_frames),
+                static_cast<unsigned long long>(result.upper_body_detections));
   if (!result.iterations.empty()) std::fputs(iterations_csv(result).c_str(), stdout);
   if (!result.iterations.empty()) std::fputs(timing_csv(result).c_str(), stdout);
   return 0;

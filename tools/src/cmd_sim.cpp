@@ -1,5 +1,7 @@
 // `motl sim`: render a scene into a recording directory and/or live UDP datagrams.
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -24,6 +26,10 @@
 #include "motl/sim/utm30lx_renderer.hpp"
 #include "motl/sim/vlp16_renderer.hpp"
 #include "motl/sim/world.hpp"
+#include "motl/sim/xtion_oni_writer.hpp"
+#include "motl/sim/xtion_renderer.hpp"
+#include "motl/sim/xtion_server.hpp"
+#include "xtion_feed.hpp"
 
 namespace motl::tools {
 namespace {
@@ -32,9 +38,9 @@ constexpr const char* kUsage = R"(usage: motl sim --scene FILE [--out DIR] [--li
 
 Renders a scene (config/scenes/*.yaml) as a VLP-16 would see it from the robot, and writes a
 recording directory (vlp16.pcap, vlp16_hits.bin, truth.jsonl, odom.csv, manifest.yaml, scene.yaml,
-and hokuyo.scip, hokuyo_hits.bin when the scene's Hokuyo UTM-30LX is enabled) and/or sends the
-datagrams live (VLP-16 data and position packets, and 50 Hz odometry datagrams). The same
-scene, seed and options give the same bytes.
+hokuyo.scip, hokuyo_hits.bin when the scene's Hokuyo UTM-30LX is enabled, and xtion.oni,
+xtion_frames.csv with --xtion) and/or sends the datagrams live (VLP-16 data and position packets,
+and 50 Hz odometry datagrams). The same scene, seed and options give the same bytes.
 
   --scene FILE          scene file (required)
   --seed N              seed for people, bodies and sensor noise (default 1)
@@ -49,6 +55,13 @@ scene, seed and options give the same bytes.
   --hokuyo-fault F=N    inject a sensor fault (repeatable): garble=N or bad-sum=N (every Nth
                         scan), stall=N (after N scans, 2 s without data), disconnect=N,
                         malfunction=N (after N scans)
+  --xtion               also render the scene's ASUS Xtion PRO LIVE (depth 640x480 at 30 Hz):
+                        recorded into xtion.oni with OpenNI2's recorder (through MOTL's
+                        OpenNI2 driver plugin) and, live, served to that plugin (--xtion-socket)
+  --xtion-socket PATH   live: serve the depth frames on this socket; OpenNI2 lists the camera as
+                        motl-sim://xtionPATH (motld: xtion.uri)
+  --xtion-fault F=N     live camera fault (repeatable): unplug=N (after N frames the camera is
+                        gone for 2 s), malformed=N (every Nth frame one the driver must refuse)
   --speed X             live pace: X times real time (default 1; 0 = as fast as possible)
   --start UTC           sensor time at the start, e.g. 2026-01-01T12:00:00Z (the default)
   --rpm RPM             override the scene's rotation speed (300..1200)
@@ -88,6 +101,10 @@ struct Args {
   std::optional<double> rpm;
   std::string hokuyo;        // empty: no SCIP server
   sim::ScipFaults hokuyo_faults;
+  bool xtion = false;
+  std::string xtion_socket;   // empty: no live camera
+  std::uint64_t xtion_unplug_after = 0;     // frames; 0 = never
+  std::uint64_t xtion_malformed_every = 0;  // frames; 0 = never
   bool quiet = false;
 };
 
@@ -125,6 +142,10 @@ Args parse_args(int argc, char** argv) {
       a.quiet = true;
       continue;
     }
+    if (flag == "--xtion") {
+      a.xtion = true;
+      continue;
+    }
     if (i + 1 >= argc) usage_error(flag + ": missing value");
     const std::string value = argv[++i];
     if (flag == "--scene") {
@@ -158,6 +179,16 @@ Args parse_args(int argc, char** argv) {
       a.hokuyo = value;
     } else if (flag == "--hokuyo-fault") {
       parse_fault(value, a.hokuyo_faults);
+    } else if (flag == "--xtion-socket") {
+      a.xtion_socket = value;
+      a.xtion = true;
+    } else if (flag == "--xtion-fault") {
+      const std::size_t eq = value.find('=');
+      const std::string name = value.substr(0, eq);
+      if (eq == std::string::npos || (name != "unplug" && name != "malformed"))
+        usage_error("--xtion-fault: expected unplug=N or malformed=N, got '" + value + "'");
+      const auto n = static_cast<std::uint64_t>(parse_number("--xtion-fault " + name, value.substr(eq + 1), 1, 1e9));
+      (name == "unplug" ? a.xtion_unplug_after : a.xtion_malformed_every) = n;
     } else {
       usage_error("unknown option '" + flag + "'");
     }
@@ -166,8 +197,32 @@ Args parse_args(int argc, char** argv) {
   if (a.out.empty() && a.live_host.empty()) usage_error("nothing to do: give --out DIR and/or --live HOST:PORT");
   if (!a.hokuyo.empty() && a.live_host.empty()) usage_error("--hokuyo serves scans live: it needs --live HOST:PORT");
   if (!a.hokuyo.empty() && a.speed == 0.0) usage_error("--hokuyo needs a live pace (--speed > 0)");
+  if (!a.xtion_socket.empty() && a.live_host.empty()) usage_error("--xtion-socket serves frames live: it needs --live HOST:PORT");
+  if (!a.xtion_socket.empty() && a.speed == 0.0) usage_error("--xtion-socket needs a live pace (--speed > 0)");
   return a;
 }
+
+// xtion.oni through OpenNI2's recorder (RecordingWriter's depth sink).
+class OniSink final : public sim::DepthFrameSink {
+ public:
+  OniSink(const std::string& path, const sim::XtionSpec& spec) : writer_(path, options(spec)) {}
+  void write(const DepthImage& image, std::uint64_t device_timestamp_us) override {
+    writer_.write(image, device_timestamp_us);
+  }
+  void close() override { writer_.close(); }
+
+ private:
+  static sim::OniWriterOptions options(const sim::XtionSpec& spec) {
+    sim::OniWriterOptions o;
+    o.width = spec.width;
+    o.height = spec.height;
+    o.fps = spec.fps;
+    o.hfov_rad = static_cast<float>(spec.hfov_rad);
+    o.vfov_rad = static_cast<float>(spec.vfov_rad);
+    return o;
+  }
+  sim::OniWriter writer_;
+};
 
 }  // namespace
 
@@ -191,6 +246,7 @@ int cmd_sim(int argc, char** argv) {
     return 1;
   }
   if (args.rpm) scene.vlp16.rpm = *args.rpm;
+  if (args.xtion) scene.xtion.enabled = true;
 
   // People are planned a minute beyond the end so that nobody vanishes at the last packet.
   const sim::World world(scene, args.seed, args.duration_s + 60.0);
@@ -199,7 +255,8 @@ int cmd_sim(int argc, char** argv) {
   if (!args.out.empty()) {
     writer = std::make_unique<sim::RecordingWriter>(
         args.out, world, renderer,
-        sim::RecordingInfo{args.scene, text.str(), args.seed, args.duration_s, start_ns});
+        sim::RecordingInfo{args.scene, text.str(), args.seed, args.duration_s, start_ns},
+        [](const std::string& path, const sim::XtionSpec& spec) { return std::make_unique<OniSink>(path, spec); });
   }
   std::unique_ptr<sim::UdpSender> sender;
   std::unique_ptr<sim::UdpSender> odom_sender;
@@ -249,10 +306,44 @@ int cmd_sim(int argc, char** argv) {
     }
   }
 
+  // The live camera: its own renderer of the same world, on the feed's thread.
+  std::unique_ptr<sim::XtionRenderer> xtion_renderer;
+  std::unique_ptr<XtionFeed> xtion;
+  if (!args.xtion_socket.empty()) {
+    xtion_renderer = std::make_unique<sim::XtionRenderer>(world, scene.xtion, start_ns, args.seed);
+    XtionFeedOptions feed;
+    feed.socket_path = args.xtion_socket;
+    feed.server.hello.width_px = static_cast<std::uint32_t>(scene.xtion.width);
+    feed.server.hello.height_px = static_cast<std::uint32_t>(scene.xtion.height);
+    feed.server.hello.fps = static_cast<std::uint32_t>(scene.xtion.fps);
+    feed.server.hello.hfov_rad = static_cast<float>(scene.xtion.hfov_rad);
+    feed.server.hello.vfov_rad = static_cast<float>(scene.xtion.vfov_rad);
+    feed.server.hello.serial = "MOTL-SIM-LIVE";
+    feed.speed = args.speed;
+    feed.timeline_zero_ns = start_ns;
+    feed.unplug_after_frames = args.xtion_unplug_after;
+    feed.malformed_every_frames = args.xtion_malformed_every;
+    try {
+      xtion = std::make_unique<XtionFeed>(feed, [r = xtion_renderer.get()](XtionFeedFrame& out) {
+        sim::RenderedDepthFrame frame;
+        r->render(frame);
+        out.image = std::move(frame.image);
+        out.device_timestamp_us = frame.device_timestamp_us;
+        out.receive_ns = frame.receive_ns;
+        return true;
+      });
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "motl sim: --xtion-socket %s: %s\n", args.xtion_socket.c_str(), e.what());
+      return 1;
+    }
+    if (!args.quiet) std::fprintf(stderr, "motl sim: Xtion PRO LIVE as OpenNI2 device %s\n", xtion->uri().c_str());
+  }
+
   const auto total = static_cast<std::uint64_t>(
       std::ceil(args.duration_s * 1e9 / static_cast<double>(renderer.packet_period_ns())));
   const auto wall_start = std::chrono::steady_clock::now();
   if (hokuyo_server) hokuyo_server->start();
+  if (xtion) xtion->start(wall_start);
   sim::RenderedPacket packet;
   TimeNs first_send_ns = 0;
   std::uint64_t next_report = 0;
@@ -296,8 +387,18 @@ int cmd_sim(int argc, char** argv) {
                    static_cast<unsigned long long>(c.responder.scans_sent),
                    static_cast<unsigned long long>(c.connections + c.plugs));
   }
+  if (xtion) {
+    xtion->stop();
+    const sim::XtionServerCounters c = xtion->counters();
+    if (!args.quiet)
+      std::fprintf(stderr, "motl sim: Xtion served %llu frames to %llu connections (%llu dropped, %llu without a client)\n",
+                   static_cast<unsigned long long>(c.frames_sent), static_cast<unsigned long long>(c.connections),
+                   static_cast<unsigned long long>(c.frames_dropped), static_cast<unsigned long long>(c.frames_no_client));
+  }
   if (writer) {
     writer->finish();
+    if (!args.quiet && writer->xtion_frames() > 0)
+      std::fprintf(stderr, "motl sim: %llu Xtion frames recorded\n", static_cast<unsigned long long>(writer->xtion_frames()));
     if (!args.quiet && scene.hokuyo.enabled) {
       std::fprintf(stderr, "motl sim: %llu Hokuyo scans recorded\n",
                    static_cast<unsigned long long>(writer->hokuyo_scans()));

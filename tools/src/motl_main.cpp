@@ -22,6 +22,8 @@ constexpr Command kCommands[] = {
     {"run", motl::tools::cmd_run, "run the learning loop on a recording, as fast as possible"},
     {"eval", motl::tools::cmd_eval, "online learning vs an offline baseline: AP per iteration"},
     {"train-legs", motl::tools::cmd_train_legs, "train the 2D leg detector's classifier on simulated recordings"},
+    {"train-upper-body", motl::tools::cmd_train_upper_body,
+     "build the RGB-D upper-body detector's template from simulated depth"},
     {"bench", motl::tools::cmd_bench, "benchmark one pipeline stage on simulated revolutions"},
 };
 

@@ -14,6 +14,8 @@
 #include "motl/core/batch_learner.hpp"
 #include "motl/core/model_slot.hpp"
 #include "motl/core/leg_detector.hpp"
+#include "motl/core/upper_body_detector.hpp"
+#include "recorded_depth.hpp"
 #include "motl/daemon/leg_model_file.hpp"
 #include "motl/daemon/learner_thread.hpp"
 #include "motl/daemon/model_store.hpp"
@@ -108,19 +110,40 @@ OfflineRunResult run_recording(const std::string& recording_dir, const OfflineRu
     legs = std::make_unique<LegDetector>(daemon::load_leg_model(options.perception.leg_model_path),
                                          options.perception.hokuyo_mount, options.perception.legs);
   }
+  // The RGB-D teacher, when the label mode has it: DIR/xtion.oni through the upper-body detector.
+  const bool use_bodies = uses_detector(options.perception.tracking.labels.mode, DetectorId::kUpperBodyRgbd);
+  std::unique_ptr<RecordedDepth> depth;
+  std::unique_ptr<UpperBodyDetector> bodies;
+  if (use_bodies) {
+    if (!RecordedDepth::exists(recording_dir))
+      throw std::runtime_error(std::string("mode ") + to_string(options.perception.tracking.labels.mode) + " needs " +
+                               recording_dir + "/xtion.oni and xtion_frames.csv (a recording made with --xtion)");
+    depth = std::make_unique<RecordedDepth>(recording_dir);
+    bodies = std::make_unique<UpperBodyDetector>(daemon::load_upper_body_template(options.perception.upper_body_template_path),
+                                                 options.perception.xtion_mount, options.perception.upper_body);
+  }
   LaserScan scan;
-  // Leg frames up to `stamp_ns` and the first one after it (so the merger can release the 3D
-  // frame of that stamp at once) go to the tracking stage.
-  auto add_leg_frames_until = [&](TimeNs stamp_ns) {
-    if (!scans) return;
+  DepthImage image;
+  // Each static detector's frames up to `stamp_ns` and the first one after it (so the merger can
+  // release the 3D frame of that stamp at once) go to the tracking stage.
+  auto add_static_frames_until = [&](TimeNs stamp_ns) {
     TimeNs next_ns = 0;
     bool passed = false;
-    while (!passed && scans->peek_stamp(next_ns)) {
+    while (scans && !passed && scans->peek_stamp(next_ns)) {
       passed = next_ns > stamp_ns;
       scans->next(scan);
       DetectionFrame frame = legs->detect(scan);
       ++result.leg_scans;
       result.leg_detections += frame.detections.size();
+      tracking.add(std::move(frame));
+    }
+    passed = false;
+    while (depth && !passed && depth->peek_stamp(next_ns)) {
+      passed = next_ns > stamp_ns;
+      depth->next(image);
+      DetectionFrame frame = bodies->detect(image);
+      ++result.depth_frames;
+      result.upper_body_detections += frame.detections.size();
       tracking.add(std::move(frame));
     }
   };
@@ -189,7 +212,7 @@ OfflineRunResult run_recording(const std::string& recording_dir, const OfflineRu
       }
     }
     daemon::TrackingOutput tracked;
-    add_leg_frames_until(detected.frame.stamp_ns);
+    add_static_frames_until(detected.frame.stamp_ns);
     tracking.add(detected.frame);
     tracking.process_ready(tracked);
     ++result.revolutions;

@@ -57,6 +57,8 @@ struct OfflineRunResult {
   std::uint64_t odometry_messages = 0;
   std::uint64_t leg_scans = 0;           // Hokuyo scans through the leg detector (modes with legs)
   std::uint64_t leg_detections = 0;      // people the leg detector found in them
+  std::uint64_t depth_frames = 0;        // Xtion frames through the upper-body detector (modes with it)
+  std::uint64_t upper_body_detections = 0;
   bool has_truth = false;
   bool halted = false;
   std::uint32_t final_iteration = 0;

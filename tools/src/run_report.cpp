@@ -40,6 +40,18 @@ bool use_recording_mount(const std::string& recording_dir, const daemon::DaemonC
       used = true;
     }
   }
+  const daemon::XtionConfig xtion_defaults;
+  const daemon::XtionConfig& x = config.xtion;
+  const bool default_xtion = x.mount_x_m == xtion_defaults.mount_x_m && x.mount_y_m == xtion_defaults.mount_y_m &&
+                             x.mount_z_m == xtion_defaults.mount_z_m &&
+                             x.mount_pitch_deg == xtion_defaults.mount_pitch_deg &&
+                             x.mount_yaw_deg == xtion_defaults.mount_yaw_deg;
+  if (default_xtion) {
+    if (const std::optional<CameraMount> camera = recording_xtion_mount(recording_dir)) {
+      options.xtion_mount = *camera;
+      used = true;
+    }
+  }
   if (!default_pose) return used;
   const std::optional<Eigen::Isometry3f> mount = recording_mount(recording_dir);
   if (!mount) return used;

@@ -24,6 +24,13 @@ std::optional<LaserMount> recording_hokuyo_mount(const std::string& recording_di
   return LaserMount{spec.mount.x_m, spec.mount.y_m, spec.mount.z_m, spec.mount.yaw_rad};
 }
 
+std::optional<CameraMount> recording_xtion_mount(const std::string& recording_dir) {
+  const std::filesystem::path scene = std::filesystem::path(recording_dir) / "scene.yaml";
+  if (!std::filesystem::exists(scene)) return std::nullopt;
+  const sim::MountPose m = sim::load_scene_file(scene.string()).xtion.mount;
+  return CameraMount{m.x_m, m.y_m, m.z_m, m.roll_rad, m.pitch_rad, m.yaw_rad};
+}
+
 std::optional<Eigen::Isometry3f> recording_mount(const std::string& recording_dir) {
   const std::filesystem::path scene = std::filesystem::path(recording_dir) / "scene.yaml";
   if (!std::filesystem::exists(scene)) return std::nullopt;

@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 
+#include "motl/core/depth_image.hpp"
 #include "motl/core/leg_detector.hpp"
 
 namespace motl::tools {
@@ -18,6 +19,9 @@ Eigen::Isometry3f scene_mount(const std::string& scene_path);
 // The Hokuyo's mount of DIR/scene.yaml (the scan plane's yaw; roll and pitch are taken as 0),
 // or nothing without a scene or when the scene has no Hokuyo.
 std::optional<LaserMount> recording_hokuyo_mount(const std::string& recording_dir);
+
+// The Xtion's mount of DIR/scene.yaml, or nothing without a scene.
+std::optional<CameraMount> recording_xtion_mount(const std::string& recording_dir);
 
 // The mount of DIR/scene.yaml, or nothing when the recording has no scene (a real capture).
 std::optional<Eigen::Isometry3f> recording_mount(const std::string& recording_dir);

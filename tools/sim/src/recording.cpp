@@ -77,7 +77,8 @@ std::string content_hash(const std::string& bytes) {
 }
 
 RecordingWriter::RecordingWriter(const std::string& dir, const World& world,
-                                 const Vlp16Renderer& renderer, RecordingInfo info)
+                                 const Vlp16Renderer& renderer, RecordingInfo info,
+                                 const DepthSinkFactory& depth_sink)
     : dir_(make_dir(dir)),
       world_(world),
       renderer_(renderer),
@@ -96,6 +97,17 @@ RecordingWriter::RecordingWriter(const std::string& dir, const World& world,
   scene << info_.scene_text;
   if (!scene) throw std::runtime_error(join(dir_, "scene.yaml") + ": write failed");
 
+  if (world_.scene().xtion.enabled && depth_sink) {
+    xtion_ = std::make_unique<XtionRenderer>(world_, world_.scene().xtion, renderer.start_utc_ns(), info_.seed);
+    depth_sink_ = depth_sink(join(dir_, "xtion.oni"), world_.scene().xtion);
+    xtion_truth_ = std::make_unique<XtionTruthWriter>(world_, *xtion_, truth_file_);
+    xtion_index_.open(join(dir_, "xtion_frames.csv"), std::ios::binary | std::ios::trunc);
+    if (!xtion_index_) throw std::runtime_error(join(dir_, "xtion_frames.csv") + ": cannot create");
+    xtion_index_ << "frame,stamp_ns,device_timestamp_us,receive_ns\n";
+  } else {
+    std::filesystem::remove(join(dir_, "xtion.oni"));
+    std::filesystem::remove(join(dir_, "xtion_frames.csv"));
+  }
   if (!world_.scene().hokuyo.enabled) {
     std::filesystem::remove(join(dir_, "hokuyo.scip"));
     std::filesystem::remove(join(dir_, "hokuyo_hits.bin"));
@@ -148,6 +160,20 @@ void RecordingWriter::add_hokuyo_until(TimeNs stamp_ns) {
   }
 }
 
+void RecordingWriter::add_xtion_until(TimeNs stamp_ns) {
+  if (!xtion_) return;
+  while (xtion_->next_stamp_ns() <= stamp_ns) {
+    xtion_->render(depth_);
+    depth_sink_->write(depth_.image, depth_.device_timestamp_us);
+    xtion_truth_->add(depth_);
+    char line[96];
+    std::snprintf(line, sizeof line, "%" PRIu64 ",%" PRId64 ",%" PRIu64 ",%" PRId64 "\n", depth_.index,
+                  depth_.stamp_ns, depth_.device_timestamp_us, depth_.receive_ns);
+    xtion_index_ << line;
+    ++xtion_frames_;
+  }
+}
+
 void RecordingWriter::add(const RenderedPacket& p) {
   pcap_.write(p.send_ns, kSensorIp, vlp16::kDefaultDataPort, kHostIp, vlp16::kDefaultDataPort,
               p.bytes.data(), p.bytes.size());
@@ -160,6 +186,7 @@ void RecordingWriter::add(const RenderedPacket& p) {
   hits_.add(p);
   truth_.add(p);
   add_hokuyo_until(p.stamp_ns);
+  add_xtion_until(p.stamp_ns);
   // Odometry up to this packet's time, so the file covers the recording at 50 Hz.
   while (odometry_.next_stamp_ns() <= p.stamp_ns) {
     const Odometry o = odometry_.next();
@@ -181,6 +208,11 @@ void RecordingWriter::finish() {
   if (!odom_file_) throw std::runtime_error(join(dir_, "odom.csv") + ": write failed");
   if (scip_) scip_->close();
   if (hokuyo_hits_) hokuyo_hits_->close();
+  if (depth_sink_) depth_sink_->close();
+  if (xtion_index_.is_open()) {
+    xtion_index_.close();
+    if (!xtion_index_) throw std::runtime_error(join(dir_, "xtion_frames.csv") + ": write failed");
+  }
 
   std::size_t people = 0;
   for (const ObjectInfo& o : world_.objects()) people += o.object_class == ObjectClass::kPerson ? 1 : 0;
@@ -238,12 +270,27 @@ void RecordingWriter::finish() {
       << "  transport_delay_ms: " << h.transport_delay_ms << "\n"
       << "  transport_jitter_ms: " << h.transport_jitter_ms << "\n";
   }
+  if (xtion_) {
+    const XtionSpec& x = xtion_->spec();
+    m << "xtion:\n"
+      << "  model: Xtion PRO LIVE\n"
+      << "  depth_mode: " << x.width << "x" << x.height << "@" << x.fps << "\n"
+      << "  hfov_rad: " << x.hfov_rad << "\n"
+      << "  vfov_rad: " << x.vfov_rad << "\n"
+      << "  mount: {x_m: " << x.mount.x_m << ", y_m: " << x.mount.y_m << ", z_m: " << x.mount.z_m
+      << ", roll_deg: " << x.mount.roll_rad / kDegToRad << ", pitch_deg: " << x.mount.pitch_rad / kDegToRad
+      << ", yaw_deg: " << x.mount.yaw_rad / kDegToRad << "}\n"
+      << "  range_m: [" << x.min_range_m << ", " << x.max_range_m << "]\n"
+      << "  ray_step: " << x.ray_step << "\n"
+      << "  transport_delay_ms: " << x.transport_delay_ms << "\n";
+  }
   m << "files:\n"
     << "  pcap: vlp16.pcap\n"
     << "  hits: vlp16_hits.bin\n"
     << "  truth: truth.jsonl\n"
     << "  odometry: odom.csv\n";
   if (hokuyo_) m << "  hokuyo: hokuyo.scip\n" << "  hokuyo_hits: hokuyo_hits.bin\n";
+  if (xtion_) m << "  xtion: xtion.oni\n" << "  xtion_frames: xtion_frames.csv\n";
   m << "counts:\n"
     << "  data_packets: " << data_packets_ << "\n"
     << "  position_packets: " << position_packets_ << "\n"
@@ -253,6 +300,7 @@ void RecordingWriter::finish() {
     << "  people: " << people << "\n"
     << "  objects: " << world_.objects().size() - 1 << "\n";
   if (hokuyo_) m << "  hokuyo_scans: " << hokuyo_scans_ << "\n";
+  if (xtion_) m << "  xtion_frames: " << xtion_frames_ << "\n";
   std::ofstream out(join(dir_, "manifest.yaml"), std::ios::binary | std::ios::trunc);
   out << m.str();
   out.close();

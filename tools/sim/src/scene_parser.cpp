@@ -288,6 +288,39 @@ void parse_hokuyo(YamlMap& parent, HokuyoSpec& h) {
   m.finish();
 }
 
+void parse_xtion(YamlMap& parent, XtionSpec& x) {
+  const YAML::Node n = parent.child("xtion");
+  if (!n) return;
+  YamlMap m(n, "xtion", &parent.source());
+  x.enabled = m.boolean("enabled", x.enabled);
+  parse_mount(m, x.mount);
+  x.width = m.integer("width", x.width, 16, 1280);
+  x.height = m.integer("height", x.height, 16, 1024);
+  x.fps = m.integer("fps", x.fps, 1, 60);
+  x.hfov_rad = m.angle_deg("hfov_deg", x.hfov_rad);
+  x.vfov_rad = m.angle_deg("vfov_deg", x.vfov_rad);
+  if (!(x.hfov_rad > 0.0 && x.hfov_rad < kPi)) {
+    fail(parent.source(), m.mark(), "xtion.hfov_deg", "must be within (0, 180)");
+  }
+  if (!(x.vfov_rad > 0.0 && x.vfov_rad < kPi)) {
+    fail(parent.source(), m.mark(), "xtion.vfov_deg", "must be within (0, 180)");
+  }
+  x.min_range_m = m.number("min_range_m", x.min_range_m, 0.1, 20.0);
+  x.max_range_m = m.number("max_range_m", x.max_range_m, 0.2, 20.0);
+  if (x.max_range_m <= x.min_range_m) {
+    fail(parent.source(), m.mark(), "xtion.max_range_m", "must be greater than min_range_m");
+  }
+  x.depth_noise_per_m = m.number("depth_noise_per_m", x.depth_noise_per_m, 0.0, 0.1);
+  x.edge_threshold_m = m.number("edge_threshold_m", x.edge_threshold_m, 0.001, 10.0);
+  x.edge_hole_probability = m.number("edge_hole_probability", x.edge_hole_probability, 0.0, 1.0);
+  x.ray_step = m.integer("ray_step", x.ray_step, 1, 16);
+  x.uptime_s = m.number("uptime_s", x.uptime_s, -1.0, 1e7);
+  x.clock_drift_ppm = m.number("clock_drift_ppm", x.clock_drift_ppm, -1000.0, 1000.0);
+  x.transport_delay_ms = m.number("transport_delay_ms", x.transport_delay_ms, 0.0, 1000.0);
+  x.transport_jitter_ms = m.number("transport_jitter_ms", x.transport_jitter_ms, 0.0, 100.0);
+  m.finish();
+}
+
 }  // namespace
 
 Scene parse_scene(const std::string& text, const std::string& source_name) {
@@ -332,6 +365,7 @@ Scene parse_scene(const std::string& text, const std::string& source_name) {
   if (s.robot.path.empty()) s.robot.path.push_back({0.0, 0.0});
   parse_vlp16(m, s.vlp16);
   parse_hokuyo(m, s.hokuyo);
+  parse_xtion(m, s.xtion);
   m.finish();
   return s;
 }

@@ -167,7 +167,7 @@ struct XtionConfig {
   bool enabled = false;
   std::string uri;                             // empty = the first OpenNI2 device; a device URI or an .oni file
   std::uint32_t width = 640, height = 480, fps = 30;  // 640x480@30 or 320x240@60 (or @30)
-  double mount_x_m = 0.2, mount_y_m = 0.0, mount_z_m = 1.3;
+  double mount_x_m = 0.2, mount_y_m = 0.0, mount_z_m = 1.59;
   double mount_pitch_deg = 0.0, mount_yaw_deg = 0.0;
   double frame_timeout_s = 2.0;                // no frame this long: close, back off, reopen
   double reconnect_min_s = 0.5, reconnect_max_s = 30.0;  // back-off, doubling

@@ -37,6 +37,10 @@ struct HealthSample {
   std::uint64_t hokuyo_scans = 0;         // decoded
   std::uint64_t leg_scans = 0;            // through the leg detector
   bool legs_enabled = false;              // a leg model is loaded
+  bool xtion_enabled = false;
+  std::uint64_t xtion_frames = 0;         // accepted from OpenNI2
+  std::uint64_t depth_frames = 0;         // through the upper-body detector
+  bool upper_body_enabled = false;        // a template is loaded
 };
 
 enum class HealthState { kOk, kDegraded, kFault };

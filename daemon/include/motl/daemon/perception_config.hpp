@@ -3,6 +3,7 @@
 // Pure; thread-compatible.
 
 #include "motl/core/leg_detector.hpp"
+#include "motl/core/upper_body_detector.hpp"
 #include "motl/daemon/config.hpp"
 #include "motl/daemon/learner_thread.hpp"
 #include "motl/daemon/perception_stages.hpp"
@@ -17,6 +18,10 @@ struct PerceptionOptions {
   LegDetectorOptions legs;
   LaserMount hokuyo_mount;
   std::string leg_model_path;  // empty = the shipped model
+  // The RGB-D upper-body detector (used when the label mode includes it).
+  UpperBodyDetectorOptions upper_body;
+  CameraMount xtion_mount;
+  std::string upper_body_template_path;  // empty = the shipped template
 };
 
 PerceptionOptions perception_options(const DaemonConfig& config);

@@ -5,6 +5,8 @@
 //   [3D detection]      model snapshot once per revolution -> Detection3dStage -> bundle queue
 //   [hokuyo rx]         hokuyo::Client: SCIP scans -> scan queue            (hokuyo.enabled)
 //   [leg detection]     LegDetector -> leg frame queue
+//   [OpenNI2 frames]    xtion::Client: depth frames -> its frame pool queue  (xtion.enabled)
+//   [upper-body det.]   UpperBodyDetector -> upper-body frame queue
 //   [odometry rx]       UDP odometry datagrams -> odometry queue            (when a port is set)
 //   [tracker + labels]  odometry, then the 3D and leg frames merged in stamp order ->
 //                       TrackingStage -> samples -> learner queue;
@@ -42,6 +44,7 @@
 #include "motl/drivers/hokuyo_client.hpp"
 #include "motl/drivers/spsc_queue.hpp"
 #include "motl/drivers/udp_source.hpp"
+#include "motl/drivers/xtion_client.hpp"
 
 namespace motl::daemon {
 
@@ -79,6 +82,15 @@ struct PerceptionSnapshot {
   LatencySummary leg_latency;              // per scan: segment, features, classify, pair
   std::size_t scan_queue_depth = 0, scan_queue_capacity = 0;
   std::size_t leg_frame_queue_depth = 0, leg_frame_queue_capacity = 0;
+  // Xtion and upper-body detection.
+  bool xtion_enabled = false;
+  bool upper_body_enabled = false;         // upper-body detection runs (xtion on and a template loaded)
+  std::optional<xtion::ClientStats> xtion;
+  std::uint64_t depth_frames = 0;          // depth frames through the upper-body detector
+  std::uint64_t upper_body_detections = 0;  // people found in them
+  std::uint64_t upper_body_frames_dropped = 0;  // upper-body frame queue full
+  LatencySummary upper_body_latency;       // per depth frame: ROIs, templates, NMS
+  std::size_t upper_body_queue_depth = 0, upper_body_queue_capacity = 0;
   FrameMergerCounters merge;               // tracker thread: frames merged in stamp order
   std::uint64_t frames_ignored = 0;        // frames of detectors outside the label mode
   // Odometry.
@@ -127,6 +139,7 @@ class PerceptionPipeline {
   };
   void detection_loop();
   void legs_loop();
+  void upper_body_loop();
   void odometry_loop();
   // Raises data_clock_ns_ to `stamp_ns` (any thread).
   void advance_data_clock(TimeNs stamp_ns);
@@ -151,13 +164,20 @@ class PerceptionPipeline {
   SpscQueue<DetectionFrame> leg_frames_;
   std::unique_ptr<hokuyo::Client> hokuyo_;
   std::shared_ptr<const LegForest> leg_model_;
+  // Xtion: OpenNI2's frame thread fills the client's pool, the upper-body thread detects.
+  XtionConfig xtion_config_;
+  SpscQueue<DetectionFrame> body_frames_;
+  std::unique_ptr<xtion::Client> xtion_;
+  std::shared_ptr<const UpperBodyTemplate> body_template_;
+  Doorbell depth_bell_;        // rung by the Xtion client (and stop): wakes upper-body detection
   Doorbell scans_bell_;        // rung by the Hokuyo client (and stop): wakes leg detection
   Doorbell revolutions_bell_;  // rung by the assembly thread (and stop): wakes detection
   Doorbell tracker_bell_;      // rung by detection, the odometry receiver (and stop): wakes the tracker
 
-  std::atomic<bool> stop_detection_{false}, stop_tracker_{false}, stop_odometry_{false}, stop_legs_{false};
-  std::atomic<bool> detection_done_{false}, legs_done_{true};
-  std::atomic<std::uint64_t> leg_frames_dropped_{0};
+  std::atomic<bool> stop_detection_{false}, stop_tracker_{false}, stop_odometry_{false}, stop_legs_{false},
+      stop_body_{false};
+  std::atomic<bool> detection_done_{false}, legs_done_{true}, body_done_{true};
+  std::atomic<std::uint64_t> leg_frames_dropped_{0}, body_frames_dropped_{0};
   std::atomic<std::uint64_t> revolutions_received_{0}, revolutions_dropped_{0}, frames_dropped_{0};
   std::atomic<std::uint64_t> odometry_received_{0}, odometry_refused_{0}, odometry_dropped_{0};
   std::array<std::atomic<std::uint64_t>, kOdometryCheckCount> odometry_checks_{};  // by OdometryCheck
@@ -165,20 +185,22 @@ class PerceptionPipeline {
   std::atomic<std::int64_t> detection_heartbeat_ns_{0}, tracker_heartbeat_ns_{0};
   // The newest sensor-data stamp (revolution ends, scans): the data timeline's "now".
   std::atomic<TimeNs> data_clock_ns_{0};
-  LatencyRecorder detection_latency_, revolution_age_, tracking_latency_, leg_latency_;
+  LatencyRecorder detection_latency_, revolution_age_, tracking_latency_, leg_latency_, body_latency_;
 
   mutable std::mutex snapshot_mutex_;  // guards the two published parts below; held only to copy
   PerceptionSnapshot detection_part_;  // written by the detection thread
   PerceptionSnapshot tracker_part_;    // written by the tracker thread
   PerceptionSnapshot legs_part_;       // written by the legs thread
+  PerceptionSnapshot body_part_;       // written by the upper-body thread
 
-  std::thread detection_thread_, tracker_thread_, odometry_thread_, legs_thread_;
+  std::thread detection_thread_, tracker_thread_, odometry_thread_, legs_thread_, body_thread_;
   bool started_ = false;
 };
 
 // The "perception" object of GET /status.
 std::string perception_status_json(const PerceptionSnapshot& s);
-// The "hokuyo", "legs" and "merge" objects of the perception status, as one JSON object.
+// The "hokuyo", "legs", "xtion", "upper_body" and "merge" objects of the perception status, as
+// one JSON object.
 std::string sensor_status_json(const PerceptionSnapshot& s);
 // The periodic statistics line of the learning loop.
 std::string perception_stats_line(const PerceptionSnapshot& s);

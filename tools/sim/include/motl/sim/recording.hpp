@@ -2,10 +2,12 @@
 // A recording directory (FORMATS.md): vlp16.pcap, vlp16_hits.bin, truth.jsonl, odom.csv,
 // manifest.yaml and a copy of the scene file; when the scene enables the Hokuyo also
 // hokuyo.scip and hokuyo_hits.bin (the writer renders its scans itself, up to each VLP-16
-// packet's time). Owned by one thread; throws std::runtime_error on I/O failure.
+// packet's time); when it enables the Xtion and a depth sink is given, also xtion.oni (through
+// the sink) and xtion_frames.csv. Owned by one thread; throws std::runtime_error on I/O failure.
 
 #include <cstdint>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -18,6 +20,8 @@
 #include "motl/sim/truth.hpp"
 #include "motl/sim/utm30lx_renderer.hpp"
 #include "motl/sim/vlp16_renderer.hpp"
+#include "motl/sim/xtion_renderer.hpp"
+#include "motl/sim/xtion_truth.hpp"
 
 namespace motl::sim {
 
@@ -33,11 +37,22 @@ struct RecordingInfo {
   TimeNs start_utc_ns = 0;
 };
 
+// Where a recording's depth frames go (xtion.oni, written with OpenNI's recorder). The program
+// that writes recordings provides it: it links OpenNI2, the simulator library does not.
+class DepthFrameSink {
+ public:
+  virtual ~DepthFrameSink() = default;
+  virtual void write(const DepthImage& image, std::uint64_t device_timestamp_us) = 0;
+  virtual void close() = 0;
+};
+using DepthSinkFactory = std::function<std::unique_ptr<DepthFrameSink>(const std::string& path, const XtionSpec& spec)>;
+
 class RecordingWriter {
  public:
-  // Creates `dir` (and parents) if needed; existing recording files in it are replaced.
+  // Creates `dir` (and parents) if needed; existing recording files in it are replaced. The
+  // Xtion is recorded when the scene enables it and `depth_sink` is given.
   RecordingWriter(const std::string& dir, const World& world, const Vlp16Renderer& renderer,
-                  RecordingInfo info);
+                  RecordingInfo info, const DepthSinkFactory& depth_sink = {});
   void add(const RenderedPacket& packet);
   // Closes every file and writes manifest.yaml last, so a manifest means a complete recording.
   void finish();
@@ -46,12 +61,14 @@ class RecordingWriter {
   std::uint64_t position_packets() const { return position_packets_; }
   std::uint64_t odometry_messages() const { return odometry_messages_; }
   std::uint64_t hokuyo_scans() const { return hokuyo_scans_; }
+  std::uint64_t xtion_frames() const { return xtion_frames_; }
 
   // The scan command whose replies hokuyo.scip holds: ME over all 1081 steps, until QT.
   static scip::ScanRequest hokuyo_request();
 
  private:
   void add_hokuyo_until(TimeNs stamp_ns);
+  void add_xtion_until(TimeNs stamp_ns);
 
 
   std::string dir_;
@@ -75,6 +92,13 @@ class RecordingWriter {
   RenderedScan scan_;
   std::string reply_;
   std::uint64_t hokuyo_scans_ = 0;
+  // The Xtion, when the scene enables it and a sink was given.
+  std::unique_ptr<XtionRenderer> xtion_;
+  std::unique_ptr<DepthFrameSink> depth_sink_;
+  std::unique_ptr<XtionTruthWriter> xtion_truth_;
+  std::ofstream xtion_index_;
+  RenderedDepthFrame depth_;
+  std::uint64_t xtion_frames_ = 0;
 };
 
 // Sim time 0 unless `motl sim --start` says otherwise; also what in-memory renders use.

@@ -159,6 +159,55 @@ struct HokuyoSpec {
   double transport_jitter_ms = 0.5;    // sigma
 };
 
+// The ASUS Xtion PRO LIVE depth camera (PrimeSense PS1080): 640×480 depth at 30 fps, usable from
+// 0.8 to 3.5 m, FOV as the PS1080 reports it (58.27° × 45.38°).
+//
+// Default mount: level (pitch 0) at the robot's front, x 0.20 m, z 1.59 m. With a level camera the
+// view at distance d spans z ± d·tan(22.69°), and a person 0.9 m away (the near end of the use
+// range) shows the head top of the tallest simulated body (1.95 m, 21.8° above the axis) and the
+// shoulder line of the shortest (0.818 · 1.5 m = 1.23 m, 21.8° below): z 1.59 m leaves the same
+// 0.9° (9 px) margin at both image edges; farther away both stay in view up to 3.5 m (and the
+// head and shoulders of sitters from ~1.5 m). Lower mounts lose tall heads at 0.9 m, higher ones
+// the short people's shoulders. The camera is 0.10 m ahead of the VLP-16 (x 0.10 m) and 0.74 m
+// above it, so the VLP-16 is behind it, outside its view (the simulator has no robot geometry,
+// so nothing of the robot occludes any sensor).
+//
+// Depth noise grows with z² as structured-light depth does (the disparity error propagated to
+// depth; Khoshelham and Elberink, "Accuracy and Resolution of Kinect Depth Data", Sensors 2012,
+// measure ~4 cm at 5 m): σ_z = depth_noise_per_m · z², a commonly quoted fit, quantised to mm. Holes: a pixel whose depth
+// differs from a 4-neighbour's by more than edge_threshold_m is dropped with
+// edge_hole_probability (the projector's shadow and the correlation window failing at silhouette
+// edges).
+// Off unless the scene or `motl sim --xtion` turns it on: 30 depth frames a second cost more to
+// render and store than the other sensors together.
+struct XtionSpec {
+  bool enabled = false;
+  MountPose mount{0.20, 0.0, 1.59, 0.0, 0.0, 0.0};
+  int width = 640;
+  int height = 480;
+  int fps = 30;
+  double hfov_rad = 1.017074704;  // as a real PS1080 reports them (OpenNI2 PS1080 driver)
+  double vfov_rad = 0.791989565;
+  double min_range_m = 0.8;       // depth (optical z) outside [min, max]: 0 = no data
+  double max_range_m = 3.5;
+  double depth_noise_per_m = 1.425e-3;  // σ_z (m) = this · z² (z in m): 5.7 mm at 2 m
+  double edge_threshold_m = 0.10;
+  double edge_hole_probability = 0.5;
+  // Rays are cast on a grid every ray_step pixels; a k×k block whose four corners and centre see
+  // one plane of the same part of the same object is filled by interpolating 1/z (exact on
+  // planes), every other block is cast pixel by pixel, so silhouettes stay sharp. 1 casts every
+  // pixel (17–45 ms a frame on one core); 4 casts 13–25 % of the rays (3–6 ms a frame in the
+  // shipped scenes). Objects thinner than ray_step pixels can fall between the rays of a block.
+  int ray_step = 4;
+  double uptime_s = -1.0;          // device clock at sim time 0; < 0: drawn from the seed
+  double clock_drift_ppm = 0.0;    // the camera's crystal against the sim clock
+  // From the exposure to the host holding the whole frame: readout, the PS1080's depth
+  // computation and the USB 2.0 transfer of ~600 kB (plausible, not a measurement), plus a
+  // half-normal jitter.
+  double transport_delay_ms = 25.0;
+  double transport_jitter_ms = 2.0;  // sigma
+};
+
 struct Scene {
   std::string name;
   double floor_reflectivity = 30.0;
@@ -173,6 +222,7 @@ struct Scene {
   RobotSpec robot;
   Vlp16Spec vlp16;
   HokuyoSpec hokuyo;
+  XtionSpec xtion;
 };
 
 // Parses a scene. `source_name` is used in error messages. Throws SceneError.
