@@ -15,16 +15,18 @@ class OfflineDeterminismTest : public ::testing::Test {
     std::string pattern = (fs::temp_directory_path() / "motl-determinism-XXXXXX").string();
     ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
     dir_ = pattern;
-    render("train", "1", "30");
+    render("train", "1", "30", true);  // with the Xtion, for the "all" mode
     render("test", "2", "10");
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
 
-  static void render(const std::string& name, const std::string& seed, const std::string& seconds) {
-    ASSERT_EQ(run({MOTL_TOOL_PATH, "sim", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/atrium.yaml",
-                   "--seed", seed, "--duration", seconds, "--out", (dir_ / name).string(), "--quiet"},
-                  name + "-sim"),
-              0);
+  static void render(const std::string& name, const std::string& seed, const std::string& seconds,
+                     bool xtion = false) {
+    std::vector<std::string> args = {MOTL_TOOL_PATH, "sim", "--scene",
+                                     std::string(MOTL_SOURCE_DIR) + "/config/scenes/atrium.yaml", "--seed", seed,
+                                     "--duration", seconds, "--out", (dir_ / name).string(), "--quiet"};
+    if (xtion) args.push_back("--xtion");
+    ASSERT_EQ(run(args, name + "-sim"), 0) << read_text(dir_ / (name + "-sim.err"));
   }
 
   // Runs a command to completion; its exit code (-1 on timeout or signal).
@@ -80,13 +82,15 @@ TEST_F(OfflineDeterminismTest, TwoEvaluationsGiveIdenticalTables) {
   for (const char* out : {"eval-a", "eval-b"}) {
     ASSERT_EQ(run({MOTL_TOOL_PATH, "eval", "--train", (dir_ / "train").string(), "--test", (dir_ / "test").string(),
                    "--out", (dir_ / out).string(), "--iterations", "2", "--test-frames", "20", "--baseline-samples",
-                   "300", "--quiet", "--set", "learner.batch_positives=40", "--set", "learner.batch_negatives=40"},
+                   "300", "--mode", "3d-only,all", "--quiet", "--set", "learner.batch_positives=40", "--set",
+                   "learner.batch_negatives=40"},
                   out),
               0)
         << read_text(dir_ / (std::string(out) + ".err"));
   }
   for (const char* file :
-       {"results.csv", "results.md", "recall.csv", "pr_online_3d_only.csv", "pr_offline.csv", "ap.svg", "pr.svg", "ap.png", "pr.png"}) {
+       {"results.csv", "results.md", "recall.csv", "pr_online_3d_only.csv", "pr_online_all.csv", "pr_offline.csv",
+        "ap.svg", "pr.svg", "ap.png", "pr.png"}) {
     const std::string a = read_text(dir_ / "eval-a" / file);
     EXPECT_FALSE(a.empty()) << file;
     EXPECT_EQ(a, read_text(dir_ / "eval-b" / file)) << file;
@@ -103,6 +107,12 @@ TEST_F(OfflineDeterminismTest, TwoEvaluationsGiveIdenticalTables) {
   EXPECT_NE(csv.find("\n3d-only,online,1,"), std::string::npos) << csv;
   EXPECT_NE(csv.find("\n3d-only,online,2,"), std::string::npos) << csv;
   EXPECT_NE(csv.find("\noffline,offline,0,300,300,"), std::string::npos) << csv;
+  // The "all" mode learned from the three sensors' recording, and the report says which of the
+  // paper's observations hold.
+  EXPECT_NE(csv.find("\nall,online,1,"), std::string::npos) << csv;
+  const std::string md = read_text(dir_ / "eval-a" / "results.md");
+  EXPECT_NE(md.find("### The paper's observations, here"), std::string::npos) << md;
+  EXPECT_NE(md.find("\"all\" (3D + 2D + RGB-D) ends above every other combination: "), std::string::npos) << md;
   // After the first nine columns: the surviving-box scores and the segmentation's ceiling; the
   // old baseline and the perfect classifier as rows of their own.
   EXPECT_EQ(csv.rfind("mode,classifier,iteration,positives,negatives,wrong_positives,wrong_positive_rate,ap,"
