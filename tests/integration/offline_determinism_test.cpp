@@ -100,7 +100,7 @@ TEST_F(OfflineDeterminismTest, TwoEvaluationsGiveIdenticalTables) {
   const std::string png = read_text(dir_ / "eval-a" / "pr.png");
   ASSERT_GE(png.size(), 24u);
   EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
-  EXPECT_EQ(png.substr(16, 8), std::string("\0\0\x02\x80\0\0\x01\xb8", 8));  // IHDR width 640, height 440
+  EXPECT_EQ(png.substr(16, 8), std::string("\0\0\x02\xf8\0\0\x01\xb8", 8));  // IHDR width 760, height 440
   // The table has the two online iterations and the offline baseline, with APs in [0, 1].
   const std::string csv = read_text(dir_ / "eval-a" / "results.csv");
   EXPECT_EQ(csv.rfind("mode,classifier,iteration,", 0), 0u) << csv;

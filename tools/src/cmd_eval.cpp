@@ -283,6 +283,7 @@ int cmd_eval(int argc, char** argv) {
   ap_plot.y_label = "average precision";
   ap_plot.x_min = 0;
   ap_plot.x_max = 1.0;
+  ap_plot.x_integer = true;
   PlotSpec pr_plot;
   pr_plot.title = "Precision-recall on the test frames";
   pr_plot.x_label = "recall";
@@ -303,8 +304,9 @@ int cmd_eval(int argc, char** argv) {
     m.last = last_online;
     ap_plot.x_max = std::max<double>(ap_plot.x_max, static_cast<double>(m.result.iterations.size()));
     ap_plot.series.push_back({std::string("online ") + to_string(m.mode), ap_points, true, false});
-    pr_plot.series.push_back({std::string("online ") + to_string(m.mode) + ", last iteration", pr_points(last_online),
-                              false, false});
+    pr_plot.series.push_back({std::string("online ") + to_string(m.mode) + ", iteration " +
+                                  std::to_string(m.result.iterations.size()),
+                              pr_points(last_online), false, false});
     write_file(dir / (std::string("pr_online_") + file_name(m.mode) + ".csv"), pr_csv(last_online));
   }
   const Score offline = score_model(test, *baselines.human_sized.model);

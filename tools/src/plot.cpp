@@ -3,6 +3,8 @@
 #include <cairo-svg.h>
 #include <cairo.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
@@ -11,17 +13,17 @@ namespace motl::tools {
 
 namespace {
 
-constexpr double kWidth = 640, kHeight = 440;
-constexpr double kLeft = 70, kRight = 170, kTop = 40, kBottom = 60;
+constexpr double kWidth = 760, kHeight = 440;
+constexpr double kLeft = 70, kRight = 290, kTop = 40, kBottom = 60;
 constexpr double kFontPt = 12, kTitlePt = 15;
 // Matplotlib's first colours, so the figures read like the paper's.
 constexpr double kColours[][3] = {{0.122, 0.467, 0.706}, {0.839, 0.153, 0.157}, {0.173, 0.627, 0.173},
                                   {1.000, 0.498, 0.055}, {0.580, 0.404, 0.741}, {0.549, 0.337, 0.294}};
 constexpr std::size_t kColourCount = sizeof kColours / sizeof *kColours;
 
-std::string number(double v) {
+std::string number(double v, int decimals = 2) {
   char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.2f", v);
+  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
   return buffer;
 }
 
@@ -48,19 +50,25 @@ void draw(cairo_t* cr, const PlotSpec& spec) {
   cairo_paint(cr);
   cairo_set_source_rgb(cr, 0, 0, 0);
   text(cr, kLeft + plot_w / 2, 22, spec.title, Anchor::kMiddle, kTitlePt);
-  // Grid and ticks: five divisions on each axis.
+  // Grid and ticks: five divisions on each axis (x: every whole number when asked for).
   cairo_set_line_width(cr, 1.0);
-  for (int i = 0; i <= 5; ++i) {
-    const double fx = spec.x_min + x_span * i / 5.0, fy = spec.y_min + y_span * i / 5.0;
+  const int x_divisions = spec.x_integer ? std::max(1, static_cast<int>(std::lround(x_span))) : 5;
+  for (int i = 0; i <= std::max(5, x_divisions); ++i) {
+    const bool has_x = i <= x_divisions, has_y = i <= 5;
+    const double fx = spec.x_min + x_span * i / x_divisions, fy = spec.y_min + y_span * i / 5.0;
     cairo_set_source_rgb(cr, 0.867, 0.867, 0.867);
-    cairo_move_to(cr, sx(fx), kTop);
-    cairo_line_to(cr, sx(fx), kTop + plot_h);
-    cairo_move_to(cr, kLeft, sy(fy));
-    cairo_line_to(cr, kLeft + plot_w, sy(fy));
+    if (has_x) {
+      cairo_move_to(cr, sx(fx), kTop);
+      cairo_line_to(cr, sx(fx), kTop + plot_h);
+    }
+    if (has_y) {
+      cairo_move_to(cr, kLeft, sy(fy));
+      cairo_line_to(cr, kLeft + plot_w, sy(fy));
+    }
     cairo_stroke(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    text(cr, sx(fx), kTop + plot_h + 18, number(fx), Anchor::kMiddle);
-    text(cr, kLeft - 8, sy(fy) + 4, number(fy), Anchor::kEnd);
+    if (has_x) text(cr, sx(fx), kTop + plot_h + 18, number(fx, spec.x_integer ? 0 : 2), Anchor::kMiddle);
+    if (has_y) text(cr, kLeft - 8, sy(fy) + 4, number(fy), Anchor::kEnd);
   }
   cairo_rectangle(cr, kLeft, kTop, plot_w, plot_h);
   cairo_stroke(cr);

@@ -22,6 +22,7 @@ struct PlotSpec {
   std::string x_label;
   std::string y_label;
   double x_min = 0.0, x_max = 1.0, y_min = 0.0, y_max = 1.0;
+  bool x_integer = false;  // ticks at whole numbers (iterations), labelled without decimals
   std::vector<PlotSeries> series;
 };
 
