@@ -27,6 +27,7 @@
 #include "learning_test_data.hpp"  // tests/unit: the toy training sets of the classifier tests
 #include "motl/core/learner_state_codec.hpp"
 #include "motl/core/leg_classifier.hpp"
+#include "motl/core/upper_body_template.hpp"
 #include "motl/core/model_codec.hpp"
 #include "motl/core/svm_training.hpp"
 #include "motl/daemon/config.hpp"
@@ -417,6 +418,16 @@ void hokuyo_seeds(const fs::path& out) {
   write_file(out / "leg_model" / "stump.bin", Bytes(stump.begin(), stump.end()));
 }
 
+// The upper-body target: the drawn template's file (so mutations start from a valid one) and
+// depth-frame-shaped inputs (sizes, focal length, mount bytes, then pixel pairs).
+void upper_body_seeds(const fs::path& out) {
+  const auto t = motl::encode_upper_body_template(motl::test_only::analytic_upper_body_template());
+  write_file(out / "upper_body" / "drawn_template.bin", Bytes(t.begin(), t.end()));
+  Bytes frame = {80, 60, 60, 128, 100, 128};
+  for (int i = 0; i < 400; ++i) frame.push_back(static_cast<std::uint8_t>(i % 7 == 0 ? 0 : 50 + (i % 13)));
+  write_file(out / "upper_body" / "frame.bin", frame);
+}
+
 void config_seeds(const fs::path& source, const fs::path& out) {
   const fs::path dir = out / "config";
   fs::copy_file(source / "config" / "motld.yaml", dir / "motld.yaml", fs::copy_options::overwrite_existing);
@@ -468,13 +479,14 @@ int main(int argc, char** argv) {
   try {
     const fs::path source = argv[1], out = argv[2];
     for (const char* target : {"vlp16_stream", "pcap_frame", "pcap_file", "odometry", "model", "sample_store",
-                               "config", "http_request", "hokuyo_stream", "leg_model"}) {
+                               "config", "http_request", "hokuyo_stream", "leg_model", "upper_body"}) {
       fs::create_directories(out / target);
     }
     packet_seeds(source / "tests" / "data", out);
     odometry_seeds(out / "odometry");
     codec_seeds(out);
     hokuyo_seeds(out);
+    upper_body_seeds(out);
     config_seeds(source, out);
     for (const auto& entry : fs::directory_iterator(out)) {
       if (entry.is_directory()) {
