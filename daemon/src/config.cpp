@@ -208,6 +208,12 @@ void check_ubd_distance(const double& v) { check_in(v, 1.0, 10.0, "metres"); }
 void check_occupancy_threshold(const double& v) { check_in(v, 1.0, 1e6, "weighted points"); }
 void check_region_bins(const std::uint32_t& v) { check_count_in(v, 1, 10000, "bins"); }
 void check_template_score(const double& v) { check_in(v, 0.01, 2.0, "a mean squared distance"); }
+void check_bins_per_m(const double& v) { check_in(v, 2.0, 100.0, "bins per metre"); }
+void check_ratio_0_2(const double& v) { check_in(v, 0.0, 2.0, "a ratio"); }
+void check_padding_px(const std::uint32_t& v) { check_count_in(v, 0, 200, "pixels"); }
+void check_stride_px(const std::uint32_t& v) { check_count_in(v, 1, 30, "pixels"); }
+void check_scales(const std::uint32_t& v) { check_count_in(v, 1, 20, "scales"); }
+void check_scale_step(const double& v) { check_in(v, 1.0, 2.0, "a magnification"); }
 void check_scan_queue(const std::uint32_t& v) { check_count_in(v, 2, 4096, "entries"); }
 void check_connection_threshold(const double& v) {
   if (!(v > 0.0 && v <= 0.5)) throw std::invalid_argument("expected (0, 0.5] m");
@@ -411,6 +417,15 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("min_region_bins", u.min_region_bins, &check_region_bins);
     v.field("max_score", u.max_score, &check_template_score);
     v.field("nms_overlap", u.nms_overlap, &check_fraction);
+    v.field("bins_per_m", u.bins_per_m, &check_bins_per_m);
+    v.field("max_depth_m", u.max_depth_m, &check_ubd_distance);
+    v.field("roi_width_margin", u.roi_width_margin, &check_ratio_0_2);
+    v.field("crop_height_margin", u.crop_height_margin, &check_ratio_0_2);
+    v.field("crop_padding_px", u.crop_padding_px, &check_padding_px);
+    v.field("stride_px", u.stride_px, &check_stride_px);
+    v.field("scales", u.scales, &check_scales);
+    v.field("scale_step", u.scale_step, &check_scale_step);
+    v.field("full_confidence_range_m", u.full_confidence_range_m, &check_ubd_distance);
     v.field("queue_capacity", u.queue_capacity, &check_scan_queue);
     v.field("noise_m", u.noise_m, &check_noise);
     v.field("seq_size", u.seq_size, &check_seq_size);

@@ -125,6 +125,15 @@ PerceptionOptions perception_options(const DaemonConfig& config) {
   o.upper_body.evaluation_nms_threshold_lm = ub.max_score;
   o.upper_body.greedy_nms_threshold = ub.max_score;
   o.upper_body.greedy_nms_overlap_threshold = ub.nms_overlap;
+  o.upper_body.rois.bins_per_m_x = o.upper_body.rois.bins_per_m_z = ub.bins_per_m;
+  o.upper_body.rois.max_depth_m = ub.max_depth_m;
+  o.upper_body.rois.inc_width_ratio = ub.roi_width_margin;
+  o.upper_body.crop.inc_height_ratio = ub.crop_height_margin;
+  o.upper_body.crop.inc_cropped_height_px = static_cast<int>(ub.crop_padding_px);
+  o.upper_body.evaluation_stride_px = static_cast<int>(ub.stride_px);
+  o.upper_body.evaluation_nr_scales = static_cast<int>(ub.scales);
+  o.upper_body.evaluation_scale_stride = ub.scale_step;
+  o.upper_body.confidence_full_range_m = ub.full_confidence_range_m;
   o.upper_body_template_path = ub.template_file;
 
   const LabelsConfig& l = config.labels;

@@ -184,6 +184,15 @@ struct UpperBodyConfig {
   std::uint32_t min_region_bins = 10;          // region_size_threshold
   double max_score = 0.25;                     // evaluation_NMS_threshold_LM (a distance)
   double nms_overlap = 0.3;                    // evaluation_greedy_NMS_overlap_threshold
+  double bins_per_m = 20.0;                    // freespace_scaleX, freespace_scaleZ
+  double max_depth_m = 7.0;                    // freespace_max_depth_to_cons
+  double roi_width_margin = 0.2;               // inc_width_ratio
+  double crop_height_margin = 0.2;             // evaluation_inc_height_ratio
+  std::uint32_t crop_padding_px = 20;          // evaluation_inc_cropped_height
+  std::uint32_t stride_px = 3;                 // evaluation_stride
+  std::uint32_t scales = 1;                    // evaluation_nr_scales
+  double scale_step = 1.03;                    // evaluation_scale_stride
+  double full_confidence_range_m = 4.0;        // confidence falls with (range / this)² beyond
   std::uint32_t queue_capacity = 16;           // upper-body frames waiting for the tracker
   double noise_m = 0.5;                        // tracker: Cartesian observation noise
   std::uint32_t seq_size = 5;                  // tracker: detections that start a track
