@@ -41,6 +41,7 @@ struct Args {
   std::uint64_t test_seed = 0;
   double test_seconds = 60.0;
   std::uint32_t test_every = 3;
+  std::vector<std::string> test_recordings;
   std::string out;
   bool quiet = false;
 };
@@ -81,6 +82,10 @@ int cmd_train_upper_body(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--test-every", a.test_every, "score every N-th held-out frame")->check(CLI::Range(1, 3000))
       ->capture_default_str();
+  app.add_option("--test-recording", a.test_recordings,
+                 "a held-out recording made with motl sim --xtion (repeatable): its xtion.oni read through "
+                 "OpenNI2, scored against its truth.jsonl")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--out", a.out, "template file to write (through FILE.tmp and a rename)")->required();
   app.add_flag("--quiet", a.quiet, "no progress on stderr");
   try {
@@ -112,21 +117,25 @@ int cmd_train_upper_body(int argc, char** argv) {
     write_atomically(a.out, bytes);
     std::printf("template %dx%d from %u examples (%llu training frames) -> %s (%zu bytes)\n", tmpl->size, tmpl->size,
                 tmpl->example_count, static_cast<unsigned long long>(training_frames), a.out.c_str(), bytes.size());
-    if (a.test_seed == 0) return 0;
-
-    std::unique_ptr<LabelledDepthSource> test = render_xtion_scene(a.test_scene, a.test_seed, a.test_seconds, a.test_every);
-    UpperBodyDetector detector(tmpl, camera_mount(test->spec()));
-    UpperBodyScore score;
-    LabelledDepthFrame frame;
-    std::uint64_t frames = 0;
-    while (test->next(frame)) {
-      score_upper_bodies(detector.detect(frame.image), frame.people, scoring, score);
-      if (++frames % 20 == 0) progress(a.quiet, "held-out", a.test_seed, frames, "");
-    }
-    if (!a.quiet) std::fputc('\n', stderr);
-    std::printf("\nheld out: %s seed %llu, %llu frames\n\n%s", a.test_scene.c_str(),
-                static_cast<unsigned long long>(a.test_seed), static_cast<unsigned long long>(frames),
-                upper_body_score_table(score).c_str());
+    // Held out: frames rendered in memory (--test-seed) and recordings (--test-recording).
+    auto test = [&](std::unique_ptr<LabelledDepthSource> source, const std::string& name) {
+      UpperBodyDetector detector(tmpl, camera_mount(source->spec()));
+      UpperBodyScore score;
+      LabelledDepthFrame frame;
+      std::uint64_t frames = 0;
+      while (source->next(frame)) {
+        score_upper_bodies(detector.detect(frame.image), frame.people, scoring, score);
+        if (++frames % 20 == 0 && !a.quiet) std::fprintf(stderr, "\rheld-out %s: %llu frames   ", name.c_str(),
+                                                         static_cast<unsigned long long>(frames));
+      }
+      if (!a.quiet) std::fputc('\n', stderr);
+      std::printf("\nheld out: %s, %llu frames\n\n%s", name.c_str(), static_cast<unsigned long long>(frames),
+                  upper_body_score_table(score).c_str());
+    };
+    if (a.test_seed != 0)
+      test(render_xtion_scene(a.test_scene, a.test_seed, a.test_seconds, a.test_every),
+           a.test_scene + " seed " + std::to_string(a.test_seed));
+    for (const std::string& dir : a.test_recordings) test(open_xtion_recording(dir, a.test_every), dir);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "motl train-upper-body: %s\n", e.what());

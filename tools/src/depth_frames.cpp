@@ -1,6 +1,13 @@
 #include "depth_frames.hpp"
 
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
 #include "motl/sim/recording.hpp"
+#include "recorded_depth.hpp"
 #include "motl/sim/world.hpp"
 #include "motl/sim/xtion_renderer.hpp"
 
@@ -44,7 +51,76 @@ class RenderedDepthSource final : public LabelledDepthSource {
   sim::RenderedDepthFrame rendered_;
 };
 
+sim::Activity activity_of(const std::string& state) {
+  if (state == "walking") return sim::Activity::kWalking;
+  if (state == "sitting") return sim::Activity::kSitting;
+  return sim::Activity::kStanding;
+}
+
+class RecordedDepthSource final : public LabelledDepthSource {
+ public:
+  RecordedDepthSource(const std::string& dir, std::uint32_t every)
+      : spec_(sim::load_scene_file((std::filesystem::path(dir) / "scene.yaml").string()).xtion),
+        depth_(dir),
+        truth_path_((std::filesystem::path(dir) / "truth.jsonl").string()),
+        truth_(truth_path_, std::ios::binary),
+        every_(every == 0 ? 1 : every) {
+    if (!truth_) throw std::runtime_error(truth_path_ + ": cannot open");
+  }
+
+  bool next(LabelledDepthFrame& out) override {
+    for (std::uint32_t i = 0; i < every_; ++i) {
+      if (!depth_.next(out.image)) return false;
+      if (!next_truth(out.people)) throw std::runtime_error(truth_path_ + ": no truth line for Xtion frame " +
+                                                            std::to_string(frame_));
+      ++frame_;
+    }
+    return true;
+  }
+  const sim::XtionSpec& spec() const override { return spec_; }
+
+ private:
+  // The next "xtion_frame" line, which must be frame_'s.
+  bool next_truth(std::vector<sim::UpperBodyTruth>& people) {
+    static constexpr const char* kPrefix = "{\"xtion_frame\":";
+    std::string line;
+    while (std::getline(truth_, line)) {
+      if (line.rfind(kPrefix, 0) != 0) continue;
+      const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+      if (j.is_discarded() || j.value("xtion_frame", std::uint64_t{0}) != frame_)
+        throw std::runtime_error(truth_path_ + ": malformed or out-of-order Xtion truth line for frame " +
+                                 std::to_string(frame_));
+      people.clear();
+      for (const nlohmann::json& p : j.at("people")) {
+        sim::UpperBodyTruth t;
+        t.person = p.at("person").get<std::uint32_t>();
+        t.activity = activity_of(p.at("state").get<std::string>());
+        const auto& h = p.at("head_top_robot");
+        t.head_top_robot = sim::Vec3(h.at(0).get<double>(), h.at(1).get<double>(), h.at(2).get<double>());
+        t.distance_m = p.at("distance_m").get<double>();
+        t.depth_m = p.at("depth_m").get<double>();
+        t.detectable = p.at("detectable").get<bool>();
+        people.push_back(t);
+      }
+      return true;
+    }
+    return false;
+  }
+
+  sim::XtionSpec spec_;
+  RecordedDepth depth_;
+  std::string truth_path_;
+  std::ifstream truth_;
+  std::uint32_t every_;
+  std::uint64_t frame_ = 0;
+};
+
 }  // namespace
+
+std::unique_ptr<LabelledDepthSource> open_xtion_recording(const std::string& dir, std::uint32_t every) {
+  if (!RecordedDepth::exists(dir)) throw std::runtime_error(dir + ": no xtion.oni and xtion_frames.csv (record with motl sim --xtion)");
+  return std::make_unique<RecordedDepthSource>(dir, every);
+}
 
 std::unique_ptr<LabelledDepthSource> render_xtion_scene(const std::string& scene_path, std::uint64_t seed,
                                                         double seconds, std::uint32_t every) {

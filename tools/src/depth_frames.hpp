@@ -28,6 +28,12 @@ class LabelledDepthSource {
   virtual const sim::XtionSpec& spec() const = 0;
 };
 
+// The depth frames of a recording made with the Xtion (DIR/xtion.oni, xtion_frames.csv, the
+// "xtion_frame" lines of truth.jsonl and scene.yaml for the camera), every `every`-th frame, as
+// OpenNI2's player gives them. Throws std::runtime_error naming the file when one is missing or
+// its truth does not match the frames.
+std::unique_ptr<LabelledDepthSource> open_xtion_recording(const std::string& dir, std::uint32_t every = 1);
+
 // Renders `seconds` of a scene's Xtion in memory, every `every`-th frame (1 = all 30 a second),
 // with the Xtion on whether or not the scene enables it. Throws sim::SceneError on a bad scene.
 std::unique_ptr<LabelledDepthSource> render_xtion_scene(const std::string& scene_path, std::uint64_t seed,
