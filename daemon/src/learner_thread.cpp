@@ -1,4 +1,5 @@
 #include "motl/daemon/learner_thread.hpp"
+#include "motl/drivers/thread_name.hpp"
 
 #include <sys/eventfd.h>
 #include <unistd.h>
@@ -82,7 +83,10 @@ void LearnerThread::start() {
   stop_requested_ = false;
   std::uint64_t pending = 0;
   (void)::read(cancel_fd_, &pending, sizeof pending);  // a restart after stop()
-  thread_ = std::thread([this] { run(); });
+  thread_ = std::thread([this] {
+    set_thread_name("motl-learner");
+    run();
+  });
 }
 
 void LearnerThread::stop() {

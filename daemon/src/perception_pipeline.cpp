@@ -12,6 +12,7 @@
 #include "motl/core/upper_body_detector.hpp"
 #include "motl/daemon/leg_model_file.hpp"
 #include "motl/drivers/odometry_codec.hpp"
+#include "motl/drivers/thread_name.hpp"
 
 namespace motl::daemon {
 
@@ -138,17 +139,34 @@ void PerceptionPipeline::start() {
   const std::int64_t now = steady_ns();
   detection_heartbeat_ns_ = now;
   tracker_heartbeat_ns_ = now;
-  detection_thread_ = std::thread([this] { detection_loop(); });
-  tracker_thread_ = std::thread([this] { tracker_loop(); });
-  if (odometry_source_) odometry_thread_ = std::thread([this] { odometry_loop(); });
+  detection_thread_ = std::thread([this] {
+    set_thread_name("motl-detect3d");
+    detection_loop();
+  });
+  tracker_thread_ = std::thread([this] {
+    set_thread_name("motl-tracker");
+    tracker_loop();
+  });
+  if (odometry_source_) {
+    odometry_thread_ = std::thread([this] {
+      set_thread_name("motl-odometry");
+      odometry_loop();
+    });
+  }
   if (hokuyo_) {
     legs_done_ = false;
-    legs_thread_ = std::thread([this] { legs_loop(); });
+    legs_thread_ = std::thread([this] {
+      set_thread_name("motl-legs");
+      legs_loop();
+    });
     hokuyo_->start();
   }
   if (xtion_) {
     body_done_ = false;
-    body_thread_ = std::thread([this] { upper_body_loop(); });
+    body_thread_ = std::thread([this] {
+      set_thread_name("motl-upperbody");
+      upper_body_loop();
+    });
     xtion_->start();
   }
   started_ = true;

@@ -1,4 +1,5 @@
 #include "motl/daemon/status_server.hpp"
+#include "motl/drivers/thread_name.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -207,7 +208,10 @@ StatusServer::~StatusServer() { stop(); }
 void StatusServer::start() {
   if (impl_->thread.joinable()) return;
   impl_->accept();
-  impl_->thread = std::thread([this] { impl_->io.run(); });
+  impl_->thread = std::thread([this] {
+    set_thread_name("motl-status");
+    impl_->io.run();
+  });
 }
 
 void StatusServer::stop() {

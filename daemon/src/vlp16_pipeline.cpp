@@ -1,4 +1,5 @@
 #include "motl/daemon/vlp16_pipeline.hpp"
+#include "motl/drivers/thread_name.hpp"
 
 #include <utility>
 #include <vector>
@@ -47,8 +48,14 @@ void Vlp16Pipeline::start() {
   const std::int64_t now = steady_ns();
   receiver_heartbeat_ns_.store(now);
   assembly_heartbeat_ns_.store(now);
-  assembly_ = std::thread([this] { assembly_loop(); });
-  receiver_ = std::thread([this] { receive_loop(); });
+  assembly_ = std::thread([this] {
+    set_thread_name("motl-assembly");
+    assembly_loop();
+  });
+  receiver_ = std::thread([this] {
+    set_thread_name("motl-vlp16-rx");
+    receive_loop();
+  });
 }
 
 void Vlp16Pipeline::stop() {

@@ -2,6 +2,7 @@
 // handshake, byte pump into hokuyo::Stream, reconnection with back-off.
 
 #include "motl/drivers/hokuyo_client.hpp"
+#include "motl/drivers/thread_name.hpp"
 
 #include <algorithm>
 
@@ -404,7 +405,10 @@ void Client::start() {
   if (m.started) return;
   m.started = true;
   asio::post(m.io, [&m] { m.connect(); });
-  m.thread = std::thread([&m] { m.io.run(); });
+  m.thread = std::thread([&m] {
+    set_thread_name("motl-hokuyo");
+    m.io.run();
+  });
 }
 
 void Client::stop() {

@@ -2,6 +2,7 @@
 // reconnecting client thread, and the host-timeline stamping on the consumer side.
 
 #include "motl/drivers/xtion_client.hpp"
+#include "motl/drivers/thread_name.hpp"
 
 #include <time.h>
 
@@ -63,7 +64,10 @@ class OpenNiThread {
     }
     if (worker_ == nullptr) {
       worker_ = new Worker;  // owned by the pool from now on
-      std::thread([w = worker_] { w->loop(); }).detach();
+      std::thread([w = worker_] {
+        set_thread_name("motl-xtion");
+        w->loop();
+      }).detach();
     }
     std::lock_guard<std::mutex> lock(worker_->mutex);
     worker_->job = std::move(job);
