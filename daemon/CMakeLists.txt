@@ -5,6 +5,7 @@ add_library(motl_daemon STATIC
   src/sd_notify.cpp
   src/status_report.cpp
   src/status_server.cpp
+  src/metrics.cpp
   src/http_request.cpp
   src/vlp16_pipeline.cpp
   src/model_store.cpp

@@ -5,7 +5,7 @@ set -eu
 PACKAGES="build-essential cmake pkg-config ccache
   libeigen3-dev libboost-dev libpcap-dev libyaml-cpp-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev libpcl-dev libsvm-dev libcairo2-dev libcli11-dev libopenni2-dev
-  dpkg-dev systemd
+  dpkg-dev systemd python3-prometheus-client
   clang libclang-rt-14-dev"
 missing=""
 for p in $PACKAGES; do

@@ -19,6 +19,7 @@
 
 #include "motl/core/svm_model.hpp"
 #include "motl/daemon/health.hpp"
+#include "motl/daemon/metrics.hpp"
 #include "motl/daemon/perception_pipeline.hpp"
 #include "motl/daemon/sd_notify.hpp"
 #include "motl/daemon/status_report.hpp"
@@ -164,6 +165,15 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
     const Vlp16Pipeline* pipeline = vlp16.get();
     const PerceptionPipeline* learning = perception.get();
     const std::unique_ptr<StatusServer>* self = &status;
+    // GET /metrics: the same snapshots in the Prometheus text format.
+    const StatusServer::Handler metrics = [pipeline, learning, started, &health_mutex, &health] {
+      HealthState state;
+      {
+        std::lock_guard<std::mutex> lock(health_mutex);
+        state = health.state;
+      }
+      return metrics_text(pipeline->snapshot(), learning->snapshot(), state, seconds_between(started, Clock::now()));
+    };
     status = std::make_unique<StatusServer>(server, [pipeline, learning, &info, &revolution_rate_hz, started,
                                                      &health_mutex, &health, self] {
       std::string health_text;
@@ -176,7 +186,7 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
       return status_json(info, seconds_between(started, Clock::now()), revolution_rate_hz.load(),
                          pipeline->snapshot(), perception_status_json(learning->snapshot()), health_text,
                          status_server_json(server_stats));
-    });
+    }, StatusServer::Endpoints{{"/metrics", {std::string(kMetricsContentType), metrics}}});
     info.status_port = status->port();
     status->start();
     spdlog::info("status listening on {}:{}", config.status.bind_address, info.status_port);

@@ -45,7 +45,7 @@ const char* pps_name(std::uint64_t position_packets, std::uint8_t pps) {
 
 // "queue_full=0 truncated=0 ..." for the log line, `"queue_full":0,...` for JSON.
 template <typename Emit>
-void for_each_drop(const Vlp16Snapshot& s, Emit&& emit) {
+void for_each_drop_impl(const Vlp16Snapshot& s, Emit&& emit) {
   emit("queue_full", s.queue_full);
   emit("truncated", s.source.truncated);
   emit("malformed", s.source.malformed);
@@ -61,9 +61,13 @@ double rate(std::uint64_t now, std::uint64_t before, double interval_s) {
 
 }  // namespace
 
+void for_each_vlp16_drop(const Vlp16Snapshot& s, const std::function<void(const char* reason, std::uint64_t n)>& emit) {
+  for_each_drop_impl(s, emit);
+}
+
 std::uint64_t total_drops(const Vlp16Snapshot& s) {
   std::uint64_t total = 0;
-  for_each_drop(s, [&](const char*, std::uint64_t n) { total += n; });
+  for_each_drop_impl(s, [&](const char*, std::uint64_t n) { total += n; });
   return total;
 }
 
@@ -81,7 +85,7 @@ std::string status_server_json(const StatusServerStats& s) {
 std::string status_json(const DaemonInfo& info, double uptime_s, double revolution_rate_hz, const Vlp16Snapshot& s,
                         const std::string& perception_json, const std::string& health, const std::string& server) {
   std::string drops = fmt::format("\"total\":{}", total_drops(s));
-  for_each_drop(s, [&](const char* name, std::uint64_t n) { drops += fmt::format(",\"{}\":{}", name, n); });
+  for_each_drop_impl(s, [&](const char* name, std::uint64_t n) { drops += fmt::format(",\"{}\":{}", name, n); });
   const auto& a = s.stream.assembler;
   std::string v;
   v += fmt::format("\"port\":{},\"position_port\":{},", info.vlp16_port, info.vlp16_position_port);
@@ -112,7 +116,7 @@ std::string status_json(const DaemonInfo& info, double uptime_s, double revoluti
 
 std::string stats_line(const Vlp16Snapshot& c, const Vlp16Snapshot& p, double interval_s) {
   std::string drops;
-  for_each_drop(c, [&](const char* name, std::uint64_t n) { drops += fmt::format(" {}={}", name, n); });
+  for_each_drop_impl(c, [&](const char* name, std::uint64_t n) { drops += fmt::format(" {}={}", name, n); });
   return fmt::format(
       "vlp16: datagrams {} ({:.0f}/s) data {} position {} revolutions {} ({:.2f} Hz) points {} lost {} "
       "reordered {} completeness {:.3f} queue {}/{} drops {} [{} ] kernel_drops {}",

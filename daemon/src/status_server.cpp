@@ -45,6 +45,7 @@ http::response<http::string_body> error_response(http::status status) {
 struct StatusServer::Impl {
   StatusServerOptions options;
   Handler handler;
+  Endpoints endpoints;
   asio::io_context io;
   tcp::acceptor acceptor{io};
   asio::steady_timer accept_timer{io};
@@ -95,8 +96,9 @@ class Session : public std::enable_shared_from_this<Session> {
     if (ec == http::error::header_limit) return answer(error_response(http::status::request_header_fields_too_large));
     if (ec) return answer(error_response(http::status::bad_request));
     const auto& request = parser_.get();
-    switch (route_target(std::string_view(request.method_string().data(), request.method_string().size()),
-                         std::string_view(request.target().data(), request.target().size()))) {
+    const std::string_view target(request.target().data(), request.target().size());
+    const StatusServer::Endpoint* endpoint = nullptr;
+    switch (route_target(std::string_view(request.method_string().data(), request.method_string().size()), target)) {
       case HttpRoute::kStatus:
         break;
       case HttpRoute::kMethodNotAllowed: {
@@ -104,13 +106,19 @@ class Session : public std::enable_shared_from_this<Session> {
         r.set(http::field::allow, "GET");
         return answer(std::move(r));
       }
-      case HttpRoute::kNotFound:
-        return answer(error_response(http::status::not_found));
+      case HttpRoute::kNotFound: {
+        // A GET of a path other than /status: one of the other endpoints, if any (query ignored).
+        const auto found = server_.endpoints.find(std::string(target.substr(0, target.find('?'))));
+        if (found == server_.endpoints.end()) return answer(error_response(http::status::not_found));
+        endpoint = &found->second;
+        break;
+      }
       default:
         return answer(error_response(http::status::bad_request));
     }
     try {
-      answer(make_response(http::status::ok, "application/json", server_.handler()));
+      answer(endpoint == nullptr ? make_response(http::status::ok, "application/json", server_.handler())
+                                 : make_response(http::status::ok, endpoint->content_type, endpoint->handler()));
     } catch (const std::exception&) {
       answer(error_response(http::status::internal_server_error));
     }
@@ -182,9 +190,11 @@ void StatusServer::Impl::accept() {
   });
 }
 
-StatusServer::StatusServer(StatusServerOptions options, Handler handler) : impl_(std::make_unique<Impl>()) {
+StatusServer::StatusServer(StatusServerOptions options, Handler handler, Endpoints endpoints)
+    : impl_(std::make_unique<Impl>()) {
   impl_->options = std::move(options);
   impl_->handler = std::move(handler);
+  impl_->endpoints = std::move(endpoints);
   if (impl_->options.max_connections == 0) throw std::invalid_argument("status server: max_connections must be >= 1");
   boost::system::error_code ec;
   const auto address = asio::ip::make_address(impl_->options.bind_address, ec);

@@ -17,7 +17,7 @@ enum class HttpRoute {
   kBadRequest,        // 400: not an HTTP/1.x request head
   kHeaderTooLarge,    // 431: the head is longer than kMaxRequestHeaderBytes
   kMethodNotAllowed,  // 405: a method other than GET
-  kNotFound,          // 404: a path other than /status
+  kNotFound,          // 404 here: a path other than /status (the server then looks it up among its extra endpoints, e.g. /metrics)
   kStatus,            // 200: GET /status (any query string)
 };
 

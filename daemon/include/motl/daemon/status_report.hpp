@@ -3,6 +3,7 @@
 // final summary. Pure functions of snapshots (README.md documents every field).
 
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "motl/daemon/health.hpp"
@@ -22,6 +23,9 @@ struct DaemonInfo {
 // Every datagram that did not become a decoded packet (kernel drops are separate: the kernel
 // counts them before the daemon sees a datagram).
 std::uint64_t total_drops(const Vlp16Snapshot& s);
+// Every VLP-16 drop counter with its reason's name, in the order of GET /status's vlp16.drops
+// (also GET /metrics' motl_vlp16_drops_total).
+void for_each_vlp16_drop(const Vlp16Snapshot& s, const std::function<void(const char* reason, std::uint64_t n)>& emit);
 
 // GET /status. `revolution_rate_hz` is measured by the caller over its last interval.
 // `perception_json` and `health_json`, when not empty, are added as the "perception" and

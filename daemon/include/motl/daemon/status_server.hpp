@@ -1,18 +1,20 @@
 #pragma once
 // A minimal HTTP/1.1 server for the status endpoint (Boost.Beast's parser on an Asio
-// io_context): GET /status answers the handler's JSON, other paths 404, other methods 405,
-// every response closes the connection. One thread runs the io_context. Each client gets one
+// io_context): GET /status answers the handler's JSON, GET of a path in `endpoints` that
+// endpoint's body (GET /metrics, daemon/include/motl/daemon/metrics.hpp), other paths 404, other
+// methods 405, every response closes the connection. One thread runs the io_context. Each client gets one
 // deadline for the whole exchange, so a silent or slow client (slowloris) is closed at it; at
 // most max_connections are served at once and more are answered 503 at once; a failing accept
 // (out of file descriptors) is retried with a back-off from 10 ms to 1 s, never in a tight loop.
 //
 // Thread-safety: construct, start() and stop() from one thread (the daemon's main thread). The
-// handler runs on the server thread and must be safe to call concurrently with the rest of the
+// handlers run on the server thread and must be safe to call concurrently with the rest of the
 // daemon (it reads published snapshots).
 
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -36,9 +38,15 @@ struct StatusServerStats {
 class StatusServer {
  public:
   using Handler = std::function<std::string()>;  // returns the JSON body of GET /status
+  // Another path's answer: its content type and the handler returning its body.
+  struct Endpoint {
+    std::string content_type;
+    Handler handler;
+  };
+  using Endpoints = std::map<std::string, Endpoint>;  // by path, e.g. "/metrics"; "/status" is `handler`
 
   // Binds and listens; throws std::runtime_error naming the address when that fails.
-  StatusServer(StatusServerOptions options, Handler handler);
+  StatusServer(StatusServerOptions options, Handler handler, Endpoints endpoints = {});
   ~StatusServer();  // stops
   StatusServer(const StatusServer&) = delete;
   StatusServer& operator=(const StatusServer&) = delete;
