@@ -129,4 +129,30 @@ TEST_F(OfflineDeterminismTest, TwoEvaluationsGiveIdenticalTables) {
   }
 }
 
+// `motl train-upper-body` as the shipped template was made: the same arguments give the same
+// file, byte for byte, and the held-out report is printed.
+TEST_F(OfflineDeterminismTest, TrainingTheUpperBodyTemplateTwiceGivesTheSameFile) {
+  for (const char* out : {"ub-a", "ub-b"}) {
+    ASSERT_EQ(run({MOTL_TOOL_PATH, "train-upper-body", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/corridor.yaml",
+                   "--seed", "9311", "--seconds", "20", "--every", "10", "--test-seed", "9312", "--test-seconds", "5",
+                   "--out", (dir_ / (std::string(out) + ".template")).string(), "--quiet"},
+                  out),
+              0)
+        << read_text(dir_ / (std::string(out) + ".err"));
+  }
+  const std::string a = read_text(dir_ / "ub-a.template");
+  ASSERT_GT(a.size(), 36u);
+  EXPECT_EQ(a.substr(0, 8), "MOTLUBTP");
+  EXPECT_EQ(a, read_text(dir_ / "ub-b.template"));
+  const std::string report = read_text(dir_ / "ub-a.out");
+  EXPECT_NE(report.find("template 30x30 from "), std::string::npos) << report;
+  EXPECT_NE(report.find("| all |"), std::string::npos) << report;
+  // A file that cannot be written is a clear error and a non-zero exit, not a crash.
+  EXPECT_EQ(run({MOTL_TOOL_PATH, "train-upper-body", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/corridor.yaml",
+                 "--seed", "9311", "--seconds", "2", "--out", (dir_ / "no-such-dir" / "t.template").string(), "--quiet"},
+                "ub-bad"),
+            1);
+  EXPECT_NE(read_text(dir_ / "ub-bad.err").find("cannot write"), std::string::npos) << read_text(dir_ / "ub-bad.err");
+}
+
 }  // namespace

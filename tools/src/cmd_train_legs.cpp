@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "run_report.hpp"
 #include "leg_evaluation.hpp"
 #include "leg_scans.hpp"
 #include "motl/core/leg_classifier.hpp"
@@ -91,17 +92,6 @@ void print_segments(const char* what, const BinaryScore& s) {
               static_cast<unsigned long long>(s.total()), s.accuracy(), s.precision(), s.recall());
 }
 
-void write_atomically(const std::string& path, const std::vector<std::uint8_t>& bytes) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    f.flush();
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-  }
-  std::filesystem::rename(tmp, path);
-}
-
 int train(const Args& args) {
   const LegSegmentationOptions segmentation;
   const bool split_blocks = args.tests.empty();
@@ -135,7 +125,7 @@ int train(const Args& args) {
     }
   });
   const std::vector<std::uint8_t> bytes = serialize(forest);
-  write_atomically(args.out, bytes);
+  write_file_atomically(args.out, bytes);
   std::printf("model: %s, %zu bytes, seed %llu\n", args.out.c_str(), bytes.size(),
               static_cast<unsigned long long>(args.seed));
 

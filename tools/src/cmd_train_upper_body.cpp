@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "run_report.hpp"
 #include "depth_frames.hpp"
 #include "upper_body_evaluation.hpp"
 #include "motl/core/upper_body_detector.hpp"
@@ -45,17 +46,6 @@ struct Args {
   std::string out;
   bool quiet = false;
 };
-
-void write_atomically(const std::string& path, const std::vector<std::uint8_t>& bytes) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    f.flush();
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-  }
-  std::filesystem::rename(tmp, path);
-}
 
 void progress(bool quiet, const char* what, std::uint64_t seed, std::uint64_t frames, const std::string& extra) {
   if (quiet) return;
@@ -94,6 +84,16 @@ int cmd_train_upper_body(int argc, char** argv) {
     return app.exit(e);
   }
   if (a.test_scene.empty()) a.test_scene = a.scene;
+  // Before minutes of rendering: the output must be writable.
+  {
+    std::ofstream probe(a.out + ".tmp", std::ios::binary | std::ios::trunc);
+    if (!probe) {
+      std::fprintf(stderr, "motl train-upper-body: cannot write %s.tmp (--out)\n", a.out.c_str());
+      return 1;
+    }
+    probe.close();
+    std::remove((a.out + ".tmp").c_str());
+  }
   try {
     std::vector<TemplateExample> examples;
     UpperBodyScoring scoring;
@@ -114,7 +114,7 @@ int cmd_train_upper_body(int argc, char** argv) {
     if (!a.quiet) std::fputc('\n', stderr);
     auto tmpl = std::make_shared<UpperBodyTemplate>(build_upper_body_template(examples, a.size));
     const std::vector<std::uint8_t> bytes = encode_upper_body_template(*tmpl);
-    write_atomically(a.out, bytes);
+    write_file_atomically(a.out, bytes);
     std::printf("template %dx%d from %u examples (%llu training frames) -> %s (%zu bytes)\n", tmpl->size, tmpl->size,
                 tmpl->example_count, static_cast<unsigned long long>(training_frames), a.out.c_str(), bytes.size());
     // Held out: frames rendered in memory (--test-seed) and recordings (--test-recording).

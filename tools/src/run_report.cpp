@@ -1,6 +1,8 @@
 #include "run_report.hpp"
 
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <stdexcept>
 
 #include "scene_mount.hpp"
@@ -57,6 +59,17 @@ bool use_recording_mount(const std::string& recording_dir, const daemon::DaemonC
   if (!mount) return used;
   options.detection.detection.height.sensor_to_robot = *mount;
   return true;
+}
+
+void write_file_atomically(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    f.flush();
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+  }
+  std::filesystem::rename(tmp, path);
 }
 
 std::string iterations_csv(const OfflineRunResult& result) {

@@ -27,6 +27,10 @@ bool use_recording_mount(const std::string& recording_dir, const daemon::DaemonC
 
 // iteration,positives,negatives,wrong_positives,wrong_negatives,stability,recording_s: the same
 // for every deterministic run of the same recording.
+// Writes `bytes` to PATH.tmp, then renames it to `path`: a reader never sees half a file.
+// Throws std::runtime_error (or std::filesystem::filesystem_error) naming the file.
+void write_file_atomically(const std::string& path, const std::vector<std::uint8_t>& bytes);
+
 std::string iterations_csv(const OfflineRunResult& result);
 // iteration,samples,training_s: wall-clock training time, which of course varies.
 std::string timing_csv(const OfflineRunResult& result);
