@@ -390,15 +390,19 @@ struct RawServer {
     ::unlink(path.c_str());
     EXPECT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address), 0);
     EXPECT_EQ(::listen(fd, 4), 0);
+    // Every connection (the client reconnects after each) gets the same bytes.
     thread = std::thread([this, bytes = std::move(after_hello)] {
-      const int client = ::accept(fd, nullptr, nullptr);
-      if (client < 0) return;
-      std::vector<std::uint8_t> out(sim::xtion_wire::kHelloBytes);
-      sim::xtion_wire::encode_hello(sim::xtion_wire::Hello{}, out.data());
-      out.insert(out.end(), bytes.begin(), bytes.end());
-      [[maybe_unused]] const ssize_t n = ::send(client, out.data(), out.size(), MSG_NOSIGNAL);
-      while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-      ::close(client);
+      std::vector<int> clients;
+      while (!stop) {
+        const int client = ::accept(fd, nullptr, nullptr);
+        if (client < 0) break;
+        std::vector<std::uint8_t> out(sim::xtion_wire::kHelloBytes);
+        sim::xtion_wire::encode_hello(sim::xtion_wire::Hello{}, out.data());
+        out.insert(out.end(), bytes.begin(), bytes.end());
+        [[maybe_unused]] const ssize_t n = ::send(client, out.data(), out.size(), MSG_NOSIGNAL);
+        clients.push_back(client);
+      }
+      for (const int client : clients) ::close(client);
     });
   }
   ~RawServer() {
@@ -432,8 +436,13 @@ TEST(XtionClientTest, AHeaderThatCannotBeFramedEndsTheConnectionWithoutACrash) {
     RawServer server(dirs().socket(std::string("raw_") + c.name), c.bytes);
     xtion::Client client(client_options("motl-sim://xtion" + server.path));
     client.start();
+    // The plugin drops the connection (device lost) or, when the loss beat the device's report,
+    // the stream stays silent (frame timeout): either way the client lets it go.
     EXPECT_TRUE(wait_until([&] {
-      return client.stats().disconnects[static_cast<std::size_t>(Disconnect::kDeviceLost)] >= 1;
+      const xtion::ClientStats st = client.stats();
+      return st.disconnects[static_cast<std::size_t>(Disconnect::kDeviceLost)] +
+                 st.disconnects[static_cast<std::size_t>(Disconnect::kFrameTimeout)] >=
+             1;
     })) << c.name;
     EXPECT_EQ(client.stats().frames, 0u) << c.name;
     client.stop();
