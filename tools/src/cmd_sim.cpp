@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <memory>
+#include <utility>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -324,12 +325,14 @@ int cmd_sim(int argc, char** argv) {
     feed.unplug_after_frames = args.xtion_unplug_after;
     feed.malformed_every_frames = args.xtion_malformed_every;
     try {
-      xtion = std::make_unique<XtionFeed>(feed, [r = xtion_renderer.get()](XtionFeedFrame& out) {
-        sim::RenderedDepthFrame frame;
-        r->render(frame);
-        out.image = std::move(frame.image);
-        out.device_timestamp_us = frame.device_timestamp_us;
-        out.receive_ns = frame.receive_ns;
+      // One frame's buffers, reused: the renderer fills them, the image is swapped out to the feed
+      // (whose previous buffer comes back to be rendered into), so 30 Hz allocates nothing.
+      xtion = std::make_unique<XtionFeed>(feed, [r = xtion_renderer.get(),
+                                                 frame = std::make_shared<sim::RenderedDepthFrame>()](XtionFeedFrame& out) {
+        r->render(*frame);
+        std::swap(out.image, frame->image);
+        out.device_timestamp_us = frame->device_timestamp_us;
+        out.receive_ns = frame->receive_ns;
         return true;
       });
     } catch (const std::exception& e) {
