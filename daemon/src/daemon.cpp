@@ -144,6 +144,7 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
     pipeline.position_port = info.vlp16_position_port;
     pipeline.cut_azimuth_deg = config.vlp16.cut_azimuth_deg;
     PerceptionPipeline* sink = perception.get();
+    pipeline.on_data_packet = [sink](TimeNs stamp_ns, TimeNs host_ns) { sink->on_data_packet(stamp_ns, host_ns); };
     vlp16 = std::make_unique<Vlp16Pipeline>(std::move(source), pipeline,
                                             [sink](Revolution&& r) { sink->on_revolution(std::move(r)); });
     vlp16->start();

@@ -96,7 +96,7 @@ void PerceptionPipeline::start() {
     client.on_scan = [this] { scans_bell_.ring(); };
     // The VLP-16 (or the Hokuyo itself) sets the data timeline; a Hokuyo that connects while a
     // recording is replayed faster than real time joins it there (README "Time").
-    client.timeline_lead = [this] { return data_clock_ns_.load(std::memory_order_relaxed) - realtime_ns(); };
+    client.timeline_lead = [this] { return timeline_lead(); };
     hokuyo_ = std::make_unique<hokuyo::Client>(client, scans_, [](hokuyo::LogLevel level, const std::string& message) {
       const auto l = level == hokuyo::LogLevel::kError     ? spdlog::level::err
                      : level == hokuyo::LogLevel::kWarning ? spdlog::level::warn
@@ -127,7 +127,7 @@ void PerceptionPipeline::start() {
     client.backoff_max = std::chrono::milliseconds(static_cast<std::int64_t>(xtion_config_.reconnect_max_s * 1000.0));
     client.queue_capacity = xtion_config_.queue_capacity;
     client.on_frame = [this] { depth_bell_.ring(); };
-    client.timeline_lead = [this] { return std::max<TimeNs>(0, data_clock_ns_.load(std::memory_order_relaxed) - realtime_ns()); };
+    client.timeline_lead = [this] { return timeline_lead(); };
     xtion_ = std::make_unique<xtion::Client>(client, [](xtion::LogLevel level, const std::string& message) {
       const auto l = level == xtion::LogLevel::kError     ? spdlog::level::err
                      : level == xtion::LogLevel::kWarning ? spdlog::level::warn
@@ -199,6 +199,21 @@ void PerceptionPipeline::on_revolution(Revolution&& revolution) {
   advance_data_clock(revolution.end_ns);
   if (!revolutions_.try_push(std::move(revolution))) revolutions_dropped_.fetch_add(1, std::memory_order_relaxed);
   revolutions_bell_.ring();
+}
+
+void PerceptionPipeline::on_data_packet(TimeNs stamp_ns, TimeNs host_ns) {
+  const TimeNs now = realtime_ns();
+  std::lock_guard<std::mutex> lock(timeline_mutex_);
+  timeline_.observe(stamp_ns, host_ns, now);
+}
+
+// The VLP-16's packets give the lead to within a packet; without them (a Hokuyo-only robot) the
+// newest stamp of any sensor does, to within a frame.
+TimeNs PerceptionPipeline::timeline_lead() const {
+  const TimeNs now = realtime_ns();
+  TimeNs lead = std::max<TimeNs>(0, data_clock_ns_.load(std::memory_order_relaxed) - now);
+  std::lock_guard<std::mutex> lock(timeline_mutex_);
+  return std::max(lead, timeline_.lead_at(now));
 }
 
 void PerceptionPipeline::advance_data_clock(TimeNs stamp_ns) {
@@ -320,10 +335,10 @@ void PerceptionPipeline::odometry_loop() {
       odometry_refused_.fetch_add(1, std::memory_order_relaxed);
       continue;
     }
-    // The reference is the data timeline: the receive time, or the sensors' newest data when it
+    // The reference is the data timeline: the receive time, moved by the data's lead when it
     // runs ahead of the host clock (a recording replayed faster than real time: the sensor clocks
     // are mapped with a bounded slew, so their data keep the recorded pace; README "Time").
-    const TimeNs reference_ns = std::max(datagram.host_stamp_ns, data_clock_ns_.load(std::memory_order_relaxed));
+    const TimeNs reference_ns = datagram.host_stamp_ns + timeline_lead();
     const OdometryCheck check = check_odometry(decoded.odometry, reference_ns, odometry_limits_);
     if (check != OdometryCheck::kOk) {
       const std::uint64_t n = odometry_checks_[static_cast<std::size_t>(check)].fetch_add(1) + 1;

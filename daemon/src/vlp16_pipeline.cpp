@@ -109,7 +109,10 @@ void Vlp16Pipeline::assembly_loop() {
       });
       continue;
     }
+    const std::uint64_t data_packets = stream_.counters().data_packets;
     const vlp16::DecodeError error = stream_.add(*datagram, completed);
+    if (options_.on_data_packet && stream_.counters().data_packets != data_packets)
+      options_.on_data_packet(stream_.last_data_stamp_ns(), datagram->host_stamp_ns);
     queue_.pop();
     dirty_ = true;
     if (error != vlp16::DecodeError::kNone) {

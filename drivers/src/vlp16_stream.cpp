@@ -36,6 +36,7 @@ DecodeError Stream::add(const Datagram& datagram, std::vector<Revolution>& compl
     if (error == DecodeError::kNone && !place_on_timeline(datagram, sensor_ns)) error = DecodeError::kOffTimeline;
     if (error == DecodeError::kNone) {
       const TimeNs stamp_ns = sensor_ns + offset_.update(sensor_ns, datagram.host_stamp_ns);
+      last_data_stamp_ns_ = stamp_ns;
       unpack(packet_, *laser_table(packet_.product_id), stamp_ns, unpacked_);
       unpacked_.sensor_ns = sensor_ns;
       assembler_.add(unpacked_, completed);

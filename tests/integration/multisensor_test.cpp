@@ -14,6 +14,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
+#include <map>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -43,30 +46,38 @@ class OutputSink {
     ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
     port_ = ntohs(a.sin_port);
   }
-  ~OutputSink() { ::close(fd_); }
+  ~OutputSink() {
+    ::close(fd_);
+    if (log_) std::fclose(log_);
+  }
+  // Every datagram also goes to `path`, one per line, for inspection.
+  void log_to(const fs::path& path) { log_ = std::fopen(path.c_str(), "w"); }
   std::uint16_t port() const { return port_; }
-  // Reads what is waiting; the tracks documents are kept.
+  // Reads what is waiting; the documents are kept.
   void drain() {
     std::vector<char> buffer(65536);
     for (ssize_t n; (n = ::recv(fd_, buffer.data(), buffer.size(), 0)) > 0;) {
       json doc = json::parse(buffer.data(), buffer.data() + n, nullptr, false);
       ASSERT_FALSE(doc.is_discarded()) << std::string(buffer.data(), static_cast<std::size_t>(n));
+      if (log_) std::fprintf(log_, "%.*s\n", static_cast<int>(n), buffer.data());
       if (doc["type"] == "tracks") tracks_.push_back(std::move(doc));
-      else ++detections_;
+      else detections_.push_back(std::move(doc));
     }
   }
   const std::vector<json>& tracks() const { return tracks_; }
-  std::size_t detections() const { return detections_; }
+  const std::vector<json>& detections() const { return detections_; }
 
  private:
   int fd_ = -1;
   std::uint16_t port_ = 0;
+  std::FILE* log_ = nullptr;
   std::vector<json> tracks_;
-  std::size_t detections_ = 0;
+  std::vector<json> detections_;
 };
 
 struct ReplayRun {
-  std::vector<json> tracks;   // output documents
+  std::vector<json> tracks;      // output documents
+  std::vector<json> detections;
   json status;                // GET /status at the end of the replay
   std::string replay_out;
 };
@@ -85,7 +96,7 @@ class MultisensorTest : public ::testing::Test {
     ASSERT_TRUE(fs::exists(dir_ / "rec" / "hokuyo.scip"));
   }
   static void TearDownTestSuite() {
-    if (!failed_) fs::remove_all(dir_);
+    if (!failed_ && !std::getenv("MOTL_KEEP")) fs::remove_all(dir_);
     else std::fprintf(stderr, "kept %s for inspection\n", dir_.c_str());
   }
   void TearDown() override { failed_ = failed_ || HasFailure(); }
@@ -99,6 +110,7 @@ class MultisensorTest : public ::testing::Test {
     const fs::path work = dir_ / name;
     fs::create_directories(work);
     OutputSink sink;
+    sink.log_to(work / "output.jsonl");
     const fs::path ready = work / "motld.ready";
     std::vector<std::string> sets = {"hokuyo.enabled=true", "hokuyo.address=" + hokuyo_address,
                                      "hokuyo.reconnect_min_s=0.1", "hokuyo.reconnect_max_s=0.5", "labels.mode=3d+2d",
@@ -136,6 +148,7 @@ class MultisensorTest : public ::testing::Test {
     EXPECT_TRUE(motld_status != -1 && WIFEXITED(motld_status) && WEXITSTATUS(motld_status) == 0)
         << read_text(work / "motld.err");
     run.tracks = sink.tracks();
+    run.detections = sink.detections();
     run.replay_out = read_text(work / "replay.out");
     return run;
   }
@@ -252,6 +265,39 @@ std::pair<double, std::size_t> mean_track_speed(const std::vector<json>& docs) {
   return {n ? sum / static_cast<double>(n) : 0.0, n};
 }
 
+// Where the leg frames sit against the 3D frames of one run, compared with another run of the
+// same recording: the median of (leg stamp in b - the same leg frame's stamp in a) minus the
+// median of the same for the 3D frames. Frames are matched by their detections (identical in
+// both runs: the detectors are deterministic). 0 when the Hokuyo joined the same timeline.
+std::optional<double> leg_shift_s(const std::vector<json>& a, const std::vector<json>& b) {
+  const auto stamps = [](const std::vector<json>& docs, const char* detector) {
+    std::map<std::string, std::int64_t> by_content;
+    std::vector<std::int64_t> in_order;
+    for (const json& d : docs) {
+      if (d["detector"] != detector) continue;
+      in_order.push_back(d["stamp_ns"].get<std::int64_t>());
+      if (!d["detections"].empty()) by_content[d["detections"].dump()] = d["stamp_ns"].get<std::int64_t>();
+    }
+    return std::make_pair(by_content, in_order);
+  };
+  const auto median = [](std::vector<std::int64_t> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return static_cast<double>(v[v.size() / 2]) * 1e-9;
+  };
+  const auto [legs_a, legs_a_order] = stamps(a, "legs2d");
+  const auto [legs_b, legs_b_order] = stamps(b, "legs2d");
+  const auto [lidar_a, lidar_a_order] = stamps(a, "lidar3d");
+  const auto [lidar_b, lidar_b_order] = stamps(b, "lidar3d");
+  std::vector<std::int64_t> legs, lidar;
+  for (const auto& [content, stamp] : legs_b)
+    if (const auto it = legs_a.find(content); it != legs_a.end()) legs.push_back(stamp - it->second);
+  // Every revolution reached both runs: the 3D frames pair up in order.
+  for (std::size_t i = 0; i < std::min(lidar_a_order.size(), lidar_b_order.size()); ++i)
+    lidar.push_back(lidar_b_order[i] - lidar_a_order[i]);
+  if (legs.size() < 100 || lidar.size() < 100) return std::nullopt;
+  return median(legs) - median(lidar);
+}
+
 TEST_F(MultisensorTest, ATenTimesFasterReplayGivesTheRecordedSpeeds) {
   // TCP this time (the UTM-30LX-EW's transport), the sensor on an ephemeral-ish free port.
   const std::uint16_t port1 = free_udp_port(), port10 = free_udp_port();
@@ -259,7 +305,10 @@ TEST_F(MultisensorTest, ATenTimesFasterReplayGivesTheRecordedSpeeds) {
   // dropped or merged late changes which tracks there are, and the comparison is about time.
   const std::vector<std::string> roomy = {"detection.queue_capacity=128", "tracker.queue_capacity=512",
                                           "hokuyo.queue_capacity=1024", "legs.queue_capacity=1024",
-                                          "tracker.reorder_window_s=10", "tracker.idle_after_s=20"};
+                                          "tracker.reorder_window_s=10", "tracker.idle_after_s=20",
+                                          // No retraining in either run: a model that finished in one
+                                          // run and not yet in the other changes the 3D detections.
+                                          "learner.batch_positives=100000", "learner.batch_negatives=100000"};
   const ReplayRun normal = replay("speed1", 1.0, "tcp:127.0.0.1:" + std::to_string(port1),
                                   "tcp:127.0.0.1:" + std::to_string(port1), roomy);
   const ReplayRun fast = replay("speed10", 10.0, "tcp:127.0.0.1:" + std::to_string(port10),
@@ -279,7 +328,18 @@ TEST_F(MultisensorTest, ATenTimesFasterReplayGivesTheRecordedSpeeds) {
     const json& p = r->status["perception"];
     EXPECT_EQ(p["detection"]["revolutions_dropped"].get<int>(), 0) << p["detection"].dump();
     EXPECT_EQ(p["merge"]["late"]["lidar3d"].get<int>(), 0) << p["merge"].dump();
+    EXPECT_EQ(p["learner"]["model_iteration"].get<int>(), -1) << p["learner"].dump();
   }
+  // The Hokuyo connected after the replay had begun and joined the data's timeline, not the
+  // host's: its scans sit where they sat at 1x against the VLP-16's revolutions. Before the lead
+  // came from every VLP-16 packet's stamp against its arrival, carried on at the measured rate,
+  // it came from revolution ends and the scans sat 0.15 s early on an idle machine (15 cm at
+  // walking speed), 0.25 s on a busy one; now within 0.01 s idle, 0.06 s with three processes
+  // spinning on two cores.
+  const std::optional<double> shift = leg_shift_s(normal.detections, fast.detections);
+  ASSERT_TRUE(shift.has_value());
+  std::printf("leg frames against the 3D frames at 10x vs 1x: %+.4f s\n", *shift);
+  EXPECT_LT(std::abs(*shift), 0.08);
   ASSERT_GT(n1, 1000u);
   ASSERT_GT(n10, 500u);  // a busy machine may drop some frames at 10x, never most
   EXPECT_GT(speed1, 0.2);

@@ -84,5 +84,91 @@ TEST(OffsetEstimatorTest, ALateFirstSampleSettlesAtOnceThenTheSlewRateHolds) {
   EXPECT_EQ(e.update(20 * kNsPerS, 20 * kNsPerS + kNsPerMs), kNsPerMs);  // a reset takes the next sample as is
 }
 
+// Live: the data keep pace with the host, the lead is zero whatever the transport delay.
+TEST(DataTimelineTest, LiveDataHaveNoLead) {
+  DataTimeline t;
+  EXPECT_EQ(t.lead_at(123 * kNsPerS), 0);  // nothing observed yet
+  const TimeNs host0 = 1'000 * kNsPerS;
+  for (int i = 0; i < 2000; ++i) {
+    const TimeNs host = host0 + TimeNs{i} * 1'327'000;      // a VLP-16 packet every 1.327 ms
+    t.observe(host - 300 * kNsPerUs, host, host + 20 * kNsPerUs);  // stamped 0.3 ms before it arrived
+    EXPECT_EQ(t.lead_at(host + 50 * kNsPerUs), 0);
+  }
+  EXPECT_NEAR(t.rate(), 1.0, 1e-6);
+}
+
+// A replay at 10x: the stamps run ten times fast. The lead at any moment is what the newest
+// packet's stamp, carried on at the measured rate, says the data time is, however long ago (up to
+// the extrapolation bound) the packet was observed.
+TEST(DataTimelineTest, AFastReplaysLeadIsExtrapolatedBetweenPackets) {
+  DataTimeline t;
+  const TimeNs host0 = 1'000 * kNsPerS;
+  const auto data_at = [&](TimeNs host) { return host0 + 10 * (host - host0); };  // stamps at 10x
+  TimeNs host = host0;
+  for (int i = 0; i < 10000; ++i, host += 133 * kNsPerUs) t.observe(data_at(host), host, host);
+  EXPECT_NEAR(t.rate(), 10.0, 1e-3);
+  const TimeNs last = host - 133 * kNsPerUs;
+  for (const TimeNs later : {TimeNs{0}, 2 * kNsPerMs, 40 * kNsPerMs}) {
+    const TimeNs now = last + later;
+    EXPECT_NEAR(static_cast<double>(t.lead_at(now)), static_cast<double>(data_at(now) - now), 1e5)  // 0.1 ms
+        << later;
+  }
+  // The reference went quiet: no extrapolation past 100 ms; the lead then decays with host time.
+  const TimeNs held = t.lead_at(last + 100 * kNsPerMs);
+  EXPECT_EQ(t.lead_at(last + 600 * kNsPerMs), held - 500 * kNsPerMs);
+  EXPECT_EQ(t.lead_at(last + 3600 * kNsPerS), 0);
+}
+
+// A busy machine: the observing thread runs 300 ms behind the packets' arrival. The packets that
+// arrived meanwhile are still queued, not missing: the lead is extrapolated over the backlog too.
+TEST(DataTimelineTest, AnObserverBehindItsQueueStillGivesTheLead) {
+  DataTimeline t;
+  const TimeNs host0 = 1'000 * kNsPerS;
+  const auto data_at = [&](TimeNs host) { return host0 + 10 * (host - host0); };
+  TimeNs host = host0;
+  for (int i = 0; i < 10000; ++i, host += 133 * kNsPerUs) t.observe(data_at(host), host, host + 300 * kNsPerMs);
+  const TimeNs last = host - 133 * kNsPerUs;
+  const TimeNs now = last + 350 * kNsPerMs;
+  EXPECT_NEAR(static_cast<double>(t.lead_at(now)), static_cast<double>(data_at(now) - now), 1e5);
+}
+
+// The rate comes from a first host interval of 0.1 s, then intervals of at least 1 s; a silence
+// longer than 5 s starts over and keeps the rate measured before it until the new one is measured
+// (a restarted replay does not produce a rate from two timelines).
+TEST(DataTimelineTest, ASilenceKeepsTheRateMeasuredBeforeIt) {
+  DataTimeline t;
+  TimeNs host = 0;
+  for (int i = 0; i < 300; ++i, host += 10 * kNsPerMs) t.observe(host * 4, host, host);
+  EXPECT_NEAR(t.rate(), 4.0, 1e-9);
+  host += 60 * kNsPerS;
+  t.observe(5 * kNsPerS, host, host);  // a new timeline, far behind
+  EXPECT_NEAR(t.rate(), 4.0, 1e-9);
+  for (int i = 0; i < 20; ++i) t.observe(5 * kNsPerS + i * 10 * kNsPerMs, host + i * 10 * kNsPerMs, host + i * 10 * kNsPerMs);
+  EXPECT_NEAR(t.rate(), 1.0, 1e-9);
+}
+
+// A sender that falls behind (a busy replay) sends what is due in bursts: all but the last packet
+// of a burst arrive late, which would put the data time earlier. The least-delayed packet of the
+// last 0.2 s gives it. 10x, bursts 0-30 ms apart.
+TEST(DataTimelineTest, LatePacketsDoNotPullTheLeadBack) {
+  DataTimeline t;
+  const TimeNs host0 = 1'000 * kNsPerS;
+  const auto data_at = [&](TimeNs host) { return host0 + 10 * (host - host0); };
+  std::uint64_t lcg = 12345;
+  TimeNs due = host0, burst = host0;
+  int checks = 0;
+  while (due < host0 + 3 * kNsPerS) {
+    lcg = lcg * 6364136223846793005ULL + 1442695040888963407ULL;
+    burst += static_cast<TimeNs>((lcg >> 33) % (30 * kNsPerMs));
+    for (; due <= burst; due += 133 * kNsPerUs) t.observe(data_at(due), burst, burst);
+    if (burst > host0 + kNsPerS) {
+      EXPECT_NEAR(static_cast<double>(t.lead_at(burst)), static_cast<double>(data_at(burst) - burst), 3e6);  // 3 ms
+      ++checks;
+    }
+  }
+  EXPECT_GT(checks, 100);
+  EXPECT_NEAR(t.rate(), 10.0, 0.5);
+}
+
 }  // namespace
 }  // namespace motl

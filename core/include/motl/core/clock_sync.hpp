@@ -74,6 +74,47 @@ class OffsetEstimator {
   TimeNs estimate_sensor_ns_ = 0;  // sensor time of the last update of estimate_
 };
 
+// How far the data's timeline runs ahead of the host clock, from the stamps one reference sensor
+// (the VLP-16) gives its packets and the host times they arrived at. Live, the data keep pace with
+// the host and the lead is about zero. In a replay at N times real time the stamps run N times
+// fast (OffsetEstimator), and a sensor that connects mid-replay must join the data's timeline, not
+// the host's: it adds the lead to its receive times.
+//
+// The data time "now" is each recent sample's stamp carried on at the data's rate against the host
+// (measured over 0.1 s at first and after a silence of 5 s, provisionally from 10 ms on, then
+// over intervals of at least 1 s; a silence keeps the rate measured before it until then), and of
+// those the largest:
+// the least-delayed packet, as OffsetEstimator takes the least-delayed sample. A packet sent or
+// delivered late on a busy machine thus bends nothing; an underestimate would, since a joining
+// sensor's own estimator keeps the earliest mapping it sees. Samples are kept for `window_ns` of
+// host time, one per millisecond. The carrying on stops `max_extrapolation_ns` after the last
+// packet's arrival plus how late the observing thread was then (its backlog: the packets that
+// arrived meanwhile are still queued, not missing): a reference gone quiet stops advancing, and
+// its lead decays as host time passes. Thread-compatible.
+class DataTimeline {
+ public:
+  explicit DataTimeline(TimeNs window_ns = 200 * kNsPerMs, TimeNs max_extrapolation_ns = 100 * kNsPerMs)
+      : window_ns_(window_ns), max_extrapolation_ns_(max_extrapolation_ns) {}
+  // A packet stamped `stamp_ns` that arrived at `host_ns`, observed at host time `now_ns`.
+  void observe(TimeNs stamp_ns, TimeNs host_ns, TimeNs now_ns);
+  // The lead at host time `host_now_ns`, never negative (0 before the first sample).
+  TimeNs lead_at(TimeNs host_now_ns) const;
+  double rate() const { return rate_; }
+
+ private:
+  struct Sample {
+    TimeNs stamp_ns;
+    TimeNs host_ns;
+  };
+  TimeNs window_ns_;
+  TimeNs max_extrapolation_ns_;
+  std::deque<Sample> samples_;    // host time increasing, at most one per millisecond
+  std::optional<Sample> anchor_;  // start of the current rate interval
+  bool rate_measured_ = false;
+  TimeNs backlog_ns_ = 0;  // now - arrival at the last observation
+  double rate_ = 1.0;      // data time per host time
+};
+
 // Places `us_past_hour` in the hour of `host_ns` that puts it closest to it (at most 30 minutes
 // away): the top-of-hour ambiguity (ros velodyne resolveHourAmbiguity).
 TimeNs resolve_hour(std::uint32_t us_past_hour, TimeNs host_ns);

@@ -30,6 +30,7 @@
 #include <string>
 #include <thread>
 
+#include "motl/core/clock_sync.hpp"
 #include "motl/core/model_slot.hpp"
 #include "motl/core/odometry.hpp"
 #include "motl/daemon/config.hpp"
@@ -127,6 +128,9 @@ class PerceptionPipeline {
 
   // The assembly thread's revolution sink. Never blocks.
   void on_revolution(Revolution&& revolution);
+  // The assembly thread's per-packet hook (Vlp16PipelineOptions::on_data_packet): the VLP-16's
+  // stamps set the data timeline a Hokuyo or an Xtion joins when it connects. Never blocks long.
+  void on_data_packet(TimeNs stamp_ns, TimeNs host_ns);
 
   PerceptionSnapshot snapshot() const;
   std::int64_t detection_heartbeat_ns() const { return detection_heartbeat_ns_.load(std::memory_order_relaxed); }
@@ -143,6 +147,8 @@ class PerceptionPipeline {
   void odometry_loop();
   // Raises data_clock_ns_ to `stamp_ns` (any thread).
   void advance_data_clock(TimeNs stamp_ns);
+  // How far the data timeline runs ahead of the host now (0 live; > 0 in a fast replay).
+  TimeNs timeline_lead() const;
   void tracker_loop();
 
   PerceptionOptions options_;
@@ -185,6 +191,8 @@ class PerceptionPipeline {
   std::atomic<std::int64_t> detection_heartbeat_ns_{0}, tracker_heartbeat_ns_{0};
   // The newest sensor-data stamp (revolution ends, scans): the data timeline's "now".
   std::atomic<TimeNs> data_clock_ns_{0};
+  mutable std::mutex timeline_mutex_;
+  DataTimeline timeline_;  // of the VLP-16's packets
   LatencyRecorder detection_latency_, revolution_age_, tracking_latency_, leg_latency_, body_latency_;
 
   mutable std::mutex snapshot_mutex_;  // guards the two published parts below; held only to copy

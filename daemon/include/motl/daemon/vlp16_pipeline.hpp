@@ -36,6 +36,9 @@ struct Vlp16PipelineOptions {
   std::uint16_t position_port = vlp16::kDefaultPositionPort;  // as bound, 0 = none
   double cut_azimuth_deg = 180.0;
   std::chrono::milliseconds read_timeout{200};  // bounds how long stop() waits for the receiver
+  // Called on the assembly thread for every data packet assembled, with its host-timeline stamp
+  // and its arrival time (the data timeline the other sensors join, PerceptionPipeline).
+  std::function<void(TimeNs stamp_ns, TimeNs host_ns)> on_data_packet;
 };
 
 // What the pipeline has done so far; a consistent copy.

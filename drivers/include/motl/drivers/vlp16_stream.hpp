@@ -64,6 +64,8 @@ class Stream {
 
   const StreamCounters& counters() const;
   const std::optional<PositionPacket>& last_position() const { return last_position_; }
+  // Host-timeline stamp of the last data packet assembled (0 before the first).
+  TimeNs last_data_stamp_ns() const { return last_data_stamp_ns_; }
   // Human-readable detail of the most recent refusal, e.g. the product that was refused.
   const std::string& last_error() const { return last_error_; }
 
@@ -76,6 +78,7 @@ class Stream {
   UnpackedPacket unpacked_;
   mutable StreamCounters counters_;
   std::optional<PositionPacket> last_position_;
+  TimeNs last_data_stamp_ns_ = 0;
   // Sensor time of a data packet on the current timeline; false for a discontinuity (dropped).
   bool place_on_timeline(const Datagram& datagram, TimeNs& sensor_ns);
   TimeNs sensor_time(std::uint32_t timestamp_us, TimeNs host_ns);
