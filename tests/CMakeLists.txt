@@ -105,6 +105,11 @@ if(TARGET motl)
     MOTLD_PATH="$<TARGET_FILE:motld>" MOTL_TOOL_PATH="$<TARGET_FILE:motl>")
   add_dependencies(multisensor_test motld motl)
   set_tests_properties(daemon_replay_test learning_loop_test soak_test multisensor_test PROPERTIES RUN_SERIAL TRUE)
+  # ROS1 bags: the fixtures are written and read with Debian's Python rosbag.
+  motl_test(NAME rosbag_test LABELS integration TIMEOUT 600 SOURCES integration/rosbag_test.cpp
+            LIBS motl_drivers nlohmann_json::nlohmann_json)
+  target_compile_definitions(rosbag_test PRIVATE MOTL_TOOL_PATH="$<TARGET_FILE:motl>")
+  add_dependencies(rosbag_test motl)
   motl_test(NAME offline_determinism_test LABELS integration TIMEOUT 900
             SOURCES integration/offline_determinism_test.cpp)
   target_compile_definitions(offline_determinism_test PRIVATE MOTL_TOOL_PATH="$<TARGET_FILE:motl>")

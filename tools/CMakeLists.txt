@@ -62,6 +62,8 @@ add_executable(motl
   src/cmd_eval.cpp
   src/cmd_train_legs.cpp
   src/cmd_train_upper_body.cpp
+  src/cmd_bag.cpp
+  src/bag_recording.cpp
   src/bench_clustering.cpp
   src/bench_training.cpp
   src/bench_pipeline.cpp
@@ -69,7 +71,7 @@ add_executable(motl
   src/bench_upper_body.cpp
   src/bench_sensors.cpp
 )
-target_link_libraries(motl PRIVATE motl_tools_common motl_sim motl_sim_oni motl_drivers motl_daemon)
+target_link_libraries(motl PRIVATE motl_tools_common motl_sim motl_sim_oni motl_drivers motl_daemon motl_rosbag)
 motl_use_openni2(motl)
 find_package(CLI11 REQUIRED)
 target_link_libraries(motl PRIVATE CLI11::CLI11)

@@ -1,12 +1,18 @@
-// `motl run --recording DIR --out DIR [--deterministic]`: the learning loop on a recording.
+// `motl run --recording DIR|--bag FILE --out DIR [--deterministic]`: the learning loop on a
+// recording.
+
+#include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <optional>
 #include <string>
+#include <vector>
 
+#include "bag_recording.hpp"
 #include "commands.hpp"
 #include "motl/core/svm_model.hpp"
 #include "motl/daemon/config.hpp"
@@ -16,68 +22,65 @@ namespace motl::tools {
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: motl run --recording DIR --out DIR [--deterministic] [--mode MODE] [--no-odometry]\n"
-    "                [--config FILE] [--set KEY=VALUE]... [--quiet]\n"
-    "\n"
+constexpr const char* kDescription =
     "Runs motld's learning loop (3D detection, tracking, labelling, batch incremental training) on a\n"
-    "recording directory (vlp16.pcap, and odom.csv and vlp16_hits.bin when present) as fast as the\n"
+    "recording directory (vlp16.pcap, and odom.csv and vlp16_hits.bin when present) or a ROS1 bag\n"
+    "(--bag: its VLP-16 packets and odometry, imported into OUT/bag-recording first) as fast as the\n"
     "machine allows, with a progress bar. A simulated recording's own sensor mount (scene.yaml) is used\n"
     "unless the configuration sets detection.sensor_*. Writes to --out: model-<i>.bin for every iteration,\n"
     "model.bin (the last), samples.bin (the learner's state) and iterations.csv (training-set size,\n"
     "wrong labels against the ground truth when the recording has it, stability) and timing.csv\n"
-    "(training time per iteration).\n"
-    "\n"
-    "  --deterministic     train synchronously at each iteration boundary: two runs give identical\n"
-    "                      models (otherwise training runs in the background, as in motld)\n"
-    "  --mode MODE         labels.mode: 3d-only (default), 3d+2d (the recording's hokuyo.scip through\n"
-    "                      the leg detector, legs.model), 3d+rgbd (the\n"
-    "                      recording's xtion.oni through the upper-body detector,\n"
-    "                      upper_body.template_file), all (both)\n"
-    "  --no-odometry       ignore odom.csv: track in the robot frame\n"
-    "  --config FILE       motld configuration (the same keys; README)\n"
-    "  --set KEY=VALUE     override one key, e.g. --set learner.max_iterations=7\n"
-    "  --quiet             no progress bar\n";
+    "(training time per iteration).";
 
 }  // namespace
 
 int cmd_run(int argc, char** argv) {
-  std::string recording, out;
-  bool deterministic = false, odometry = true, quiet = false;
-  ConfigArgs config_args;
+  std::string recording, bag, out, mode, config_file;
+  std::vector<std::string> overrides;
+  BagTopics topics;
+  bool deterministic = false, no_odometry = false, quiet = false;
+  CLI::App app(kDescription, "motl run");
+  CLI::Option* recording_option =
+      app.add_option("--recording", recording, "recording directory")->check(CLI::ExistingDirectory);
+  CLI::Option* bag_option = app.add_option("--bag", bag, "a ROS1 bag (velodyne_msgs/VelodyneScan, nav_msgs/Odometry)")
+                                ->check(CLI::ExistingFile)
+                                ->excludes(recording_option);
+  app.add_option("--vlp16-topic", topics.vlp16, "the bag's VelodyneScan topic")->capture_default_str()->needs(bag_option);
+  CLI::Option* odom_topic = app.add_option("--odom-topic", topics.odometry, "the bag's Odometry topic (default: used "
+                                                                             "when the bag has it)")
+                                ->capture_default_str()
+                                ->needs(bag_option);
+  app.add_option("--out", out, "output directory")->required();
+  app.add_flag("--deterministic", deterministic,
+               "train synchronously at each iteration boundary: two runs give identical models (otherwise "
+               "training runs in the background, as in motld)");
+  app.add_option("--mode", mode,
+                 "labels.mode: 3d-only (default), 3d+2d (the recording's hokuyo.scip through the leg detector, "
+                 "legs.model), 3d+rgbd (the recording's xtion.oni through the upper-body detector, "
+                 "upper_body.template_file), all (both)");
+  app.add_flag("--no-odometry", no_odometry, "ignore the odometry: track in the robot frame");
+  app.add_option("--config", config_file, "motld configuration (the same keys; README)")->check(CLI::ExistingFile);
+  app.add_option("--set", overrides, "override one key, e.g. --set learner.max_iterations=7 (repeatable)");
+  app.add_flag("--quiet", quiet, "no progress bar");
+  try {
+    app.parse(argc, argv);
+    if (recording.empty() && bag.empty()) throw CLI::RequiredError("--recording or --bag");
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  if (!mode.empty()) overrides.push_back("labels.mode=" + mode);
   daemon::DaemonConfig config;
   try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string arg = argv[i];
-      if (config_args.take(argc, argv, i)) continue;
-      if (arg == "--help" || arg == "-h") {
-        std::fputs(kUsage, stdout);
-        return 0;
-      }
-      if (arg == "--deterministic") {
-        deterministic = true;
-      } else if (arg == "--no-odometry") {
-        odometry = false;
-      } else if (arg == "--quiet") {
-        quiet = true;
-      } else if ((arg == "--recording" || arg == "--out" || arg == "--mode") && i + 1 < argc) {
-        const std::string value = argv[++i];
-        if (arg == "--recording") recording = value;
-        if (arg == "--out") out = value;
-        if (arg == "--mode") config_args.overrides.push_back("labels.mode=" + value);
-      } else {
-        throw std::invalid_argument("unexpected argument '" + arg + "'");
-      }
-    }
-    if (recording.empty()) throw std::invalid_argument("--recording DIR is required");
-    if (out.empty()) throw std::invalid_argument("--out DIR is required");
-    config = daemon::load_config(config_args.file, config_args.overrides);
+    config = daemon::load_config(config_file.empty() ? std::nullopt : std::optional<std::string>(config_file), overrides);
   } catch (const daemon::ConfigError& e) {
     std::fprintf(stderr, "motl run: configuration error: %s\n", e.what());
     return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "motl run: %s\n\n%s", e.what(), kUsage);
-    return 2;
+  }
+  if (!bag.empty()) {
+    topics.odometry_required = odom_topic->count() > 0;
+    recording = (std::filesystem::path(out) / "bag-recording").string();
+    const BagImport imported = import_bag(bag, recording, topics, quiet);
+    if (!quiet) std::fprintf(stderr, "motl run: %s\n", describe(imported, bag, topics, recording).c_str());
   }
 
   init_libsvm();
@@ -86,7 +89,7 @@ int cmd_run(int argc, char** argv) {
   if (use_recording_mount(recording, config, options.perception) && !quiet)
     std::fprintf(stderr, "motl run: sensor mount from %s/scene.yaml\n", recording.c_str());
   options.deterministic = deterministic;
-  options.use_odometry = odometry;
+  options.use_odometry = !no_odometry;
   options.out_dir = out;
   options.progress = !quiet;
   std::filesystem::create_directories(out);

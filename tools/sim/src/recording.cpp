@@ -1,5 +1,7 @@
 #include "motl/sim/recording.hpp"
 
+#include "motl/sim/odometry_csv.hpp"
+
 #include <cinttypes>
 #include <cstdio>
 #include <ctime>
@@ -91,7 +93,7 @@ RecordingWriter::RecordingWriter(const std::string& dir, const World& world,
       odom_file_(join(dir_, "odom.csv"), std::ios::binary | std::ios::trunc) {
   if (!truth_file_) throw std::runtime_error(join(dir_, "truth.jsonl") + ": cannot create");
   if (!odom_file_) throw std::runtime_error(join(dir_, "odom.csv") + ": cannot create");
-  odom_file_ << "stamp_ns,x_m,y_m,yaw_rad,forward_mps,left_mps,yaw_rate_radps\n";
+  odom_file_ << kOdometryCsvHeader;
   std::filesystem::remove(join(dir_, "manifest.yaml"));
   std::ofstream scene(join(dir_, "scene.yaml"), std::ios::binary | std::ios::trunc);
   scene << info_.scene_text;
@@ -190,10 +192,7 @@ void RecordingWriter::add(const RenderedPacket& p) {
   // Odometry up to this packet's time, so the file covers the recording at 50 Hz.
   while (odometry_.next_stamp_ns() <= p.stamp_ns) {
     const Odometry o = odometry_.next();
-    char line[160];
-    std::snprintf(line, sizeof line, "%" PRId64 ",%.6f,%.6f,%.7f,%.5f,%.5f,%.6f\n", o.stamp_ns, o.x_m, o.y_m,
-                  o.yaw_rad, o.forward_mps, o.left_mps, o.yaw_rate_radps);
-    odom_file_ << line;
+    odom_file_ << odometry_csv_line(o);
     ++odometry_messages_;
   }
 }

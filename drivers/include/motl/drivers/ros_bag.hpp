@@ -1,0 +1,87 @@
+#pragma once
+// ROS1 bags (rosbag format 2.0) as robots record them: the VLP-16 as raw velodyne_msgs/VelodyneScan
+// packets and the base's nav_msgs/Odometry, read and written with Debian's rosbag_storage. The
+// one module that sees ROS types: everything here speaks MOTL's own (a packet's 1206 bytes and
+// its receive stamp, Odometry), so the packets go through MOTL's own VLP-16 codec exactly as if
+// they had come over UDP.
+//
+// Errors (a missing, truncated or unindexed bag, a topic that is absent or of another type) throw
+// BagError with the bag's path, the topic and what was found. Thread-compatible.
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "motl/core/odometry.hpp"
+#include "motl/core/time.hpp"
+
+namespace motl::rosbag_io {
+
+// The paper's topics (its launch files; ROS velodyne_driver and the robot base's defaults).
+inline constexpr const char* kDefaultVlp16Topic = "/velodyne_packets";
+inline constexpr const char* kDefaultOdometryTopic = "/odom";
+inline constexpr const char* kVelodyneScanType = "velodyne_msgs/VelodyneScan";
+inline constexpr const char* kVelodyneScanMd5 = "50804fc9533a0e579e6322c04ae70566";
+inline constexpr const char* kOdometryType = "nav_msgs/Odometry";
+inline constexpr std::size_t kVlp16PacketBytes = 1206;
+
+class BagError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Vlp16Packet {
+  TimeNs stamp_ns = 0;  // VelodynePacket.stamp: when the driver received it
+  std::array<std::uint8_t, kVlp16PacketBytes> bytes{};
+};
+
+struct TopicInfo {
+  std::string topic, type, md5;
+  std::uint64_t messages = 0;
+};
+
+class BagReader {
+ public:
+  explicit BagReader(const std::string& path);  // throws BagError
+  ~BagReader();
+  BagReader(const BagReader&) = delete;
+  BagReader& operator=(const BagReader&) = delete;
+
+  std::vector<TopicInfo> topics() const;
+  bool has_topic(const std::string& topic) const;
+  // Every packet of every VelodyneScan on `topic`, in bag time order. Throws BagError when the
+  // topic is absent, of another type, or a message does not parse (the message's index named).
+  // Returns the number of scans.
+  std::uint64_t read_vlp16(const std::string& topic, const std::function<void(const Vlp16Packet&)>& sink) const;
+  // Every Odometry on `topic` (header stamps; velocities from the twist, robot frame).
+  std::uint64_t read_odometry(const std::string& topic, const std::function<void(const Odometry&)>& sink) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+class BagWriter {
+ public:
+  explicit BagWriter(const std::string& path);  // throws BagError
+  ~BagWriter();                                 // closes
+  BagWriter(const BagWriter&) = delete;
+  BagWriter& operator=(const BagWriter&) = delete;
+
+  // One VelodyneScan (as the ROS driver publishes one per revolution), stamped with its last
+  // packet's stamp in the header and the bag.
+  void write_vlp16_scan(const std::string& topic, const std::vector<Vlp16Packet>& packets, const std::string& frame_id);
+  void write_odometry(const std::string& topic, const Odometry& odometry, const std::string& frame_id,
+                      const std::string& child_frame_id);
+  void close();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace motl::rosbag_io

@@ -1,0 +1,355 @@
+// ROS1 bags through Debian's rosbag_storage (drivers/include/motl/drivers/ros_bag.hpp).
+//
+// velodyne_msgs is not packaged in Debian, so VelodyneScan travels as raw serialized bytes with
+// its type, md5 sum and definition (the way rosbag's own MessageInstance is written back); nav_msgs
+// is packaged and used as it is.
+#include "motl/drivers/ros_bag.hpp"
+
+#include <cmath>
+#include <cstring>
+
+#include <nav_msgs/Odometry.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+
+namespace motl::rosbag_io {
+namespace {
+
+// velodyne_msgs/VelodyneScan as the ROS velodyne driver defines it (its md5 sum is
+// kVelodyneScanMd5; tests check it against genpy's).
+constexpr const char* kVelodyneScanDefinition =
+    "# Velodyne LIDAR scan packets.\n"
+    "\n"
+    "Header           header         # standard ROS message header\n"
+    "VelodynePacket[] packets        # vector of raw packets\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: std_msgs/Header\n"
+    "# Standard metadata for higher-level stamped data types.\n"
+    "# This is generally used to communicate timestamped data \n"
+    "# in a particular coordinate frame.\n"
+    "# \n"
+    "# sequence ID: consecutively increasing ID \n"
+    "uint32 seq\n"
+    "#Two-integer timestamp that is expressed as:\n"
+    "# * stamp.sec: seconds (stamp_secs) since epoch (in Python the variable is called 'secs')\n"
+    "# * stamp.nsec: nanoseconds since stamp_secs (in Python the variable is called 'nsecs')\n"
+    "# time-handling sugar is provided by the client library\n"
+    "time stamp\n"
+    "#Frame this data is associated with\n"
+    "string frame_id\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: velodyne_msgs/VelodynePacket\n"
+    "# Raw Velodyne LIDAR packet.\n"
+    "\n"
+    "time stamp              # packet timestamp\n"
+    "uint8[1206] data        # packet contents\n";
+
+// A serialized message of a type this build has no C++ class for.
+struct RawMessage {
+  std::vector<std::uint8_t> bytes;
+};
+
+TimeNs to_ns(const ros::Time& t) { return static_cast<TimeNs>(t.sec) * kNsPerS + static_cast<TimeNs>(t.nsec); }
+
+ros::Time to_ros(TimeNs ns) {
+  if (ns < 0) throw BagError("cannot store a time before 1970 in a bag (" + std::to_string(ns) + " ns)");
+  ros::Time t;
+  t.sec = static_cast<std::uint32_t>(ns / kNsPerS);
+  t.nsec = static_cast<std::uint32_t>(ns % kNsPerS);
+  return t;
+}
+
+// Little-endian reading of a serialized message, with bounds checked.
+class Cursor {
+ public:
+  Cursor(const std::vector<std::uint8_t>& b) : b_(b) {}
+  std::uint32_t u32() {
+    need(4);
+    const std::uint32_t v = static_cast<std::uint32_t>(b_[at_]) | static_cast<std::uint32_t>(b_[at_ + 1]) << 8 |
+                            static_cast<std::uint32_t>(b_[at_ + 2]) << 16 | static_cast<std::uint32_t>(b_[at_ + 3]) << 24;
+    at_ += 4;
+    return v;
+  }
+  TimeNs time() {
+    const std::uint32_t sec = u32();
+    const std::uint32_t nsec = u32();
+    if (nsec >= 1'000'000'000u) throw BagError("a time with " + std::to_string(nsec) + " ns in its nanoseconds field");
+    return static_cast<TimeNs>(sec) * kNsPerS + nsec;
+  }
+  void skip(std::size_t n) {
+    need(n);
+    at_ += n;
+  }
+  const std::uint8_t* take(std::size_t n) {
+    need(n);
+    const std::uint8_t* p = b_.data() + at_;
+    at_ += n;
+    return p;
+  }
+  std::size_t left() const { return b_.size() - at_; }
+
+ private:
+  void need(std::size_t n) const {
+    if (b_.size() - at_ < n)
+      throw BagError("message ends after " + std::to_string(b_.size()) + " bytes, " + std::to_string(n) +
+                     " more expected at byte " + std::to_string(at_));
+  }
+  const std::vector<std::uint8_t>& b_;
+  std::size_t at_ = 0;
+};
+
+void put_u32(std::vector<std::uint8_t>& out, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+}
+void put_time(std::vector<std::uint8_t>& out, TimeNs ns) {
+  const ros::Time t = to_ros(ns);
+  put_u32(out, t.sec);
+  put_u32(out, t.nsec);
+}
+
+}  // namespace
+}  // namespace motl::rosbag_io
+
+namespace ros {
+namespace message_traits {
+template <>
+struct MD5Sum<motl::rosbag_io::RawMessage> {
+  static const char* value(const motl::rosbag_io::RawMessage&) { return motl::rosbag_io::kVelodyneScanMd5; }
+};
+template <>
+struct DataType<motl::rosbag_io::RawMessage> {
+  static const char* value(const motl::rosbag_io::RawMessage&) { return motl::rosbag_io::kVelodyneScanType; }
+};
+template <>
+struct Definition<motl::rosbag_io::RawMessage> {
+  static const char* value(const motl::rosbag_io::RawMessage&) { return motl::rosbag_io::kVelodyneScanDefinition; }
+};
+}  // namespace message_traits
+namespace serialization {
+template <>
+struct Serializer<motl::rosbag_io::RawMessage> {
+  template <typename Stream>
+  inline static void write(Stream& stream, const motl::rosbag_io::RawMessage& m) {
+    std::memcpy(stream.advance(static_cast<std::uint32_t>(m.bytes.size())), m.bytes.data(), m.bytes.size());
+  }
+  inline static std::uint32_t serializedLength(const motl::rosbag_io::RawMessage& m) {
+    return static_cast<std::uint32_t>(m.bytes.size());
+  }
+};
+}  // namespace serialization
+}  // namespace ros
+
+namespace motl::rosbag_io {
+
+struct BagReader::Impl {
+  std::string path;
+  rosbag::Bag bag;
+};
+
+BagReader::BagReader(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  impl_->path = path;
+  try {
+    impl_->bag.open(path, rosbag::bagmode::Read);
+  } catch (const std::exception& e) {
+    // rosbag's own words say what is wrong (not a bag, unindexed, truncated).
+    throw BagError(path + ": cannot read as a ROS1 bag: " + e.what());
+  }
+}
+
+BagReader::~BagReader() = default;
+
+std::vector<TopicInfo> BagReader::topics() const {
+  std::vector<TopicInfo> out;
+  try {
+    rosbag::View view(impl_->bag);
+    for (const rosbag::ConnectionInfo* c : view.getConnections()) {
+      TopicInfo info{c->topic, c->datatype, c->md5sum, 0};
+      out.push_back(info);
+    }
+    for (TopicInfo& t : out) {
+      rosbag::View one(impl_->bag, rosbag::TopicQuery(t.topic));
+      t.messages = one.size();
+    }
+  } catch (const std::exception& e) {
+    throw BagError(impl_->path + ": " + e.what());
+  }
+  return out;
+}
+
+bool BagReader::has_topic(const std::string& topic) const {
+  for (const TopicInfo& t : topics())
+    if (t.topic == topic) return true;
+  return false;
+}
+
+namespace {
+
+// The connections of `topic`, all of type `type` (and md5 `md5` when given), or a BagError.
+void check_topic(const std::string& path, rosbag::Bag& bag, const std::string& topic, const std::string& type,
+                 const char* md5) {
+  rosbag::View view(bag, rosbag::TopicQuery(topic));
+  const auto connections = view.getConnections();
+  if (connections.empty()) {
+    std::string present;
+    rosbag::View all(bag);
+    for (const rosbag::ConnectionInfo* c : all.getConnections())
+      present += (present.empty() ? "" : ", ") + c->topic + " (" + c->datatype + ")";
+    throw BagError(path + ": no topic " + topic + " (the bag has " + (present.empty() ? "no topics" : present) + ")");
+  }
+  for (const rosbag::ConnectionInfo* c : connections) {
+    if (c->datatype != type)
+      throw BagError(path + ": topic " + topic + " is " + c->datatype + ", expected " + type);
+    if (md5 != nullptr && c->md5sum != md5)
+      throw BagError(path + ": topic " + topic + " is " + type + " with md5 sum " + c->md5sum + ", expected " + md5 +
+                     " (another version of the message)");
+  }
+}
+
+}  // namespace
+
+std::uint64_t BagReader::read_vlp16(const std::string& topic, const std::function<void(const Vlp16Packet&)>& sink) const {
+  std::uint64_t scans = 0;
+  try {
+    check_topic(impl_->path, impl_->bag, topic, kVelodyneScanType, kVelodyneScanMd5);
+    rosbag::View view(impl_->bag, rosbag::TopicQuery(topic));
+    std::vector<std::uint8_t> buffer;
+    Vlp16Packet packet;
+    for (const rosbag::MessageInstance& m : view) {
+      buffer.resize(m.size());
+      ros::serialization::OStream out(buffer.data(), static_cast<std::uint32_t>(buffer.size()));
+      m.write(out);
+      try {
+        Cursor c(buffer);
+        c.u32();   // header.seq
+        c.time();  // header.stamp
+        c.skip(c.u32());  // header.frame_id
+        const std::uint32_t count = c.u32();
+        if (static_cast<std::uint64_t>(count) * (8 + kVlp16PacketBytes) > c.left())
+          throw BagError("claims " + std::to_string(count) + " packets in " + std::to_string(c.left()) + " bytes");
+        for (std::uint32_t i = 0; i < count; ++i) {
+          packet.stamp_ns = c.time();
+          std::memcpy(packet.bytes.data(), c.take(kVlp16PacketBytes), kVlp16PacketBytes);
+          sink(packet);
+        }
+        if (c.left() != 0) throw BagError(std::to_string(c.left()) + " bytes after the last packet");
+      } catch (const BagError& e) {
+        throw BagError(impl_->path + ": topic " + topic + ", message " + std::to_string(scans) + " (bag time " +
+                       std::to_string(to_ns(m.getTime())) + " ns): " + e.what());
+      }
+      ++scans;
+    }
+  } catch (const BagError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw BagError(impl_->path + ": topic " + topic + ", after " + std::to_string(scans) + " messages: " + e.what());
+  }
+  return scans;
+}
+
+std::uint64_t BagReader::read_odometry(const std::string& topic, const std::function<void(const Odometry&)>& sink) const {
+  std::uint64_t n = 0;
+  try {
+    check_topic(impl_->path, impl_->bag, topic, kOdometryType, ros::message_traits::MD5Sum<nav_msgs::Odometry>::value());
+    rosbag::View view(impl_->bag, rosbag::TopicQuery(topic));
+    for (const rosbag::MessageInstance& m : view) {
+      const nav_msgs::Odometry::ConstPtr msg = m.instantiate<nav_msgs::Odometry>();
+      if (!msg) throw BagError("message " + std::to_string(n) + " is not a " + kOdometryType);
+      Odometry o;
+      o.stamp_ns = to_ns(msg->header.stamp);
+      o.x_m = msg->pose.pose.position.x;
+      o.y_m = msg->pose.pose.position.y;
+      const auto& q = msg->pose.pose.orientation;
+      o.yaw_rad = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+      o.has_velocity = true;  // nav_msgs/Odometry's twist is in the child (base) frame
+      o.forward_mps = msg->twist.twist.linear.x;
+      o.left_mps = msg->twist.twist.linear.y;
+      o.yaw_rate_radps = msg->twist.twist.angular.z;
+      sink(o);
+      ++n;
+    }
+  } catch (const BagError& e) {
+    throw BagError(std::string(e.what()).rfind(impl_->path, 0) == 0 ? e.what()
+                                                                   : impl_->path + ": topic " + topic + ": " + e.what());
+  } catch (const std::exception& e) {
+    throw BagError(impl_->path + ": topic " + topic + ", after " + std::to_string(n) + " messages: " + e.what());
+  }
+  return n;
+}
+
+struct BagWriter::Impl {
+  std::string path;
+  rosbag::Bag bag;
+  std::uint32_t scan_seq = 0, odometry_seq = 0;
+};
+
+BagWriter::BagWriter(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  impl_->path = path;
+  try {
+    impl_->bag.open(path, rosbag::bagmode::Write);
+  } catch (const std::exception& e) {
+    throw BagError(path + ": cannot create a bag: " + e.what());
+  }
+}
+
+BagWriter::~BagWriter() {
+  try {
+    close();
+  } catch (...) {
+  }
+}
+
+void BagWriter::write_vlp16_scan(const std::string& topic, const std::vector<Vlp16Packet>& packets,
+                                 const std::string& frame_id) {
+  if (packets.empty()) return;
+  RawMessage m;
+  m.bytes.reserve(24 + frame_id.size() + packets.size() * (8 + kVlp16PacketBytes));
+  put_u32(m.bytes, impl_->scan_seq++);
+  put_time(m.bytes, packets.back().stamp_ns);
+  put_u32(m.bytes, static_cast<std::uint32_t>(frame_id.size()));
+  m.bytes.insert(m.bytes.end(), frame_id.begin(), frame_id.end());
+  put_u32(m.bytes, static_cast<std::uint32_t>(packets.size()));
+  for (const Vlp16Packet& p : packets) {
+    put_time(m.bytes, p.stamp_ns);
+    m.bytes.insert(m.bytes.end(), p.bytes.begin(), p.bytes.end());
+  }
+  try {
+    impl_->bag.write(topic, to_ros(packets.back().stamp_ns), m);
+  } catch (const BagError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw BagError(impl_->path + ": writing " + topic + ": " + e.what());
+  }
+}
+
+void BagWriter::write_odometry(const std::string& topic, const Odometry& o, const std::string& frame_id,
+                               const std::string& child_frame_id) {
+  nav_msgs::Odometry msg;
+  msg.header.seq = impl_->odometry_seq++;
+  msg.header.stamp = to_ros(o.stamp_ns);
+  msg.header.frame_id = frame_id;
+  msg.child_frame_id = child_frame_id;
+  msg.pose.pose.position.x = o.x_m;
+  msg.pose.pose.position.y = o.y_m;
+  msg.pose.pose.orientation.z = std::sin(o.yaw_rad / 2.0);
+  msg.pose.pose.orientation.w = std::cos(o.yaw_rad / 2.0);
+  msg.twist.twist.linear.x = o.forward_mps;
+  msg.twist.twist.linear.y = o.left_mps;
+  msg.twist.twist.angular.z = o.yaw_rate_radps;
+  try {
+    impl_->bag.write(topic, msg.header.stamp, msg);
+  } catch (const std::exception& e) {
+    throw BagError(impl_->path + ": writing " + topic + ": " + e.what());
+  }
+}
+
+void BagWriter::close() {
+  try {
+    impl_->bag.close();
+  } catch (const std::exception& e) {
+    throw BagError(impl_->path + ": closing: " + e.what());
+  }
+}
+
+}  // namespace motl::rosbag_io

@@ -1,0 +1,223 @@
+// ROS1 bags as users meet them: a simulated recording exported as a bag that Debian's Python
+// rosbag reads (types, md5 sums from the definitions, every packet's stamp and bytes), imported
+// back into a recording that gives the same packets, the same odometry and byte-identical `motl
+// run --deterministic` models; a bag written by Python's rosbag imported; bad bags refused with
+// their path, topic and what was found.
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "motl/drivers/pcap_source.hpp"
+#include "process_util.hpp"
+
+namespace {
+
+using namespace motl::test;
+using nlohmann::json;
+
+// Debian's ROS1 Python packages import under the system interpreter.
+constexpr const char* kPython = "/usr/bin/python3";
+
+class RosbagTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = make_temp_dir("motl-rosbag");
+    ASSERT_FALSE(dir_.empty());
+    ASSERT_EQ(run({MOTL_TOOL_PATH, "sim", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/atrium.yaml",
+                   "--seed", "41", "--duration", "20", "--out", (dir_ / "rec").string(), "--quiet"},
+                  "sim"),
+              0)
+        << read_text(dir_ / "sim.err");
+  }
+  static void TearDownTestSuite() {
+    if (!failed_) fs::remove_all(dir_);
+    else std::fprintf(stderr, "kept %s for inspection\n", dir_.c_str());
+  }
+  void TearDown() override { failed_ = failed_ || HasFailure(); }
+
+  static int run(const std::vector<std::string>& args, const std::string& log) {
+    const pid_t pid = spawn(args, dir_ / (log + ".out"), dir_ / (log + ".err"));
+    const int status = wait_for(pid, std::chrono::seconds(300));
+    return status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  static std::string fixture() { return std::string(MOTL_SOURCE_DIR) + "/tests/integration/rosbag_fixture.py"; }
+  static json describe(const fs::path& bag, const std::string& log) {
+    EXPECT_EQ(run({kPython, fixture(), "describe", bag.string()}, log), 0) << read_text(dir_ / (log + ".err"));
+    return json::parse(read_text(dir_ / (log + ".out")), nullptr, false);
+  }
+
+  // The data packets of a pcap: (stamp in µs, payload).
+  static std::vector<std::pair<std::int64_t, std::string>> data_packets(const fs::path& pcap) {
+    std::vector<std::pair<std::int64_t, std::string>> out;
+    motl::PcapSource source(motl::PcapSourceOptions{pcap.string(), {2368}});
+    motl::Datagram d;
+    while (source.read(d, std::chrono::milliseconds(0)) == motl::ReadResult::kDatagram) {
+      if (d.size != 1206) continue;
+      out.emplace_back(d.host_stamp_ns / 1000, std::string(reinterpret_cast<const char*>(d.bytes.data()), d.size));
+    }
+    return out;
+  }
+
+  static fs::path dir_;
+  static bool failed_;
+};
+
+fs::path RosbagTest::dir_;
+bool RosbagTest::failed_ = false;
+
+TEST_F(RosbagTest, ARecordingAndItsBagGiveTheSamePacketsOdometryAndModels) {
+  const fs::path bag = dir_ / "rec.bag";
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "bag", "export", (dir_ / "rec").string(), "--out", bag.string()}, "export"), 0)
+      << read_text(dir_ / "export.err");
+  const auto original = data_packets(dir_ / "rec" / "vlp16.pcap");
+  ASSERT_GT(original.size(), 10000u);
+
+  // Debian's Python rosbag reads it: the types and md5 sums robots record, definitions that give
+  // those md5 sums, every packet with its stamp.
+  const json d = describe(bag, "describe");
+  ASSERT_FALSE(d.is_discarded());
+  const json& scans = d["topics"]["/velodyne_packets"];
+  EXPECT_EQ(scans["type"], "velodyne_msgs/VelodyneScan");
+  EXPECT_EQ(scans["md5"], "50804fc9533a0e579e6322c04ae70566");
+  EXPECT_TRUE(scans["definition_gives_md5"].get<bool>());
+  EXPECT_EQ(scans["messages"].get<std::size_t>(), (original.size() + 75) / 76);  // one scan per 76 packets
+  const json& odom = d["topics"]["/odom"];
+  EXPECT_EQ(odom["type"], "nav_msgs/Odometry");
+  EXPECT_EQ(odom["md5"], "cd5e73d190d741a2f92e81eda573aca7");
+  EXPECT_TRUE(odom["definition_gives_md5"].get<bool>());
+  ASSERT_EQ(d["packets"].size(), original.size());
+  for (std::size_t i = 0; i < original.size(); i += 997)
+    EXPECT_EQ(d["packets"][i][0].get<std::int64_t>(), original[i].first * 1000) << i;
+
+  // Back into a recording: the same data packets, stamp for stamp and byte for byte, the same
+  // odometry file.
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "bag", "import", bag.string(), "--out", (dir_ / "imported").string(), "--quiet"},
+                "import"),
+            0)
+      << read_text(dir_ / "import.err");
+  EXPECT_NE(read_text(dir_ / "import.out").find("1000 odometry messages from /odom"), std::string::npos)
+      << read_text(dir_ / "import.out");
+  const auto imported = data_packets(dir_ / "imported" / "vlp16.pcap");
+  ASSERT_EQ(imported.size(), original.size());
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < original.size(); ++i) differ += imported[i] != original[i];
+  EXPECT_EQ(differ, 0u);
+  EXPECT_EQ(read_text(dir_ / "imported" / "odom.csv"), read_text(dir_ / "rec" / "odom.csv"));
+
+  // The learning loop on the recording as a real capture has it (its packets and odometry, no
+  // simulator truth) and on the bag (motl run --bag): the same models, byte for byte.
+  fs::create_directories(dir_ / "capture");
+  fs::copy_file(dir_ / "rec" / "vlp16.pcap", dir_ / "capture" / "vlp16.pcap");
+  fs::copy_file(dir_ / "rec" / "odom.csv", dir_ / "capture" / "odom.csv");
+  for (const auto& [name, input] : std::vector<std::pair<std::string, std::vector<std::string>>>{
+           {"capture", {"--recording", (dir_ / "capture").string()}}, {"bag", {"--bag", bag.string()}}}) {
+    std::vector<std::string> args = {MOTL_TOOL_PATH, "run"};
+    args.insert(args.end(), input.begin(), input.end());
+    for (const char* a : {"--deterministic", "--quiet", "--set", "learner.batch_positives=50", "--set",
+                          "learner.batch_negatives=50", "--out"})
+      args.emplace_back(a);
+    args.push_back((dir_ / ("run-" + name)).string());
+    ASSERT_EQ(run(args, "run-" + name), 0) << read_text(dir_ / ("run-" + name + ".err"));
+  }
+  std::size_t compared = 0;
+  for (const auto& entry : fs::directory_iterator(dir_ / "run-capture")) {
+    const std::string file = entry.path().filename().string();
+    if (file == "timing.csv") continue;  // wall-clock training times
+    EXPECT_EQ(read_text(entry.path()), read_text(dir_ / "run-bag" / file)) << file;
+    compared += file.rfind("model-", 0) == 0;
+  }
+  EXPECT_GE(compared, 2u);  // at least two iterations learned
+  EXPECT_TRUE(fs::exists(dir_ / "run-bag" / "bag-recording" / "vlp16.pcap"));
+}
+
+TEST_F(RosbagTest, ABagWrittenByPythonsRosbagIsImported) {
+  const fs::path bag = dir_ / "python.bag";
+  ASSERT_EQ(run({kPython, fixture(), "write", bag.string()}, "write"), 0) << read_text(dir_ / "write.err");
+  const json d = describe(bag, "describe-python");
+  ASSERT_FALSE(d.is_discarded());
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "bag", "import", bag.string(), "--out", (dir_ / "from-python").string(), "--quiet"},
+                "import-python"),
+            0)
+      << read_text(dir_ / "import-python.err");
+  // Every packet: its stamp (µs in the pcap) and its bytes (the fixture's pattern).
+  const auto packets = data_packets(dir_ / "from-python" / "vlp16.pcap");
+  ASSERT_EQ(packets.size(), 12u);
+  for (std::size_t n = 0; n < packets.size(); ++n) {
+    EXPECT_EQ(packets[n].first * 1000, d["packets"][n][0].get<std::int64_t>()) << n;
+    bool pattern = true;
+    for (std::size_t k = 0; k < 1206; ++k)
+      pattern = pattern && static_cast<unsigned char>(packets[n].second[k]) == (n * 7 + k) % 256;
+    EXPECT_TRUE(pattern) << n;
+  }
+  // Odometry: stamps, positions, the yaw from the quaternion, the twist as robot-frame velocities.
+  std::ifstream csv(dir_ / "from-python" / "odom.csv");
+  std::string line;
+  std::getline(csv, line);  // header
+  for (int k = 0; k < 5; ++k) {
+    ASSERT_TRUE(std::getline(csv, line)) << k;
+    long long stamp = 0;
+    double x = 0, y = 0, yaw = 0, forward = 0, left = 0, yaw_rate = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lld,%lf,%lf,%lf,%lf,%lf,%lf", &stamp, &x, &y, &yaw, &forward, &left, &yaw_rate),
+              7)
+        << line;
+    EXPECT_EQ(stamp, 1'700'000'000'000'000'000LL + k * 20'000'000LL);
+    EXPECT_NEAR(x, 0.5 * k, 1e-6);
+    EXPECT_NEAR(y, -0.25 * k, 1e-6);
+    EXPECT_NEAR(yaw, 0.1 * k, 1e-6);
+    EXPECT_NEAR(forward, 0.3, 1e-6);
+    EXPECT_NEAR(yaw_rate, 0.05, 1e-6);
+  }
+}
+
+TEST_F(RosbagTest, BadBagsAreRefusedWithWhatIsWrong) {
+  // Not a bag at all.
+  const fs::path garbage = dir_ / "garbage.bag";
+  std::ofstream(garbage) << "#ROSBAG V2.0\nthis is not a bag\n";
+  EXPECT_EQ(run({MOTL_TOOL_PATH, "bag", "import", garbage.string(), "--out", (dir_ / "bad1").string()}, "bad1"), 1);
+  EXPECT_NE(read_text(dir_ / "bad1.err").find(garbage.string() + ": cannot read as a ROS1 bag"), std::string::npos)
+      << read_text(dir_ / "bad1.err");
+
+  // Truncated: the second half of an exported bag lost (its index with it).
+  const fs::path whole = dir_ / "whole.bag";
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "bag", "export", (dir_ / "rec").string(), "--out", whole.string()}, "export-whole"), 0);
+  const std::string bytes = read_text(whole);
+  const fs::path truncated = dir_ / "truncated.bag";
+  std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  EXPECT_EQ(run({MOTL_TOOL_PATH, "bag", "import", truncated.string(), "--out", (dir_ / "bad2").string()}, "bad2"), 1);
+  EXPECT_NE(read_text(dir_ / "bad2.err").find(truncated.string()), std::string::npos) << read_text(dir_ / "bad2.err");
+
+  // The VLP-16 topic holds another type.
+  const fs::path wrong = dir_ / "wrong-type.bag";
+  ASSERT_EQ(run({kPython, fixture(), "write-wrong-type", wrong.string()}, "write-wrong"), 0)
+      << read_text(dir_ / "write-wrong.err");
+  EXPECT_EQ(run({MOTL_TOOL_PATH, "bag", "import", wrong.string(), "--out", (dir_ / "bad3").string()}, "bad3"), 1);
+  EXPECT_NE(read_text(dir_ / "bad3.err")
+                .find("topic /velodyne_packets is std_msgs/String, expected velodyne_msgs/VelodyneScan"),
+            std::string::npos)
+      << read_text(dir_ / "bad3.err");
+
+  // A topic the bag does not have: the error lists what it has.
+  EXPECT_EQ(run({MOTL_TOOL_PATH, "bag", "import", whole.string(), "--out", (dir_ / "bad4").string(), "--vlp16-topic",
+                 "/points_raw"},
+                "bad4"),
+            1);
+  EXPECT_NE(read_text(dir_ / "bad4.err").find("no topic /points_raw (the bag has /odom (nav_msgs/Odometry)"),
+            std::string::npos)
+      << read_text(dir_ / "bad4.err");
+  // Nor an odometry topic named explicitly.
+  EXPECT_EQ(run({MOTL_TOOL_PATH, "bag", "import", whole.string(), "--out", (dir_ / "bad5").string(), "--odom-topic",
+                 "/base/odom"},
+                "bad5"),
+            1);
+  EXPECT_NE(read_text(dir_ / "bad5.err").find("no topic /base/odom"), std::string::npos) << read_text(dir_ / "bad5.err");
+  EXPECT_FALSE(fs::exists(dir_ / "bad5" / "vlp16.pcap"));  // checked before anything was written
+}
+
+}  // namespace

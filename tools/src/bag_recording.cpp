@@ -1,0 +1,60 @@
+#include "bag_recording.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "motl/drivers/pcap_source.hpp"
+#include "motl/drivers/vlp16_wire.hpp"
+#include "motl/sim/odometry_csv.hpp"
+#include "motl/sim/recording.hpp"
+
+namespace motl::tools {
+
+namespace fs = std::filesystem;
+
+BagImport import_bag(const std::string& bag, const std::string& dir, const BagTopics& topics, bool quiet) {
+  rosbag_io::BagReader reader(bag);
+  BagImport r;
+  r.with_odometry = reader.has_topic(topics.odometry);
+  // Both topics are checked before anything is written (read_* throws naming what the bag has).
+  if (!r.with_odometry && topics.odometry_required) reader.read_odometry(topics.odometry, [](const Odometry&) {});
+  if (!reader.has_topic(topics.vlp16)) reader.read_vlp16(topics.vlp16, [](const rosbag_io::Vlp16Packet&) {});
+  fs::create_directories(dir);
+  {
+    PcapWriter pcap((fs::path(dir) / "vlp16.pcap").string());
+    r.scans = reader.read_vlp16(topics.vlp16, [&](const rosbag_io::Vlp16Packet& p) {
+      pcap.write(p.stamp_ns, sim::kSensorIp, vlp16::kDefaultDataPort, sim::kHostIp, vlp16::kDefaultDataPort,
+                 p.bytes.data(), p.bytes.size());
+      if (++r.packets % 20000 == 0 && !quiet)
+        std::fprintf(stderr, "\r%s: %llu VLP-16 packets", bag.c_str(), static_cast<unsigned long long>(r.packets));
+    });
+    pcap.close();
+  }
+  const fs::path csv_path = fs::path(dir) / "odom.csv";
+  if (r.with_odometry) {
+    std::ofstream csv(csv_path, std::ios::binary | std::ios::trunc);
+    if (!csv) throw std::runtime_error(csv_path.string() + ": cannot create");
+    csv << sim::kOdometryCsvHeader;
+    r.odometry = reader.read_odometry(topics.odometry, [&](const Odometry& o) { csv << sim::odometry_csv_line(o); });
+    csv.close();
+    if (!csv) throw std::runtime_error(csv_path.string() + ": write failed");
+  } else {
+    std::error_code ec;
+    fs::remove(csv_path, ec);  // an earlier import's odometry is not this bag's
+  }
+  if (!quiet && r.packets >= 20000) std::fprintf(stderr, "\n");
+  return r;
+}
+
+std::string describe(const BagImport& r, const std::string& bag, const BagTopics& topics, const std::string& dir) {
+  char line[1024];
+  std::snprintf(line, sizeof line, "%s: %llu VLP-16 packets in %llu scans from %s, %llu odometry messages from %s -> %s",
+                bag.c_str(), static_cast<unsigned long long>(r.packets), static_cast<unsigned long long>(r.scans),
+                topics.vlp16.c_str(), static_cast<unsigned long long>(r.odometry),
+                r.with_odometry ? topics.odometry.c_str() : "(none)", dir.c_str());
+  return line;
+}
+
+}  // namespace motl::tools
