@@ -70,6 +70,7 @@ add_executable(motl
   src/bench_legs.cpp
   src/bench_upper_body.cpp
   src/bench_sensors.cpp
+  src/bench_bag.cpp
 )
 target_link_libraries(motl PRIVATE motl_tools_common motl_sim motl_sim_oni motl_drivers motl_daemon motl_rosbag)
 motl_use_openni2(motl)

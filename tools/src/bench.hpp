@@ -22,5 +22,6 @@ int bench_legs(const BenchOptions& options);
 int bench_upper_body(const BenchOptions& options);
 int bench_scip(const BenchOptions& options);
 int bench_tracker(const BenchOptions& options);
+int bench_bag(const BenchOptions& options);
 
 }  // namespace motl::tools

@@ -26,6 +26,7 @@ constexpr Stage kStages[] = {
     {"legs", bench_legs, "2D leg detector per Hokuyo scan (segments, features, forest, pairs): median, p99"},
     {"upper-body", bench_upper_body, "RGB-D upper-body detector per 640x480 Xtion frame (ROIs, templates, NMS): median, p99"},
     {"scip", bench_scip, "Hokuyo receive path (SCIP framing, sums, decoding, clock): scans/s on one core"},
+    {"bag", bench_bag, "VLP-16 from a ROS1 bag vs from a pcap, through the codec: messages/s, revolutions/s"},
     {"tracker", bench_tracker, "tracker with both LiDARs at full rate (3D 10 Hz, legs 40 Hz): median, p99"},
 };
 
