@@ -80,7 +80,7 @@ def write(path):
             bag.write("/velodyne_packets", scan, scan.header.stamp)
         for k in range(5):
             o = Odometry()
-            o.header.stamp = genpy.Time(nsecs=t0 + k * 20_000_000)
+            o.header.stamp = genpy.Time(nsecs=t0 + k * 2_000_000)  # within the packets' 15 ms
             o.header.frame_id = "odom"
             o.child_frame_id = "base_link"
             o.pose.pose.position.x = 0.5 * k

@@ -4,6 +4,12 @@
 // run --deterministic` models; a bag written by Python's rosbag imported; bad bags refused with
 // their path, topic and what was found.
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/time.h>
+#include <unistd.h>
+
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
@@ -167,13 +173,59 @@ TEST_F(RosbagTest, ABagWrittenByPythonsRosbagIsImported) {
     ASSERT_EQ(std::sscanf(line.c_str(), "%lld,%lf,%lf,%lf,%lf,%lf,%lf", &stamp, &x, &y, &yaw, &forward, &left, &yaw_rate),
               7)
         << line;
-    EXPECT_EQ(stamp, 1'700'000'000'000'000'000LL + k * 20'000'000LL);
+    EXPECT_EQ(stamp, 1'700'000'000'000'000'000LL + k * 2'000'000LL);
     EXPECT_NEAR(x, 0.5 * k, 1e-6);
     EXPECT_NEAR(y, -0.25 * k, 1e-6);
     EXPECT_NEAR(yaw, 0.1 * k, 1e-6);
     EXPECT_NEAR(forward, 0.3, 1e-6);
     EXPECT_NEAR(yaw_rate, 0.05, 1e-6);
   }
+}
+
+// A UDP socket on an ephemeral loopback port.
+struct Receiver {
+  int fd = -1;
+  std::uint16_t port = 0;
+  Receiver() {
+    fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+    socklen_t len = sizeof a;
+    ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+    port = ntohs(a.sin_port);
+    timeval tv{0, 200 * 1000};
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  }
+  ~Receiver() { ::close(fd); }
+  std::vector<std::string> drain() {
+    std::vector<std::string> out;
+    char buffer[2048];
+    for (ssize_t n; (n = ::recv(fd, buffer, sizeof buffer, 0)) > 0;) out.emplace_back(buffer, static_cast<std::size_t>(n));
+    return out;
+  }
+};
+
+// `motl replay --bag`: the bag's packets as live UDP, its odometry as MOTL's odometry datagrams.
+TEST_F(RosbagTest, ABagIsReplayedAsLiveUdp) {
+  const fs::path bag = dir_ / "replay.bag";
+  ASSERT_EQ(run({kPython, fixture(), "write", bag.string()}, "write-replay"), 0) << read_text(dir_ / "write-replay.err");
+  Receiver data, odometry;
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "replay", "--bag", bag.string(), "--to", "127.0.0.1:" + std::to_string(data.port),
+                 "--odom-port", std::to_string(odometry.port), "--quiet"},
+                "replay-bag"),
+            0)
+      << read_text(dir_ / "replay-bag.err");
+  const std::vector<std::string> packets = data.drain();
+  ASSERT_EQ(packets.size(), 12u) << read_text(dir_ / "replay-bag.out");
+  for (std::size_t n = 0; n < packets.size(); ++n) {
+    ASSERT_EQ(packets[n].size(), 1206u);
+    EXPECT_EQ(static_cast<unsigned char>(packets[n][100]), (n * 7 + 100) % 256) << n;
+  }
+  EXPECT_EQ(odometry.drain().size(), 5u);
+  EXPECT_NE(read_text(dir_ / "replay-bag.out").find("sent 12 datagrams"), std::string::npos)
+      << read_text(dir_ / "replay-bag.out");
 }
 
 TEST_F(RosbagTest, BadBagsAreRefusedWithWhatIsWrong) {

@@ -7,6 +7,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
+
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -15,6 +17,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -24,6 +27,7 @@
 #include <thread>
 #include <vector>
 
+#include "bag_recording.hpp"
 #include "commands.hpp"
 #include "motl/drivers/odometry_codec.hpp"
 #include "motl/drivers/scip_codec.hpp"
@@ -39,43 +43,13 @@
 namespace motl::tools {
 namespace {
 
-constexpr const char* kUsage =
-    "usage: motl replay FILE.pcap|DIR --to HOST:PORT [--speed X] [--max-gap SECONDS] [--position-port PORT]\n"
-    "                   [--odom-port PORT] [--hokuyo tcp:HOST:PORT|pty:PATH] [--xtion-socket PATH]\n"
-    "\n"
-    "Sends the UDP datagrams of a pcap (DIR means DIR/vlp16.pcap, a `motl sim` recording) to HOST,\n"
-    "at the recorded pace: record times relative to the first record, divided by X, on a monotonic\n"
-    "clock. Datagrams recorded to the data port 2368 go to PORT, those to the position port 8308\n"
-    "to --position-port, any other port P to PORT + (P - 2368), keeping its offset.\n"
-    "\n"
-    "options:\n"
-    "  --to HOST:PORT        destination host (name or IPv4 address) and data port (required)\n"
-    "  --speed X             pace factor: 1 = real time (default), 10 = ten times faster,\n"
-    "                        0 = as fast as possible\n"
-    "  --max-gap SECONDS     longest jump of the recording's clock between two records that is\n"
-    "                        waited for (default 5); a longer one, forward or back (a bad\n"
-    "                        timestamp, a clock step), is skipped with a warning on stderr: the\n"
-    "                        record after it goes out at once and the pace resumes from there\n"
-    "  --position-port PORT  destination of position packets (default PORT + 5940, which is\n"
-    "                        8308 when PORT is 2368)\n"
-    "  --odom-port PORT      also send DIR/odom.csv as odometry datagrams (README \"Odometry\n"
-    "                        input\") to this port, interleaved by time and stamped on the\n"
-    "                        recorded timeline moved to the replay's start (README \"Time\")\n"
-    "  --hokuyo ADDRESS      also serve DIR/hokuyo.scip as a live UTM-30LX over SCIP 2.0, a\n"
-    "                        sweep every 25 ms / X: tcp:HOST:PORT (as a UTM-30LX-EW) or pty:PATH\n"
-    "                        (a pseudo-terminal linked at PATH, as /dev/ttyACM0); the client's\n"
-    "                        handshake is answered as the sensor would, scans carry their\n"
-    "                        recorded timestamps\n"
-    "  --xtion-socket PATH   also serve DIR/xtion.oni as a live Xtion PRO LIVE to MOTL's OpenNI2\n"
-    "                        driver plugin on this socket (OpenNI2 lists it as\n"
-    "                        motl-sim://xtionPATH; motld: xtion.uri), each frame at its recorded\n"
-    "                        receive time / X, with its recorded camera timestamp\n"
-    "  --xtion-fault F=N     unplug=N: after N frames the camera is gone for 2 s;\n"
-    "                        malformed=N: every Nth frame one the driver must refuse\n"
-    "  --quiet               no progress lines on stderr\n"
-    "  -h, --help            print this help\n"
-    "\n"
-    "Prints the number of datagrams sent on stdout; progress on stderr every 2 s.\n";
+constexpr const char* kDescription =
+    "Sends the UDP datagrams of a pcap (DIR means DIR/vlp16.pcap, a `motl sim` recording; --bag a ROS1\n"
+    "bag's VLP-16 packets and odometry, imported into a temporary recording first) to HOST, at the\n"
+    "recorded pace: record times relative to the first record, divided by X, on a monotonic clock.\n"
+    "Datagrams recorded to the data port 2368 go to PORT, those to the position port 8308 to\n"
+    "--position-port, any other port P to PORT + (P - 2368), keeping its offset. Prints the number of\n"
+    "datagrams sent on stdout; progress on stderr every 2 s.";
 
 constexpr int kPositionPortOffset = vlp16::kDefaultPositionPort - vlp16::kDefaultDataPort;  // 5940
 constexpr auto kProgressInterval = std::chrono::seconds(2);
@@ -83,6 +57,7 @@ constexpr double kDefaultMaxGapS = 5.0;
 
 struct ReplayArgs {
   std::string input;
+  std::string bag;  // a ROS1 bag instead of input
   std::string host;
   int data_port = 0;
   int position_port = -1;  // -1: data_port + kPositionPortOffset
@@ -95,85 +70,104 @@ struct ReplayArgs {
   bool quiet = false;
 };
 
-int parse_port(const std::string& text, const char* what) {
-  char* end = nullptr;
-  const long v = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || v < 1 || v > 65535)
-    throw std::invalid_argument(std::string(what) + " must be a port in [1, 65535], got '" + text + "'");
-  return static_cast<int>(v);
-}
-
-ReplayArgs parse(int argc, char** argv, bool& help) {
-  ReplayArgs a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::invalid_argument(arg + " needs a value");
-      return argv[++i];
-    };
-    if (arg == "-h" || arg == "--help") {
-      help = true;
-      return a;
-    } else if (arg == "--to") {
-      const std::string to = value();
-      const std::size_t colon = to.rfind(':');
-      if (colon == std::string::npos || colon == 0)
-        throw std::invalid_argument("--to expects HOST:PORT, e.g. 127.0.0.1:2368, got '" + to + "'");
-      a.host = to.substr(0, colon);
-      a.data_port = parse_port(to.substr(colon + 1), "the --to port");
-    } else if (arg == "--speed") {
-      const std::string text = value();
-      char* end = nullptr;
-      a.speed = std::strtod(text.c_str(), &end);
-      if (text.empty() || *end != '\0' || !std::isfinite(a.speed) || a.speed < 0.0)
-        throw std::invalid_argument("--speed must be a number >= 0, got '" + text + "'");
-    } else if (arg == "--max-gap") {
-      const std::string text = value();
-      char* end = nullptr;
-      a.max_gap_s = std::strtod(text.c_str(), &end);
-      if (text.empty() || *end != '\0' || !std::isfinite(a.max_gap_s) || a.max_gap_s <= 0.0)
-        throw std::invalid_argument("--max-gap must be a number of seconds > 0, got '" + text + "'");
-    } else if (arg == "--position-port") {
-      a.position_port = parse_port(value(), "--position-port");
-    } else if (arg == "--odom-port") {
-      a.odom_port = parse_port(value(), "--odom-port");
-    } else if (arg == "--xtion-socket") {
-      a.xtion_socket = value();
-    } else if (arg == "--xtion-fault") {
-      const std::string f = value();
-      const std::size_t eq = f.find('=');
-      const std::string name = f.substr(0, eq);
+// Parses the command line; returns the exit code when the program should end at once (help: 0,
+// a bad argument: 2, with the message on stderr).
+std::optional<int> parse(int argc, char** argv, ReplayArgs& a) {
+  CLI::App app(kDescription, "motl replay");
+  std::string to, xtion_fault;
+  int position_port = 0;
+  CLI::Option* input = app.add_option("input", a.input, "FILE.pcap or a recording directory");
+  CLI::Option* bag = app.add_option("--bag", a.bag, "a ROS1 bag (velodyne_msgs/VelodyneScan on /velodyne_packets, "
+                                                     "nav_msgs/Odometry on /odom) instead of FILE.pcap|DIR")
+                         ->check(CLI::ExistingFile)
+                         ->excludes(input);
+  app.add_option("--to", to, "destination host (name or IPv4 address) and data port, e.g. 127.0.0.1:2368")
+      ->type_name("HOST:PORT")
+      ->required();
+  app.add_option("--speed", a.speed, "pace factor: 1 = real time (default), 10 = ten times faster, 0 = as fast as possible")
+      ->type_name("X")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--max-gap", a.max_gap_s,
+                 "longest jump of the recording's clock between two records that is waited for (default 5); a "
+                 "longer one, forward or back (a bad timestamp, a clock step), is skipped with a warning on "
+                 "stderr: the record after it goes out at once and the pace resumes from there")
+      ->type_name("SECONDS");
+  CLI::Option* position = app.add_option("--position-port", position_port,
+                                         "destination of position packets (default PORT + 5940, which is 8308 when "
+                                         "PORT is 2368)")
+                              ->type_name("PORT")
+                              ->check(CLI::Range(1, 65535));
+  app.add_option("--odom-port", a.odom_port,
+                 "also send DIR/odom.csv as odometry datagrams (README \"Odometry input\") to this port, "
+                 "interleaved by time and stamped on the recorded timeline moved to the replay's start "
+                 "(README \"Time\")")
+      ->type_name("PORT")
+      ->check(CLI::Range(1, 65535));
+  app.add_option("--hokuyo", a.hokuyo,
+                 "also serve DIR/hokuyo.scip as a live UTM-30LX over SCIP 2.0, a sweep every 25 ms / X: "
+                 "tcp:HOST:PORT (as a UTM-30LX-EW) or pty:PATH (a pseudo-terminal linked at PATH, as "
+                 "/dev/ttyACM0); the client's handshake is answered as the sensor would, scans carry their "
+                 "recorded timestamps")
+      ->type_name("ADDRESS");
+  app.add_option("--xtion-socket", a.xtion_socket,
+                 "also serve DIR/xtion.oni as a live Xtion PRO LIVE to MOTL's OpenNI2 driver plugin on this "
+                 "socket (OpenNI2 lists it as motl-sim://xtionPATH; motld: xtion.uri), each frame at its "
+                 "recorded receive time / X, with its recorded camera timestamp")
+      ->type_name("PATH");
+  app.add_option("--xtion-fault", xtion_fault,
+                 "unplug=N: after N frames the camera is gone for 2 s; malformed=N: every Nth frame one the "
+                 "driver must refuse")
+      ->type_name("F=N");
+  app.add_flag("--quiet", a.quiet, "no progress lines on stderr");
+  try {
+    app.parse(argc, argv);
+    if (a.input.empty() && a.bag.empty()) throw std::invalid_argument("no recording given (FILE.pcap|DIR or --bag)");
+    const std::size_t colon = to.rfind(':');
+    if (colon == std::string::npos || colon == 0)
+      throw std::invalid_argument("--to expects HOST:PORT, e.g. 127.0.0.1:2368, got '" + to + "'");
+    a.host = to.substr(0, colon);
+    const std::string port = to.substr(colon + 1);
+    char* end = nullptr;
+    const long v = std::strtol(port.c_str(), &end, 10);
+    if (port.empty() || *end != '\0' || v < 1 || v > 65535)
+      throw std::invalid_argument("the --to port must be a port in [1, 65535], got '" + port + "'");
+    a.data_port = static_cast<int>(v);
+    if (!std::isfinite(a.speed)) throw std::invalid_argument("--speed must be a number >= 0");
+    if (!std::isfinite(a.max_gap_s) || a.max_gap_s <= 0.0)
+      throw std::invalid_argument("--max-gap must be a number of seconds > 0");
+    if (!xtion_fault.empty()) {
+      const std::size_t eq = xtion_fault.find('=');
+      const std::string name = xtion_fault.substr(0, eq);
       if (eq == std::string::npos || (name != "unplug" && name != "malformed"))
-        throw std::invalid_argument("--xtion-fault expects unplug=N or malformed=N, got '" + f + "'");
-      const unsigned long long n = std::stoull(f.substr(eq + 1));
+        throw std::invalid_argument("--xtion-fault expects unplug=N or malformed=N, got '" + xtion_fault + "'");
+      const unsigned long long n = std::stoull(xtion_fault.substr(eq + 1));
       if (n == 0) throw std::invalid_argument("--xtion-fault " + name + ": N must be at least 1");
       (name == "unplug" ? a.xtion_unplug_after : a.xtion_malformed_every) = n;
-    } else if (arg == "--hokuyo") {
-      a.hokuyo = value();
-      if (a.hokuyo.rfind("tcp:", 0) != 0 && a.hokuyo.rfind("pty:", 0) != 0)
-        throw std::invalid_argument("--hokuyo expects tcp:HOST:PORT or pty:PATH, got '" + a.hokuyo + "'");
-    } else if (arg == "--quiet") {
-      a.quiet = true;
-    } else if (!arg.empty() && arg[0] == '-') {
-      throw std::invalid_argument("unknown option '" + arg + "'");
-    } else if (a.input.empty()) {
-      a.input = arg;
-    } else {
-      throw std::invalid_argument("more than one recording given: '" + a.input + "' and '" + arg + "'");
     }
+    if (!a.hokuyo.empty() && a.hokuyo.rfind("tcp:", 0) != 0 && a.hokuyo.rfind("pty:", 0) != 0)
+      throw std::invalid_argument("--hokuyo expects tcp:HOST:PORT or pty:PATH, got '" + a.hokuyo + "'");
+    if (!a.xtion_socket.empty() && a.speed == 0.0)
+      throw std::invalid_argument("--xtion-socket needs a pace: a camera cannot run as fast as possible (--speed > 0)");
+    if (!a.hokuyo.empty() && a.speed == 0.0)
+      throw std::invalid_argument("--hokuyo needs a pace: a sensor cannot sweep as fast as possible (--speed > 0)");
+    if (position->count() > 0) {
+      a.position_port = position_port;
+    } else {
+      a.position_port = a.data_port + kPositionPortOffset;
+      if (a.position_port > 65535)
+        throw std::invalid_argument("PORT + 5940 is not a port; give --position-port explicitly");
+    }
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "motl replay: %s\nRun with --help for more information.\n", e.what());
+    return 2;
   }
-  if (a.input.empty()) throw std::invalid_argument("no recording given");
-  if (!a.xtion_socket.empty() && a.speed == 0.0)
-    throw std::invalid_argument("--xtion-socket needs a pace: a camera cannot run as fast as possible (--speed > 0)");
-  if (!a.hokuyo.empty() && a.speed == 0.0)
-    throw std::invalid_argument("--hokuyo needs a pace: a sensor cannot sweep as fast as possible (--speed > 0)");
-  if (a.host.empty()) throw std::invalid_argument("--to HOST:PORT is required");
-  if (a.position_port < 0) {
-    a.position_port = a.data_port + kPositionPortOffset;
-    if (a.position_port > 65535)
-      throw std::invalid_argument("PORT + 5940 is not a port; give --position-port explicitly");
-  }
-  return a;
+  (void)bag;
+  return std::nullopt;
 }
 
 std::string recording_file(const std::string& input) {
@@ -259,17 +253,24 @@ class RecordedScanSource final : public sim::ScanSource {
 }  // namespace
 
 int cmd_replay(int argc, char** argv) {
-  bool help = false;
   ReplayArgs args;
-  try {
-    args = parse(argc, argv, help);
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "motl replay: %s\n\n%s", e.what(), kUsage);
-    return 2;
-  }
-  if (help) {
-    std::fputs(kUsage, stdout);
-    return 0;
+  if (const std::optional<int> exit_code = parse(argc, argv, args)) return *exit_code;
+  // A bag: its packets and odometry as a recording in a temporary directory, removed at the end.
+  struct TemporaryDir {
+    std::string path;
+    ~TemporaryDir() {
+      std::error_code ec;
+      if (!path.empty()) std::filesystem::remove_all(path, ec);
+    }
+  } imported;
+  if (!args.bag.empty()) {
+    std::string pattern = (std::filesystem::temp_directory_path() / "motl-replay-bag-XXXXXX").string();
+    if (::mkdtemp(pattern.data()) == nullptr) throw std::runtime_error(std::string("mkdtemp: ") + std::strerror(errno));
+    imported.path = pattern;
+    const BagTopics topics;
+    const BagImport r = import_bag(args.bag, imported.path, topics, args.quiet);
+    if (!args.quiet) std::fprintf(stderr, "motl replay: %s\n", describe(r, args.bag, topics, imported.path).c_str());
+    args.input = imported.path;
   }
 
   PcapSourceOptions source_options;
