@@ -6,8 +6,10 @@ reference implementation): MOTL's C++ never touches this.
                                         each connection's definition gives its md5 sum (genpy);
                                         every VelodyneScan packet's stamp and a digest of its bytes;
                                         every odometry pose
-  rosbag_fixture.py write BAG           a bag written here: 3 VelodyneScans of synthetic packets
-                                        and 5 nav_msgs/Odometry, on the paper's topics
+  rosbag_fixture.py write BAG [none|bz2|lz4]
+                                        a bag written here: 3 VelodyneScans of synthetic packets
+                                        and 5 nav_msgs/Odometry, on the paper's topics, its chunks
+                                        compressed as ROS writes them
   rosbag_fixture.py write-wrong-type BAG  /velodyne_packets as std_msgs/String
 """
 import hashlib
@@ -61,11 +63,11 @@ def describe(path):
     print(json.dumps(out))
 
 
-def write(path):
+def write(path, compression="none"):
     Scan = velodyne_scan_class()
     Packet = genpy.dynamic.generate_dynamic("velodyne_msgs/VelodyneScan", VELODYNE_SCAN)["velodyne_msgs/VelodynePacket"]
     t0 = 1_700_000_000_000_000_000
-    with rosbag.Bag(path, "w") as bag:
+    with rosbag.Bag(path, "w", compression=compression) as bag:
         for s in range(3):
             scan = Scan()
             scan.header.seq = s
@@ -99,4 +101,4 @@ def write_wrong_type(path):
 
 
 if __name__ == "__main__":
-    {"describe": describe, "write": write, "write-wrong-type": write_wrong_type}[sys.argv[1]](sys.argv[2])
+    {"describe": describe, "write": write, "write-wrong-type": write_wrong_type}[sys.argv[1]](*sys.argv[2:])

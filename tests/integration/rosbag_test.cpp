@@ -143,17 +143,20 @@ TEST_F(RosbagTest, ARecordingAndItsBagGiveTheSamePacketsOdometryAndModels) {
   EXPECT_TRUE(fs::exists(dir_ / "run-bag" / "bag-recording" / "vlp16.pcap"));
 }
 
-TEST_F(RosbagTest, ABagWrittenByPythonsRosbagIsImported) {
-  const fs::path bag = dir_ / "python.bag";
-  ASSERT_EQ(run({kPython, fixture(), "write", bag.string()}, "write"), 0) << read_text(dir_ / "write.err");
-  const json d = describe(bag, "describe-python");
+// Uncompressed and with the chunk compressions ROS writes (bz2, lz4).
+class RosbagCompressionTest : public RosbagTest, public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(RosbagCompressionTest, ABagWrittenByPythonsRosbagIsImported) {
+  const std::string c = GetParam();
+  const fs::path bag = dir_ / ("python-" + c + ".bag");
+  ASSERT_EQ(run({kPython, fixture(), "write", bag.string(), c}, "write-" + c), 0) << read_text(dir_ / ("write-" + c + ".err"));
+  const json d = describe(bag, "describe-python-" + c);
   ASSERT_FALSE(d.is_discarded());
-  ASSERT_EQ(run({MOTL_TOOL_PATH, "bag", "import", bag.string(), "--out", (dir_ / "from-python").string(), "--quiet"},
-                "import-python"),
-            0)
-      << read_text(dir_ / "import-python.err");
+  const fs::path out = dir_ / ("from-python-" + c);
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "bag", "import", bag.string(), "--out", out.string(), "--quiet"}, "import-" + c), 0)
+      << read_text(dir_ / ("import-" + c + ".err"));
   // Every packet: its stamp (µs in the pcap) and its bytes (the fixture's pattern).
-  const auto packets = data_packets(dir_ / "from-python" / "vlp16.pcap");
+  const auto packets = data_packets(out / "vlp16.pcap");
   ASSERT_EQ(packets.size(), 12u);
   for (std::size_t n = 0; n < packets.size(); ++n) {
     EXPECT_EQ(packets[n].first * 1000, d["packets"][n][0].get<std::int64_t>()) << n;
@@ -163,7 +166,7 @@ TEST_F(RosbagTest, ABagWrittenByPythonsRosbagIsImported) {
     EXPECT_TRUE(pattern) << n;
   }
   // Odometry: stamps, positions, the yaw from the quaternion, the twist as robot-frame velocities.
-  std::ifstream csv(dir_ / "from-python" / "odom.csv");
+  std::ifstream csv(out / "odom.csv");
   std::string line;
   std::getline(csv, line);  // header
   for (int k = 0; k < 5; ++k) {
@@ -181,6 +184,8 @@ TEST_F(RosbagTest, ABagWrittenByPythonsRosbagIsImported) {
     EXPECT_NEAR(yaw_rate, 0.05, 1e-6);
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Chunks, RosbagCompressionTest, ::testing::Values("none", "bz2", "lz4"));
 
 // A UDP socket on an ephemeral loopback port.
 struct Receiver {
