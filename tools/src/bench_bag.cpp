@@ -28,44 +28,44 @@ struct Read {
   std::uint64_t packets = 0, revolutions = 0, points = 0;
 };
 
-Read read_bag(const std::string& path) {
-  Read r;
-  const auto start = BenchClock::now();
-  rosbag_io::BagReader reader(path);
+// The codec and the counts, whatever the packets come from.
+struct Decoder {
   vlp16::Stream stream;
   std::vector<Revolution> done;
-  Datagram d;
-  d.size = static_cast<std::uint16_t>(rosbag_io::kVlp16PacketBytes);
-  d.dst_port = vlp16::kDefaultDataPort;
-  reader.read_vlp16(rosbag_io::kDefaultVlp16Topic, [&](const rosbag_io::Vlp16Packet& p) {
-    std::copy(p.bytes.begin(), p.bytes.end(), d.bytes.begin());
-    d.host_stamp_ns = p.stamp_ns;
-    stream.add(d, done);
-    ++r.packets;
-    for (const Revolution& rev : done) r.points += rev.points.size();
-    r.revolutions += done.size();
-    done.clear();
-  });
-  r.seconds = ms_since(start) / 1e3;
-  return r;
-}
-
-Read read_pcap(const std::string& path) {
   Read r;
-  const auto start = BenchClock::now();
-  PcapSource source(PcapSourceOptions{path, {vlp16::kDefaultDataPort}});
-  vlp16::Stream stream;
-  std::vector<Revolution> done;
-  Datagram d;
-  while (source.read(d, std::chrono::milliseconds(0)) == ReadResult::kDatagram) {
+  void add(const Datagram& d) {
     stream.add(d, done);
     ++r.packets;
     for (const Revolution& rev : done) r.points += rev.points.size();
     r.revolutions += done.size();
     done.clear();
   }
-  r.seconds = ms_since(start) / 1e3;
-  return r;
+};
+
+Read read_bag(const std::string& path) {
+  const auto start = BenchClock::now();
+  rosbag_io::BagReader reader(path);
+  Decoder decoder;
+  Datagram d;
+  d.size = static_cast<std::uint16_t>(rosbag_io::kVlp16PacketBytes);
+  d.dst_port = vlp16::kDefaultDataPort;
+  reader.read_vlp16(rosbag_io::kDefaultVlp16Topic, [&](const rosbag_io::Vlp16Packet& p) {
+    std::copy(p.bytes.begin(), p.bytes.end(), d.bytes.begin());
+    d.host_stamp_ns = p.stamp_ns;
+    decoder.add(d);
+  });
+  decoder.r.seconds = ms_since(start) / 1e3;
+  return decoder.r;
+}
+
+Read read_pcap(const std::string& path) {
+  const auto start = BenchClock::now();
+  PcapSource source(PcapSourceOptions{path, {vlp16::kDefaultDataPort}});
+  Decoder decoder;
+  Datagram d;
+  while (source.read(d, std::chrono::milliseconds(0)) == ReadResult::kDatagram) decoder.add(d);
+  decoder.r.seconds = ms_since(start) / 1e3;
+  return decoder.r;
 }
 
 }  // namespace
