@@ -22,6 +22,7 @@ endfunction()
 # Unit tests, one executable per module area.
 # (entries are added below as modules land)
 motl_test(NAME clock_sync_test LABELS unit SOURCES unit/clock_sync_test.cpp LIBS motl_core)
+motl_test(NAME laser_scan_codec_test LABELS unit SOURCES unit/laser_scan_codec_test.cpp LIBS motl_core)
 motl_test(NAME vlp16_codec_test LABELS unit SOURCES unit/vlp16_codec_test.cpp LIBS motl_drivers)
 motl_test(NAME scip_codec_test LABELS unit SOURCES unit/scip_codec_test.cpp LIBS motl_drivers)
 motl_test(NAME scip_encoder_test LABELS unit SOURCES unit/scip_encoder_test.cpp LIBS motl_drivers)

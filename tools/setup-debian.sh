@@ -6,7 +6,7 @@ PACKAGES="build-essential cmake pkg-config ccache
   libeigen3-dev libboost-dev libpcap-dev libyaml-cpp-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev libpcl-dev libsvm-dev libcairo2-dev libcli11-dev libopenni2-dev
   librosbag-storage-dev librcpputils-dev librcutils-dev libament-index-cpp-dev libroscpp-core-dev
-  libnav-msgs-dev libboost-filesystem-dev python3-rosbag python3-roslz4 python3-genpy python3-nav-msgs
+  libnav-msgs-dev libboost-filesystem-dev python3-rosbag python3-roslz4 python3-genpy python3-nav-msgs python3-sensor-msgs
   python3-geometry-msgs
   dpkg-dev systemd python3-prometheus-client
   clang libclang-rt-14-dev"

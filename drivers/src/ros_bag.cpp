@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
@@ -46,9 +47,32 @@ constexpr const char* kVelodyneScanDefinition =
     "time stamp              # packet timestamp\n"
     "uint8[1206] data        # packet contents\n";
 
+// sensor_msgs/LaserScan (md5 kLaserScanMd5), written raw like VelodyneScan: Debian's
+// libsensor-msgs-dev would do, one fewer package does too.
+constexpr const char* kLaserScanDefinition =
+    "Header header\n"
+    "float32 angle_min\n"
+    "float32 angle_max\n"
+    "float32 angle_increment\n"
+    "float32 time_increment\n"
+    "float32 scan_time\n"
+    "float32 range_min\n"
+    "float32 range_max\n"
+    "float32[] ranges\n"
+    "float32[] intensities\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: std_msgs/Header\n"
+    "uint32 seq\n"
+    "time stamp\n"
+    "string frame_id\n";
+
 // A serialized message of a type this build has no C++ class for.
 struct RawMessage {
   std::vector<std::uint8_t> bytes;
+  const char* type = kVelodyneScanType;
+  const char* md5 = kVelodyneScanMd5;
+  const char* definition = kVelodyneScanDefinition;
 };
 
 TimeNs to_ns(const ros::Time& t) { return static_cast<TimeNs>(t.sec) * kNsPerS + static_cast<TimeNs>(t.nsec); }
@@ -70,6 +94,12 @@ class Cursor {
     const std::uint32_t v = static_cast<std::uint32_t>(b_[at_]) | static_cast<std::uint32_t>(b_[at_ + 1]) << 8 |
                             static_cast<std::uint32_t>(b_[at_ + 2]) << 16 | static_cast<std::uint32_t>(b_[at_ + 3]) << 24;
     at_ += 4;
+    return v;
+  }
+  float f32() {
+    const std::uint32_t bits = u32();
+    float v;
+    std::memcpy(&v, &bits, sizeof v);
     return v;
   }
   TimeNs time() {
@@ -103,6 +133,11 @@ class Cursor {
 void put_u32(std::vector<std::uint8_t>& out, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
 }
+void put_f32(std::vector<std::uint8_t>& out, float v) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  put_u32(out, bits);
+}
 void put_time(std::vector<std::uint8_t>& out, TimeNs ns) {
   const ros::Time t = to_ros(ns);
   put_u32(out, t.sec);
@@ -116,15 +151,15 @@ namespace ros {
 namespace message_traits {
 template <>
 struct MD5Sum<motl::rosbag_io::RawMessage> {
-  static const char* value(const motl::rosbag_io::RawMessage&) { return motl::rosbag_io::kVelodyneScanMd5; }
+  static const char* value(const motl::rosbag_io::RawMessage& m) { return m.md5; }
 };
 template <>
 struct DataType<motl::rosbag_io::RawMessage> {
-  static const char* value(const motl::rosbag_io::RawMessage&) { return motl::rosbag_io::kVelodyneScanType; }
+  static const char* value(const motl::rosbag_io::RawMessage& m) { return m.type; }
 };
 template <>
 struct Definition<motl::rosbag_io::RawMessage> {
-  static const char* value(const motl::rosbag_io::RawMessage&) { return motl::rosbag_io::kVelodyneScanDefinition; }
+  static const char* value(const motl::rosbag_io::RawMessage& m) { return m.definition; }
 };
 }  // namespace message_traits
 namespace serialization {
@@ -207,6 +242,13 @@ void check_topic(const std::string& path, rosbag::Bag& bag, const std::string& t
   }
 }
 
+// The message's serialized bytes, as they are in the bag.
+void serialized(const rosbag::MessageInstance& m, std::vector<std::uint8_t>& buffer) {
+  buffer.resize(m.size());
+  ros::serialization::OStream out(buffer.data(), static_cast<std::uint32_t>(buffer.size()));
+  m.write(out);
+}
+
 }  // namespace
 
 std::uint64_t BagReader::read_vlp16(const std::string& topic, const std::function<void(const Vlp16Packet&)>& sink) const {
@@ -217,9 +259,7 @@ std::uint64_t BagReader::read_vlp16(const std::string& topic, const std::functio
     std::vector<std::uint8_t> buffer;
     Vlp16Packet packet;
     for (const rosbag::MessageInstance& m : view) {
-      buffer.resize(m.size());
-      ros::serialization::OStream out(buffer.data(), static_cast<std::uint32_t>(buffer.size()));
-      m.write(out);
+      serialized(m, buffer);
       try {
         Cursor c(buffer);
         c.u32();   // header.seq
@@ -272,6 +312,67 @@ std::uint64_t BagReader::read_odometry(const std::string& topic, const std::func
   } catch (const BagError& e) {
     throw BagError(std::string(e.what()).rfind(impl_->path, 0) == 0 ? e.what()
                                                                    : impl_->path + ": topic " + topic + ": " + e.what());
+  } catch (const std::exception& e) {
+    throw BagError(impl_->path + ": topic " + topic + ", after " + std::to_string(n) + " messages: " + e.what());
+  }
+  return n;
+}
+
+std::uint64_t BagReader::read_laser_scans(const std::string& topic,
+                                          const std::function<void(const LaserScan&)>& sink) const {
+  std::uint64_t n = 0;
+  try {
+    check_topic(impl_->path, impl_->bag, topic, kLaserScanType, kLaserScanMd5);
+    rosbag::View view(impl_->bag, rosbag::TopicQuery(topic));
+    std::vector<std::uint8_t> buffer;
+    LaserScan scan;
+    for (const rosbag::MessageInstance& m : view) {
+      serialized(m, buffer);
+      try {
+        Cursor c(buffer);
+        scan.sequence = c.u32();
+        scan.first_step_ns = c.time();
+        c.skip(c.u32());  // frame_id
+        const float angle_min = c.f32();
+        c.f32();  // angle_max: angle_min + (n - 1) * increment
+        const float increment = c.f32();
+        const float time_increment = c.f32();
+        c.f32();  // scan_time
+        scan.min_range_m = c.f32();
+        scan.max_range_m = c.f32();
+        if (!std::isfinite(angle_min) || !std::isfinite(increment) || increment == 0.0f ||
+            !std::isfinite(time_increment) || time_increment < 0.0f || time_increment > 1.0f ||
+            !(scan.min_range_m >= 0.0f) || !(scan.max_range_m > scan.min_range_m))
+          throw BagError("a scan's geometry is not usable (angle_min " + std::to_string(angle_min) + ", increment " +
+                         std::to_string(increment) + ", time_increment " + std::to_string(time_increment) +
+                         ", range " + std::to_string(scan.min_range_m) + ".." + std::to_string(scan.max_range_m) + ")");
+        scan.first_angle_rad = angle_min;
+        scan.angle_increment_rad = increment;
+        scan.step_period_ns = static_cast<TimeNs>(std::llround(static_cast<double>(time_increment) * 1e9));
+        const std::uint32_t ranges = c.u32();
+        if (static_cast<std::uint64_t>(ranges) * 4 > c.left())
+          throw BagError("claims " + std::to_string(ranges) + " ranges in " + std::to_string(c.left()) + " bytes");
+        scan.range_m.resize(ranges);
+        for (float& r : scan.range_m) {
+          r = c.f32();
+          if (!std::isfinite(r) || r < scan.min_range_m || r > scan.max_range_m) r = std::numeric_limits<float>::quiet_NaN();
+        }
+        const std::uint32_t intensities = c.u32();
+        if (intensities != 0 && intensities != ranges)
+          throw BagError(std::to_string(intensities) + " intensities for " + std::to_string(ranges) + " ranges");
+        scan.intensity.resize(intensities);
+        for (float& v : scan.intensity) v = c.f32();
+        if (c.left() != 0) throw BagError(std::to_string(c.left()) + " bytes after the intensities");
+        scan.error_code.clear();
+      } catch (const BagError& e) {
+        throw BagError(impl_->path + ": topic " + topic + ", message " + std::to_string(n) + " (bag time " +
+                       std::to_string(to_ns(m.getTime())) + " ns): " + e.what());
+      }
+      sink(scan);
+      ++n;
+    }
+  } catch (const BagError&) {
+    throw;
   } catch (const std::exception& e) {
     throw BagError(impl_->path + ": topic " + topic + ", after " + std::to_string(n) + " messages: " + e.what());
   }
@@ -339,6 +440,36 @@ void BagWriter::write_odometry(const std::string& topic, const Odometry& o, cons
   msg.twist.twist.angular.z = o.yaw_rate_radps;
   try {
     impl_->bag.write(topic, msg.header.stamp, msg);
+  } catch (const std::exception& e) {
+    throw BagError(impl_->path + ": writing " + topic + ": " + e.what());
+  }
+}
+
+void BagWriter::write_laser_scan(const std::string& topic, const LaserScan& scan, const std::string& frame_id) {
+  RawMessage m;
+  m.type = kLaserScanType;
+  m.md5 = kLaserScanMd5;
+  m.definition = kLaserScanDefinition;
+  const std::size_t n = scan.range_m.size();
+  put_u32(m.bytes, static_cast<std::uint32_t>(scan.sequence));
+  put_time(m.bytes, scan.first_step_ns);
+  put_u32(m.bytes, static_cast<std::uint32_t>(frame_id.size()));
+  m.bytes.insert(m.bytes.end(), frame_id.begin(), frame_id.end());
+  put_f32(m.bytes, static_cast<float>(scan.first_angle_rad));
+  put_f32(m.bytes, static_cast<float>(scan.angle_rad(n == 0 ? 0 : n - 1)));
+  put_f32(m.bytes, static_cast<float>(scan.angle_increment_rad));
+  put_f32(m.bytes, static_cast<float>(static_cast<double>(scan.step_period_ns) * 1e-9));
+  put_f32(m.bytes, static_cast<float>(static_cast<double>(scan.step_period_ns) * 1e-9 * static_cast<double>(n)));
+  put_f32(m.bytes, scan.min_range_m);
+  put_f32(m.bytes, scan.max_range_m);
+  put_u32(m.bytes, static_cast<std::uint32_t>(n));
+  for (const float r : scan.range_m) put_f32(m.bytes, r);
+  put_u32(m.bytes, static_cast<std::uint32_t>(scan.intensity.size()));
+  for (const float v : scan.intensity) put_f32(m.bytes, v);
+  try {
+    impl_->bag.write(topic, to_ros(scan.first_step_ns), m);
+  } catch (const BagError&) {
+    throw;
   } catch (const std::exception& e) {
     throw BagError(impl_->path + ": writing " + topic + ": " + e.what());
   }

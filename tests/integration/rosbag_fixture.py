@@ -8,7 +8,8 @@ reference implementation): MOTL's C++ never touches this.
                                         every odometry pose
   rosbag_fixture.py write BAG [none|bz2|lz4]
                                         a bag written here: 3 VelodyneScans of synthetic packets
-                                        and 5 nav_msgs/Odometry, on the paper's topics, its chunks
+                                        5 nav_msgs/Odometry and 2 sensor_msgs/LaserScan (5 rays)
+                                        on the paper's topics, its chunks
                                         compressed as ROS writes them
   rosbag_fixture.py write-wrong-type BAG  /velodyne_packets as std_msgs/String
 """
@@ -21,6 +22,7 @@ import genpy
 import genpy.dynamic
 import rosbag
 from nav_msgs.msg import Odometry
+from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
 
 VELODYNE_SCAN = """Header           header
@@ -42,7 +44,7 @@ def velodyne_scan_class(definition=VELODYNE_SCAN):
 
 
 def describe(path):
-    out = {"topics": {}, "packets": [], "odometry": []}
+    out = {"topics": {}, "packets": [], "odometry": [], "laser_scans": []}
     with rosbag.Bag(path) as bag:
         info = bag.get_type_and_topic_info()
         for topic, t in info.topics.items():
@@ -55,6 +57,9 @@ def describe(path):
             if msg._type == "velodyne_msgs/VelodyneScan":
                 for p in msg.packets:
                     out["packets"].append([p.stamp.to_nsec(), hashlib.sha1(bytes(p.data)).hexdigest()])
+            elif msg._type == "sensor_msgs/LaserScan":
+                out["laser_scans"].append([msg.header.stamp.to_nsec(), msg.angle_min, msg.angle_increment,
+                                           msg.time_increment, len(msg.ranges), len(msg.intensities)])
             elif msg._type == "nav_msgs/Odometry":
                 q = msg.pose.pose.orientation
                 yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
@@ -93,6 +98,21 @@ def write(path, compression="none"):
             o.twist.twist.linear.x = 0.3
             o.twist.twist.angular.z = 0.05
             bag.write("/odom", o, o.header.stamp)
+        for k in range(2):
+            scan = LaserScan()
+            scan.header.seq = k
+            scan.header.stamp = genpy.Time(nsecs=t0 + k * 5_000_000)
+            scan.header.frame_id = "laser"
+            scan.angle_min = -0.5
+            scan.angle_increment = 0.25
+            scan.angle_max = 0.5
+            scan.time_increment = 1e-4
+            scan.scan_time = 0.025
+            scan.range_min = 0.1
+            scan.range_max = 30.0
+            scan.ranges = [1.0 + k, float("nan"), 0.05, 31.0, float("inf")]  # one valid, four not
+            scan.intensities = [100.0, 0.0, 0.0, 0.0, 0.0]
+            bag.write("/scan", scan, scan.header.stamp)
 
 
 def write_wrong_type(path):

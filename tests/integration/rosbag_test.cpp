@@ -12,7 +12,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <string>
@@ -20,6 +22,7 @@
 
 #include <gtest/gtest.h>
 
+#include "motl/core/laser_scan_codec.hpp"
 #include "motl/drivers/pcap_source.hpp"
 #include "process_util.hpp"
 
@@ -71,6 +74,25 @@ class RosbagTest : public ::testing::Test {
     return out;
   }
 
+  // laser_scans.bin through the core codec, every record's CRC checked.
+  static std::vector<motl::LaserScan> read_laser_scans(const fs::path& path) {
+    const std::string bytes = read_text(path);
+    const auto* p = reinterpret_cast<const std::uint8_t*>(bytes.data());
+    motl::check_laser_scan_file_header(p, bytes.size());
+    std::vector<motl::LaserScan> out;
+    for (std::size_t at = 12; at + 4 <= bytes.size();) {
+      std::uint32_t size = 0, crc = 0;
+      std::memcpy(&size, p + at, 4);
+      EXPECT_LE(at + 8 + size, bytes.size());
+      if (at + 8 + size > bytes.size()) break;
+      std::memcpy(&crc, p + at + 4 + size, 4);
+      EXPECT_EQ(crc, motl::laser_scan_record_crc(p + at + 4, size));
+      out.push_back(motl::decode_laser_scan(p + at + 4, size));
+      at += 8 + size;
+    }
+    return out;
+  }
+
   static fs::path dir_;
   static bool failed_;
 };
@@ -98,6 +120,14 @@ TEST_F(RosbagTest, ARecordingAndItsBagGiveTheSamePacketsOdometryAndModels) {
   EXPECT_EQ(odom["type"], "nav_msgs/Odometry");
   EXPECT_EQ(odom["md5"], "cd5e73d190d741a2f92e81eda573aca7");
   EXPECT_TRUE(odom["definition_gives_md5"].get<bool>());
+  // The recording's Hokuyo scans as sensor_msgs/LaserScan, one a sweep.
+  const json& laser = d["topics"]["/scan"];
+  EXPECT_EQ(laser["type"], "sensor_msgs/LaserScan");
+  EXPECT_EQ(laser["md5"], "90c7ef2dc6895d81024acba2ac42f369");
+  EXPECT_TRUE(laser["definition_gives_md5"].get<bool>());
+  EXPECT_GT(laser["messages"].get<int>(), 700);  // 40 Hz for 20 s, less the handshake
+  ASSERT_FALSE(d["laser_scans"].empty());
+  EXPECT_EQ(d["laser_scans"][0][4].get<int>(), 1081);  // the UTM-30LX's steps
   ASSERT_EQ(d["packets"].size(), original.size());
   for (std::size_t i = 0; i < original.size(); i += 997)
     EXPECT_EQ(d["packets"][i][0].get<std::int64_t>(), original[i].first * 1000) << i;
@@ -141,6 +171,25 @@ TEST_F(RosbagTest, ARecordingAndItsBagGiveTheSamePacketsOdometryAndModels) {
   }
   EXPECT_GE(compared, 2u);  // at least two iterations learned
   EXPECT_TRUE(fs::exists(dir_ / "run-bag" / "bag-recording" / "vlp16.pcap"));
+
+  // With the 2D LiDAR as teacher (--mode 3d+2d): the recording's hokuyo.scip, decoded as motld
+  // would, against the bag's LaserScans of the same sweeps: the same leg detections.
+  fs::copy_file(dir_ / "rec" / "hokuyo.scip", dir_ / "capture" / "hokuyo.scip");
+  std::map<std::string, std::string> summaries;
+  for (const auto& [name, input] : std::vector<std::pair<std::string, std::vector<std::string>>>{
+           {"capture-2d", {"--recording", (dir_ / "capture").string()}}, {"bag-2d", {"--bag", bag.string()}}}) {
+    std::vector<std::string> args = {MOTL_TOOL_PATH, "run"};
+    args.insert(args.end(), input.begin(), input.end());
+    for (const char* a : {"--deterministic", "--quiet", "--mode", "3d+2d", "--out"}) args.emplace_back(a);
+    args.push_back((dir_ / ("run-" + name)).string());
+    ASSERT_EQ(run(args, "run-" + name), 0) << read_text(dir_ / ("run-" + name + ".err"));
+    const std::string text = read_text(dir_ / ("run-" + name + ".out"));
+    const std::size_t at = text.find("Hokuyo scans");
+    ASSERT_NE(at, std::string::npos) << text;
+    summaries[name] = text.substr(text.rfind('\n', at) + 1, text.find('\n', at) - text.rfind('\n', at) - 1);
+  }
+  EXPECT_EQ(summaries["capture-2d"], summaries["bag-2d"]);
+  EXPECT_EQ(read_text(dir_ / "run-capture-2d" / "iterations.csv"), read_text(dir_ / "run-bag-2d" / "iterations.csv"));
 }
 
 // Uncompressed and with the chunk compressions ROS writes (bz2, lz4).
@@ -164,6 +213,27 @@ TEST_P(RosbagCompressionTest, ABagWrittenByPythonsRosbagIsImported) {
     for (std::size_t k = 0; k < 1206; ++k)
       pattern = pattern && static_cast<unsigned char>(packets[n].second[k]) == (n * 7 + k) % 256;
     EXPECT_TRUE(pattern) << n;
+  }
+  // Laser scans: geometry, times and ranges; a range that is no measurement (NaN, inf, outside
+  // range_min..range_max) is NaN.
+  {
+    const std::string bytes = read_text(out / "laser_scans.bin");
+    ASSERT_GE(bytes.size(), 12u);
+    EXPECT_EQ(bytes.substr(0, 8), "MOTLLSC1");
+    const std::vector<motl::LaserScan> scans = read_laser_scans(out / "laser_scans.bin");
+    ASSERT_EQ(scans.size(), 2u);
+    for (int k = 0; k < 2; ++k) {
+      const motl::LaserScan& s = scans[static_cast<std::size_t>(k)];
+      EXPECT_EQ(s.first_step_ns, 1'700'000'000'000'000'000LL + k * 5'000'000LL);
+      EXPECT_EQ(s.step_period_ns, 100'000);
+      EXPECT_NEAR(s.first_angle_rad, -0.5, 1e-7);
+      EXPECT_NEAR(s.angle_increment_rad, 0.25, 1e-7);
+      ASSERT_EQ(s.range_m.size(), 5u);
+      EXPECT_FLOAT_EQ(s.range_m[0], 1.0f + static_cast<float>(k));
+      for (std::size_t i = 1; i < 5; ++i) EXPECT_TRUE(std::isnan(s.range_m[i])) << i;
+      ASSERT_EQ(s.intensity.size(), 5u);
+      EXPECT_FLOAT_EQ(s.intensity[0], 100.0f);
+    }
   }
   // Odometry: stamps, positions, the yaw from the quaternion, the twist as robot-frame velocities.
   std::ifstream csv(out / "odom.csv");

@@ -1,6 +1,7 @@
 #pragma once
-// A ROS1 bag's VLP-16 packets and odometry as a recording directory (vlp16.pcap, odom.csv) that
-// `motl run`, `motl eval` and `motl replay` read (`motl bag import`, `motl run --bag`).
+// A ROS1 bag's VLP-16 packets, odometry and 2D LiDAR scans as a recording directory (vlp16.pcap,
+// odom.csv, laser_scans.bin) that `motl run`, `motl eval` and `motl replay` read (`motl bag
+// import`, `motl run --bag`).
 
 #include <cstdint>
 #include <string>
@@ -12,12 +13,14 @@ namespace motl::tools {
 struct BagTopics {
   std::string vlp16 = rosbag_io::kDefaultVlp16Topic;
   std::string odometry = rosbag_io::kDefaultOdometryTopic;
+  std::string laser_scan = rosbag_io::kDefaultLaserScanTopic;
   bool odometry_required = false;  // named by the user: its absence is an error, not "no odometry"
+  bool laser_scan_required = false;
 };
 
 struct BagImport {
-  std::uint64_t packets = 0, scans = 0, odometry = 0;
-  bool with_odometry = false;
+  std::uint64_t packets = 0, scans = 0, odometry = 0, laser_scans = 0;
+  bool with_odometry = false, with_laser_scans = false;
 };
 
 // Checks the topics before writing anything; throws rosbag_io::BagError (bag, topic, what was

@@ -13,6 +13,7 @@
 #include "bag_recording.hpp"
 #include "commands.hpp"
 #include "offline_run.hpp"
+#include "recorded_scans.hpp"
 #include "motl/drivers/pcap_source.hpp"
 #include "motl/drivers/ros_bag.hpp"
 #include "motl/drivers/vlp16_wire.hpp"
@@ -39,12 +40,12 @@ int info(const std::string& bag) {
 }
 
 int export_recording(const std::string& dir, const std::string& out, const std::string& vlp16_topic,
-                     const std::string& odom_topic) {
+                     const std::string& odom_topic, const std::string& scan_topic) {
   const fs::path pcap_path = fs::path(dir) / "vlp16.pcap";
   if (!fs::exists(pcap_path)) throw std::runtime_error(pcap_path.string() + ": missing (not a recording directory?)");
   const std::vector<Odometry> odometry = read_odometry_csv(fs::path(dir) / "odom.csv");
   const std::string tmp = out + ".tmp";
-  std::uint64_t packets = 0, scans = 0;
+  std::uint64_t packets = 0, scans = 0, laser_scans = 0;
   {
     BagWriter bag(tmp);
     PcapSource source(PcapSourceOptions{pcap_path.string(), {vlp16::kDefaultDataPort}});
@@ -71,12 +72,22 @@ int export_recording(const std::string& dir, const std::string& out, const std::
     if (!scan.empty()) flush();
     for (; next_odometry < odometry.size(); ++next_odometry)
       bag.write_odometry(odom_topic, odometry[next_odometry], "odom", "base_link");
+    // The 2D LiDAR's scans as the recording has them (hokuyo.scip decoded as motld would).
+    if (RecordedScans::exists(dir)) {
+      RecordedScans recorded(dir);
+      LaserScan laser;
+      while (recorded.next(laser)) {
+        bag.write_laser_scan(scan_topic, laser, "laser");
+        ++laser_scans;
+      }
+    }
     bag.close();
   }
   fs::rename(tmp, out);
-  std::printf("%s: %llu VLP-16 packets in %llu scans on %s, %zu odometry messages on %s -> %s\n", dir.c_str(),
-              static_cast<unsigned long long>(packets), static_cast<unsigned long long>(scans), vlp16_topic.c_str(),
-              odometry.size(), odom_topic.c_str(), out.c_str());
+  std::printf("%s: %llu VLP-16 packets in %llu scans on %s, %zu odometry messages on %s, %llu laser scans on %s -> %s\n",
+              dir.c_str(), static_cast<unsigned long long>(packets), static_cast<unsigned long long>(scans),
+              vlp16_topic.c_str(), odometry.size(), odom_topic.c_str(), static_cast<unsigned long long>(laser_scans),
+              scan_topic.c_str(), out.c_str());
   return 0;
 }
 
@@ -88,6 +99,7 @@ int cmd_bag(int argc, char** argv) {
   app.require_subcommand(1);
   std::string bag, out, dir;
   std::string vlp16_topic = rosbag_io::kDefaultVlp16Topic, odom_topic = rosbag_io::kDefaultOdometryTopic;
+  std::string scan_topic = rosbag_io::kDefaultLaserScanTopic;
   bool quiet = false;
 
   CLI::App* info_cmd = app.add_subcommand("info", "list a bag's topics, types, md5 sums and message counts");
@@ -95,14 +107,19 @@ int cmd_bag(int argc, char** argv) {
 
   CLI::App* import_cmd = app.add_subcommand(
       "import",
-      "write a bag's VLP-16 packets (velodyne_msgs/VelodyneScan) and odometry (nav_msgs/Odometry) as a recording "
-      "directory (vlp16.pcap, odom.csv) for motl run, eval and replay");
+      "write a bag's VLP-16 packets (velodyne_msgs/VelodyneScan), odometry (nav_msgs/Odometry) and 2D LiDAR scans "
+      "(sensor_msgs/LaserScan) as a recording directory (vlp16.pcap, odom.csv, laser_scans.bin) for motl run, eval "
+      "and replay");
   import_cmd->add_option("bag", bag, "the bag")->required()->check(CLI::ExistingFile);
   import_cmd->add_option("--out", out, "recording directory to write (created; its vlp16.pcap and odom.csv replaced)")
       ->required();
   import_cmd->add_option("--vlp16-topic", vlp16_topic, "VelodyneScan topic")->capture_default_str();
   CLI::Option* odom_import =
       import_cmd->add_option("--odom-topic", odom_topic, "Odometry topic (default: used when the bag has it)")
+          ->capture_default_str();
+  CLI::Option* scan_import =
+      import_cmd->add_option("--scan-topic", scan_topic, "LaserScan topic, into laser_scans.bin (default: used when "
+                                                         "the bag has it)")
           ->capture_default_str();
   import_cmd->add_flag("--quiet", quiet, "no progress on stderr");
 
@@ -113,6 +130,8 @@ int cmd_bag(int argc, char** argv) {
   export_cmd->add_option("--out", out, "bag to write (through FILE.tmp and a rename)")->required();
   export_cmd->add_option("--vlp16-topic", vlp16_topic, "VelodyneScan topic")->capture_default_str();
   export_cmd->add_option("--odom-topic", odom_topic, "Odometry topic")->capture_default_str();
+  export_cmd->add_option("--scan-topic", scan_topic, "LaserScan topic (when the recording has hokuyo.scip)")
+      ->capture_default_str();
 
   try {
     app.parse(argc, argv);
@@ -121,11 +140,11 @@ int cmd_bag(int argc, char** argv) {
   }
   if (info_cmd->parsed()) return info(bag);
   if (import_cmd->parsed()) {
-    const BagTopics topics{vlp16_topic, odom_topic, odom_import->count() > 0};
+    const BagTopics topics{vlp16_topic, odom_topic, scan_topic, odom_import->count() > 0, scan_import->count() > 0};
     std::printf("%s\n", describe(import_bag(bag, out, topics, quiet), bag, topics, out).c_str());
     return 0;
   }
-  return export_recording(dir, out, vlp16_topic, odom_topic);
+  return export_recording(dir, out, vlp16_topic, odom_topic, scan_topic);
 }
 
 }  // namespace motl::tools

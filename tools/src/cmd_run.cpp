@@ -25,7 +25,7 @@ namespace {
 constexpr const char* kDescription =
     "Runs motld's learning loop (3D detection, tracking, labelling, batch incremental training) on a\n"
     "recording directory (vlp16.pcap, and odom.csv and vlp16_hits.bin when present) or a ROS1 bag\n"
-    "(--bag: its VLP-16 packets and odometry, imported into OUT/bag-recording first) as fast as the\n"
+    "(--bag: its VLP-16 packets, odometry and laser scans, imported into OUT/bag-recording first) as fast as the\n"
     "machine allows, with a progress bar. A simulated recording's own sensor mount (scene.yaml) is used\n"
     "unless the configuration sets detection.sensor_*. Writes to --out: model-<i>.bin for every iteration,\n"
     "model.bin (the last), samples.bin (the learner's state) and iterations.csv (training-set size,\n"
@@ -50,6 +50,11 @@ int cmd_run(int argc, char** argv) {
                                                                              "when the bag has it)")
                                 ->capture_default_str()
                                 ->needs(bag_option);
+  CLI::Option* scan_topic =
+      app.add_option("--scan-topic", topics.laser_scan, "the bag's LaserScan topic, for --mode 3d+2d (default: used "
+                                                         "when the bag has it)")
+          ->capture_default_str()
+          ->needs(bag_option);
   app.add_option("--out", out, "output directory")->required();
   app.add_flag("--deterministic", deterministic,
                "train synchronously at each iteration boundary: two runs give identical models (otherwise "
@@ -78,6 +83,7 @@ int cmd_run(int argc, char** argv) {
   }
   if (!bag.empty()) {
     topics.odometry_required = odom_topic->count() > 0;
+    topics.laser_scan_required = scan_topic->count() > 0;
     recording = (std::filesystem::path(out) / "bag-recording").string();
     const BagImport imported = import_bag(bag, recording, topics, quiet);
     if (!quiet) std::fprintf(stderr, "motl run: %s\n", describe(imported, bag, topics, recording).c_str());

@@ -105,7 +105,8 @@ OfflineRunResult run_recording(const std::string& recording_dir, const OfflineRu
   if (use_legs) {
     if (!RecordedScans::exists(recording_dir))
       throw std::runtime_error(std::string("mode ") + to_string(options.perception.tracking.labels.mode) + " needs " +
-                               recording_dir + "/hokuyo.scip (a recording with the Hokuyo)");
+                               recording_dir + "/hokuyo.scip (a recording with the Hokuyo) or laser_scans.bin (scans "
+                               "imported from a bag)");
     scans = std::make_unique<RecordedScans>(recording_dir);
     legs = std::make_unique<LegDetector>(daemon::load_leg_model(options.perception.leg_model_path),
                                          options.perception.hokuyo_mount, options.perception.legs);

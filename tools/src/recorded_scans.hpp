@@ -1,10 +1,13 @@
 #pragma once
-// The Hokuyo scans of a recording directory (DIR/hokuyo.scip, tools/sim/FORMATS.md), decoded by
+// The 2D LiDAR scans of a recording directory (tools/sim/FORMATS.md): DIR/hokuyo.scip decoded by
 // motld's own receive path (hokuyo::Stream) from the recorded bytes and host receive times, so
-// `motl run` and `motl eval` see exactly the scans motld would. Streaming; owned by one thread.
+// `motl run` and `motl eval` see exactly the scans motld would; or, when there is no hokuyo.scip,
+// DIR/laser_scans.bin (scans imported from a ROS bag's sensor_msgs/LaserScan). Streaming; owned
+// by one thread.
 
 #include <cstddef>
 #include <deque>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,7 +20,7 @@ namespace motl::tools {
 
 class RecordedScans {
  public:
-  // Throws std::runtime_error when DIR/hokuyo.scip does not exist or cannot be opened.
+  // Throws std::runtime_error when neither file exists or the one there cannot be opened.
   explicit RecordedScans(const std::string& recording_dir);
   // The next scan in recording order; false at the end. Throws std::runtime_error naming the file,
   // the record and the byte offset when a record is truncated or corrupt. Garbled SCIP inside a
@@ -32,8 +35,14 @@ class RecordedScans {
  private:
   bool fill();
 
+  bool fill_scip();
+  bool fill_file();
+
   std::string path_;
-  ScipRecordingReader reader_;
+  std::unique_ptr<ScipRecordingReader> reader_;  // hokuyo.scip
+  std::ifstream file_;                           // or laser_scans.bin
+  std::uint64_t records_ = 0;
+  std::vector<std::uint8_t> record_;
   hokuyo::Stream stream_;
   std::vector<LaserScan> decoded_;
   std::deque<LaserScan> ready_;

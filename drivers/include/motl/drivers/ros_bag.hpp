@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "motl/core/laser_scan.hpp"
 #include "motl/core/odometry.hpp"
 #include "motl/core/time.hpp"
 
@@ -24,9 +25,12 @@ namespace motl::rosbag_io {
 // The paper's topics (its launch files; ROS velodyne_driver and the robot base's defaults).
 inline constexpr const char* kDefaultVlp16Topic = "/velodyne_packets";
 inline constexpr const char* kDefaultOdometryTopic = "/odom";
+inline constexpr const char* kDefaultLaserScanTopic = "/scan";
 inline constexpr const char* kVelodyneScanType = "velodyne_msgs/VelodyneScan";
 inline constexpr const char* kVelodyneScanMd5 = "50804fc9533a0e579e6322c04ae70566";
 inline constexpr const char* kOdometryType = "nav_msgs/Odometry";
+inline constexpr const char* kLaserScanType = "sensor_msgs/LaserScan";
+inline constexpr const char* kLaserScanMd5 = "90c7ef2dc6895d81024acba2ac42f369";
 inline constexpr std::size_t kVlp16PacketBytes = 1206;
 
 class BagError : public std::runtime_error {
@@ -59,6 +63,9 @@ class BagReader {
   std::uint64_t read_vlp16(const std::string& topic, const std::function<void(const Vlp16Packet&)>& sink) const;
   // Every Odometry on `topic` (header stamps; velocities from the twist, robot frame).
   std::uint64_t read_odometry(const std::string& topic, const std::function<void(const Odometry&)>& sink) const;
+  // Every LaserScan on `topic`: the header stamp is the first ray's time (ROS), time_increment
+  // the time between rays; a range outside [range_min, range_max] or not finite is NaN.
+  std::uint64_t read_laser_scans(const std::string& topic, const std::function<void(const LaserScan&)>& sink) const;
 
  private:
   struct Impl;
@@ -77,6 +84,8 @@ class BagWriter {
   void write_vlp16_scan(const std::string& topic, const std::vector<Vlp16Packet>& packets, const std::string& frame_id);
   void write_odometry(const std::string& topic, const Odometry& odometry, const std::string& frame_id,
                       const std::string& child_frame_id);
+  // A sensor_msgs/LaserScan (NaN ranges stay NaN; scan_time from the steps' period).
+  void write_laser_scan(const std::string& topic, const LaserScan& scan, const std::string& frame_id);
   void close();
 
  private:
