@@ -10,6 +10,7 @@
 #include <pcap/pcap.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -27,6 +28,7 @@
 #include "learning_test_data.hpp"  // tests/unit: the toy training sets of the classifier tests
 #include "motl/core/learner_state_codec.hpp"
 #include "motl/core/leg_classifier.hpp"
+#include "motl/core/laser_scan_codec.hpp"
 #include "motl/core/upper_body_template.hpp"
 #include "motl/core/model_codec.hpp"
 #include "motl/core/svm_training.hpp"
@@ -428,6 +430,28 @@ void upper_body_seeds(const fs::path& out) {
   write_file(out / "upper_body" / "frame.bin", frame);
 }
 
+// The laser-scan records: a UTM-30LX-like sweep with NaNs and intensities, and one without.
+void laser_scan_seeds(const fs::path& out) {
+  motl::LaserScan s;
+  s.first_step_ns = 1'700'000'000'000'000'000LL;
+  s.step_period_ns = 17'361;
+  s.first_angle_rad = -2.356;
+  s.angle_increment_rad = 0.0043633;
+  s.min_range_m = 0.023f;
+  s.max_range_m = 30.0f;
+  for (int i = 0; i < 64; ++i) {
+    s.range_m.push_back(i % 9 == 0 ? std::nanf("") : 0.5f + 0.1f * static_cast<float>(i));
+    s.intensity.push_back(static_cast<float>(i));
+  }
+  for (const bool intensities : {true, false}) {
+    if (!intensities) s.intensity.clear();
+    std::vector<std::uint8_t> record;
+    motl::append_laser_scan_record(s, record);
+    write_file(out / "laser_scans" / (intensities ? "with_intensity.bin" : "ranges_only.bin"),
+               Bytes(record.begin() + 4, record.end() - 4));
+  }
+}
+
 void config_seeds(const fs::path& source, const fs::path& out) {
   const fs::path dir = out / "config";
   fs::copy_file(source / "config" / "motld.yaml", dir / "motld.yaml", fs::copy_options::overwrite_existing);
@@ -479,7 +503,7 @@ int main(int argc, char** argv) {
   try {
     const fs::path source = argv[1], out = argv[2];
     for (const char* target : {"vlp16_stream", "pcap_frame", "pcap_file", "odometry", "model", "sample_store",
-                               "config", "http_request", "hokuyo_stream", "leg_model", "upper_body"}) {
+                               "config", "http_request", "hokuyo_stream", "leg_model", "upper_body", "laser_scans"}) {
       fs::create_directories(out / target);
     }
     packet_seeds(source / "tests" / "data", out);
@@ -487,6 +511,7 @@ int main(int argc, char** argv) {
     codec_seeds(out);
     hokuyo_seeds(out);
     upper_body_seeds(out);
+    laser_scan_seeds(out);
     config_seeds(source, out);
     for (const auto& entry : fs::directory_iterator(out)) {
       if (entry.is_directory()) {
