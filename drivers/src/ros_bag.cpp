@@ -251,10 +251,20 @@ void serialized(const rosbag::MessageInstance& m, std::vector<std::uint8_t>& buf
 
 }  // namespace
 
+void BagReader::check_topic(const std::string& topic, const std::string& type, const char* md5) const {
+  try {
+    rosbag_io::check_topic(impl_->path, impl_->bag, topic, type, md5);
+  } catch (const BagError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw BagError(impl_->path + ": topic " + topic + ": " + e.what());
+  }
+}
+
 std::uint64_t BagReader::read_vlp16(const std::string& topic, const std::function<void(const Vlp16Packet&)>& sink) const {
   std::uint64_t scans = 0;
   try {
-    check_topic(impl_->path, impl_->bag, topic, kVelodyneScanType, kVelodyneScanMd5);
+    rosbag_io::check_topic(impl_->path, impl_->bag, topic, kVelodyneScanType, kVelodyneScanMd5);
     rosbag::View view(impl_->bag, rosbag::TopicQuery(topic));
     std::vector<std::uint8_t> buffer;
     Vlp16Packet packet;
@@ -291,7 +301,7 @@ std::uint64_t BagReader::read_vlp16(const std::string& topic, const std::functio
 std::uint64_t BagReader::read_odometry(const std::string& topic, const std::function<void(const Odometry&)>& sink) const {
   std::uint64_t n = 0;
   try {
-    check_topic(impl_->path, impl_->bag, topic, kOdometryType, ros::message_traits::MD5Sum<nav_msgs::Odometry>::value());
+    rosbag_io::check_topic(impl_->path, impl_->bag, topic, kOdometryType, ros::message_traits::MD5Sum<nav_msgs::Odometry>::value());
     rosbag::View view(impl_->bag, rosbag::TopicQuery(topic));
     for (const rosbag::MessageInstance& m : view) {
       const nav_msgs::Odometry::ConstPtr msg = m.instantiate<nav_msgs::Odometry>();
@@ -322,7 +332,7 @@ std::uint64_t BagReader::read_laser_scans(const std::string& topic,
                                           const std::function<void(const LaserScan&)>& sink) const {
   std::uint64_t n = 0;
   try {
-    check_topic(impl_->path, impl_->bag, topic, kLaserScanType, kLaserScanMd5);
+    rosbag_io::check_topic(impl_->path, impl_->bag, topic, kLaserScanType, kLaserScanMd5);
     rosbag::View view(impl_->bag, rosbag::TopicQuery(topic));
     std::vector<std::uint8_t> buffer;
     LaserScan scan;

@@ -329,6 +329,7 @@ TEST_F(RosbagTest, BadBagsAreRefusedWithWhatIsWrong) {
                 .find("topic /velodyne_packets is std_msgs/String, expected velodyne_msgs/VelodyneScan"),
             std::string::npos)
       << read_text(dir_ / "bad3.err");
+  EXPECT_FALSE(fs::exists(dir_ / "bad3" / "vlp16.pcap"));  // checked before anything was written
 
   // A topic the bag does not have: the error lists what it has.
   EXPECT_EQ(run({MOTL_TOOL_PATH, "bag", "import", whole.string(), "--out", (dir_ / "bad4").string(), "--vlp16-topic",

@@ -19,12 +19,12 @@ namespace fs = std::filesystem;
 BagImport import_bag(const std::string& bag, const std::string& dir, const BagTopics& topics, bool quiet) {
   rosbag_io::BagReader reader(bag);
   BagImport r;
-  r.with_odometry = reader.has_topic(topics.odometry);
-  // Both topics are checked before anything is written (read_* throws naming what the bag has).
-  if (!r.with_odometry && topics.odometry_required) reader.read_odometry(topics.odometry, [](const Odometry&) {});
-  if (!reader.has_topic(topics.vlp16)) reader.read_vlp16(topics.vlp16, [](const rosbag_io::Vlp16Packet&) {});
-  r.with_laser_scans = reader.has_topic(topics.laser_scan);
-  if (!r.with_laser_scans && topics.laser_scan_required) reader.read_laser_scans(topics.laser_scan, [](const LaserScan&) {});
+  // Every topic is checked (present, of its type and md5 sum) before anything is written.
+  reader.check_topic(topics.vlp16, rosbag_io::kVelodyneScanType, rosbag_io::kVelodyneScanMd5);
+  r.with_odometry = topics.odometry_required || reader.has_topic(topics.odometry);
+  if (r.with_odometry) reader.check_topic(topics.odometry, rosbag_io::kOdometryType, rosbag_io::kOdometryMd5);
+  r.with_laser_scans = topics.laser_scan_required || reader.has_topic(topics.laser_scan);
+  if (r.with_laser_scans) reader.check_topic(topics.laser_scan, rosbag_io::kLaserScanType, rosbag_io::kLaserScanMd5);
   fs::create_directories(dir);
   {
     PcapWriter pcap((fs::path(dir) / "vlp16.pcap").string());

@@ -29,6 +29,7 @@ inline constexpr const char* kDefaultLaserScanTopic = "/scan";
 inline constexpr const char* kVelodyneScanType = "velodyne_msgs/VelodyneScan";
 inline constexpr const char* kVelodyneScanMd5 = "50804fc9533a0e579e6322c04ae70566";
 inline constexpr const char* kOdometryType = "nav_msgs/Odometry";
+inline constexpr const char* kOdometryMd5 = "cd5e73d190d741a2f92e81eda573aca7";
 inline constexpr const char* kLaserScanType = "sensor_msgs/LaserScan";
 inline constexpr const char* kLaserScanMd5 = "90c7ef2dc6895d81024acba2ac42f369";
 inline constexpr std::size_t kVlp16PacketBytes = 1206;
@@ -57,6 +58,9 @@ class BagReader {
 
   std::vector<TopicInfo> topics() const;
   bool has_topic(const std::string& topic) const;
+  // Throws BagError (naming what the bag has) unless `topic` is there with `type` (and `md5`
+  // when given): what read_* check first, for a caller that checks every topic before it writes.
+  void check_topic(const std::string& topic, const std::string& type, const char* md5 = nullptr) const;
   // Every packet of every VelodyneScan on `topic`, in bag time order. Throws BagError when the
   // topic is absent, of another type, or a message does not parse (the message's index named).
   // Returns the number of scans.
