@@ -214,9 +214,11 @@ std::vector<TopicInfo> BagReader::topics() const {
 }
 
 bool BagReader::has_topic(const std::string& topic) const {
-  for (const TopicInfo& t : topics())
-    if (t.topic == topic) return true;
-  return false;
+  try {
+    return !rosbag::View(impl_->bag, rosbag::TopicQuery(topic)).getConnections().empty();
+  } catch (const std::exception& e) {
+    throw BagError(impl_->path + ": " + e.what());
+  }
 }
 
 namespace {
@@ -249,6 +251,34 @@ void serialized(const rosbag::MessageInstance& m, std::vector<std::uint8_t>& buf
   m.write(out);
 }
 
+// Every message of `topic` (checked first to be of `type`, and `md5` when given) in bag time
+// order, handed to `each`. A BagError from `each` is given the bag, the topic, the message's
+// index and bag time; anything else thrown (rosbag's own errors, a sink's I/O) the bag, the topic
+// and how far it got. Returns the number of messages.
+template <typename Each>
+std::uint64_t for_each_message(const std::string& path, rosbag::Bag& bag, const std::string& topic,
+                               const std::string& type, const char* md5, Each&& each) {
+  std::uint64_t n = 0;
+  try {
+    check_topic(path, bag, topic, type, md5);
+    rosbag::View view(bag, rosbag::TopicQuery(topic));
+    for (const rosbag::MessageInstance& m : view) {
+      try {
+        each(m);
+      } catch (const BagError& e) {
+        throw BagError(path + ": topic " + topic + ", message " + std::to_string(n) + " (bag time " +
+                       std::to_string(to_ns(m.getTime())) + " ns): " + e.what());
+      }
+      ++n;
+    }
+  } catch (const BagError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw BagError(path + ": topic " + topic + ", after " + std::to_string(n) + " messages: " + e.what());
+  }
+  return n;
+}
+
 }  // namespace
 
 void BagReader::check_topic(const std::string& topic, const std::string& type, const char* md5) const {
@@ -262,131 +292,90 @@ void BagReader::check_topic(const std::string& topic, const std::string& type, c
 }
 
 std::uint64_t BagReader::read_vlp16(const std::string& topic, const std::function<void(const Vlp16Packet&)>& sink) const {
-  std::uint64_t scans = 0;
-  try {
-    rosbag_io::check_topic(impl_->path, impl_->bag, topic, kVelodyneScanType, kVelodyneScanMd5);
-    rosbag::View view(impl_->bag, rosbag::TopicQuery(topic));
-    std::vector<std::uint8_t> buffer;
-    Vlp16Packet packet;
-    for (const rosbag::MessageInstance& m : view) {
-      serialized(m, buffer);
-      try {
-        Cursor c(buffer);
-        c.u32();   // header.seq
-        c.time();  // header.stamp
-        c.skip(c.u32());  // header.frame_id
-        const std::uint32_t count = c.u32();
-        if (static_cast<std::uint64_t>(count) * (8 + kVlp16PacketBytes) > c.left())
-          throw BagError("claims " + std::to_string(count) + " packets in " + std::to_string(c.left()) + " bytes");
-        for (std::uint32_t i = 0; i < count; ++i) {
-          packet.stamp_ns = c.time();
-          std::memcpy(packet.bytes.data(), c.take(kVlp16PacketBytes), kVlp16PacketBytes);
-          sink(packet);
-        }
-        if (c.left() != 0) throw BagError(std::to_string(c.left()) + " bytes after the last packet");
-      } catch (const BagError& e) {
-        throw BagError(impl_->path + ": topic " + topic + ", message " + std::to_string(scans) + " (bag time " +
-                       std::to_string(to_ns(m.getTime())) + " ns): " + e.what());
-      }
-      ++scans;
-    }
-  } catch (const BagError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw BagError(impl_->path + ": topic " + topic + ", after " + std::to_string(scans) + " messages: " + e.what());
-  }
-  return scans;
+  std::vector<std::uint8_t> buffer;
+  Vlp16Packet packet;
+  return for_each_message(impl_->path, impl_->bag, topic, kVelodyneScanType, kVelodyneScanMd5,
+                          [&](const rosbag::MessageInstance& m) {
+                            serialized(m, buffer);
+                            Cursor c(buffer);
+                            c.u32();          // header.seq
+                            c.time();         // header.stamp
+                            c.skip(c.u32());  // header.frame_id
+                            const std::uint32_t count = c.u32();
+                            if (static_cast<std::uint64_t>(count) * (8 + kVlp16PacketBytes) > c.left())
+                              throw BagError("claims " + std::to_string(count) + " packets in " +
+                                             std::to_string(c.left()) + " bytes");
+                            for (std::uint32_t i = 0; i < count; ++i) {
+                              packet.stamp_ns = c.time();
+                              std::memcpy(packet.bytes.data(), c.take(kVlp16PacketBytes), kVlp16PacketBytes);
+                              sink(packet);
+                            }
+                            if (c.left() != 0) throw BagError(std::to_string(c.left()) + " bytes after the last packet");
+                          });
 }
 
 std::uint64_t BagReader::read_odometry(const std::string& topic, const std::function<void(const Odometry&)>& sink) const {
-  std::uint64_t n = 0;
-  try {
-    rosbag_io::check_topic(impl_->path, impl_->bag, topic, kOdometryType, ros::message_traits::MD5Sum<nav_msgs::Odometry>::value());
-    rosbag::View view(impl_->bag, rosbag::TopicQuery(topic));
-    for (const rosbag::MessageInstance& m : view) {
-      const nav_msgs::Odometry::ConstPtr msg = m.instantiate<nav_msgs::Odometry>();
-      if (!msg) throw BagError("message " + std::to_string(n) + " is not a " + kOdometryType);
-      Odometry o;
-      o.stamp_ns = to_ns(msg->header.stamp);
-      o.x_m = msg->pose.pose.position.x;
-      o.y_m = msg->pose.pose.position.y;
-      const auto& q = msg->pose.pose.orientation;
-      o.yaw_rad = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-      o.has_velocity = true;  // nav_msgs/Odometry's twist is in the child (base) frame
-      o.forward_mps = msg->twist.twist.linear.x;
-      o.left_mps = msg->twist.twist.linear.y;
-      o.yaw_rate_radps = msg->twist.twist.angular.z;
-      sink(o);
-      ++n;
-    }
-  } catch (const BagError& e) {
-    throw BagError(std::string(e.what()).rfind(impl_->path, 0) == 0 ? e.what()
-                                                                   : impl_->path + ": topic " + topic + ": " + e.what());
-  } catch (const std::exception& e) {
-    throw BagError(impl_->path + ": topic " + topic + ", after " + std::to_string(n) + " messages: " + e.what());
-  }
-  return n;
+  return for_each_message(impl_->path, impl_->bag, topic, kOdometryType, kOdometryMd5,
+                          [&](const rosbag::MessageInstance& m) {
+                            const nav_msgs::Odometry::ConstPtr msg = m.instantiate<nav_msgs::Odometry>();
+                            if (!msg) throw BagError(std::string("not a ") + kOdometryType);
+                            Odometry o;
+                            o.stamp_ns = to_ns(msg->header.stamp);
+                            o.x_m = msg->pose.pose.position.x;
+                            o.y_m = msg->pose.pose.position.y;
+                            const auto& q = msg->pose.pose.orientation;
+                            o.yaw_rad = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+                            o.has_velocity = true;  // nav_msgs/Odometry's twist is in the child (base) frame
+                            o.forward_mps = msg->twist.twist.linear.x;
+                            o.left_mps = msg->twist.twist.linear.y;
+                            o.yaw_rate_radps = msg->twist.twist.angular.z;
+                            sink(o);
+                          });
 }
 
 std::uint64_t BagReader::read_laser_scans(const std::string& topic,
                                           const std::function<void(const LaserScan&)>& sink) const {
-  std::uint64_t n = 0;
-  try {
-    rosbag_io::check_topic(impl_->path, impl_->bag, topic, kLaserScanType, kLaserScanMd5);
-    rosbag::View view(impl_->bag, rosbag::TopicQuery(topic));
-    std::vector<std::uint8_t> buffer;
-    LaserScan scan;
-    for (const rosbag::MessageInstance& m : view) {
-      serialized(m, buffer);
-      try {
-        Cursor c(buffer);
-        scan.sequence = c.u32();
-        scan.first_step_ns = c.time();
-        c.skip(c.u32());  // frame_id
-        const float angle_min = c.f32();
-        c.f32();  // angle_max: angle_min + (n - 1) * increment
-        const float increment = c.f32();
-        const float time_increment = c.f32();
-        c.f32();  // scan_time
-        scan.min_range_m = c.f32();
-        scan.max_range_m = c.f32();
-        if (!std::isfinite(angle_min) || !std::isfinite(increment) || increment == 0.0f ||
-            !std::isfinite(time_increment) || time_increment < 0.0f || time_increment > 1.0f ||
-            !(scan.min_range_m >= 0.0f) || !(scan.max_range_m > scan.min_range_m))
-          throw BagError("a scan's geometry is not usable (angle_min " + std::to_string(angle_min) + ", increment " +
-                         std::to_string(increment) + ", time_increment " + std::to_string(time_increment) +
-                         ", range " + std::to_string(scan.min_range_m) + ".." + std::to_string(scan.max_range_m) + ")");
-        scan.first_angle_rad = angle_min;
-        scan.angle_increment_rad = increment;
-        scan.step_period_ns = static_cast<TimeNs>(std::llround(static_cast<double>(time_increment) * 1e9));
-        const std::uint32_t ranges = c.u32();
-        if (static_cast<std::uint64_t>(ranges) * 4 > c.left())
-          throw BagError("claims " + std::to_string(ranges) + " ranges in " + std::to_string(c.left()) + " bytes");
-        scan.range_m.resize(ranges);
-        for (float& r : scan.range_m) {
-          r = c.f32();
-          if (!std::isfinite(r) || r < scan.min_range_m || r > scan.max_range_m) r = std::numeric_limits<float>::quiet_NaN();
-        }
-        const std::uint32_t intensities = c.u32();
-        if (intensities != 0 && intensities != ranges)
-          throw BagError(std::to_string(intensities) + " intensities for " + std::to_string(ranges) + " ranges");
-        scan.intensity.resize(intensities);
-        for (float& v : scan.intensity) v = c.f32();
-        if (c.left() != 0) throw BagError(std::to_string(c.left()) + " bytes after the intensities");
-        scan.error_code.clear();
-      } catch (const BagError& e) {
-        throw BagError(impl_->path + ": topic " + topic + ", message " + std::to_string(n) + " (bag time " +
-                       std::to_string(to_ns(m.getTime())) + " ns): " + e.what());
-      }
-      sink(scan);
-      ++n;
+  std::vector<std::uint8_t> buffer;
+  LaserScan scan;
+  return for_each_message(impl_->path, impl_->bag, topic, kLaserScanType, kLaserScanMd5, [&](const rosbag::MessageInstance& m) {
+    serialized(m, buffer);
+    Cursor c(buffer);
+    scan.sequence = c.u32();
+    scan.first_step_ns = c.time();
+    c.skip(c.u32());  // frame_id
+    const float angle_min = c.f32();
+    c.f32();  // angle_max: angle_min + (n - 1) * increment
+    const float increment = c.f32();
+    const float time_increment = c.f32();
+    c.f32();  // scan_time
+    scan.min_range_m = c.f32();
+    scan.max_range_m = c.f32();
+    if (!std::isfinite(angle_min) || !std::isfinite(increment) || increment == 0.0f || !std::isfinite(time_increment) ||
+        time_increment < 0.0f || time_increment > 1.0f || !(scan.min_range_m >= 0.0f) ||
+        !(scan.max_range_m > scan.min_range_m))
+      throw BagError("a scan's geometry is not usable (angle_min " + std::to_string(angle_min) + ", increment " +
+                     std::to_string(increment) + ", time_increment " + std::to_string(time_increment) + ", range " +
+                     std::to_string(scan.min_range_m) + ".." + std::to_string(scan.max_range_m) + ")");
+    scan.first_angle_rad = angle_min;
+    scan.angle_increment_rad = increment;
+    scan.step_period_ns = static_cast<TimeNs>(std::llround(static_cast<double>(time_increment) * 1e9));
+    const std::uint32_t ranges = c.u32();
+    if (static_cast<std::uint64_t>(ranges) * 4 > c.left())
+      throw BagError("claims " + std::to_string(ranges) + " ranges in " + std::to_string(c.left()) + " bytes");
+    scan.range_m.resize(ranges);
+    for (float& r : scan.range_m) {
+      r = c.f32();
+      if (!std::isfinite(r) || r < scan.min_range_m || r > scan.max_range_m) r = std::numeric_limits<float>::quiet_NaN();
     }
-  } catch (const BagError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw BagError(impl_->path + ": topic " + topic + ", after " + std::to_string(n) + " messages: " + e.what());
-  }
-  return n;
+    const std::uint32_t intensities = c.u32();
+    if (intensities != 0 && intensities != ranges)
+      throw BagError(std::to_string(intensities) + " intensities for " + std::to_string(ranges) + " ranges");
+    scan.intensity.resize(intensities);
+    for (float& v : scan.intensity) v = c.f32();
+    if (c.left() != 0) throw BagError(std::to_string(c.left()) + " bytes after the intensities");
+    scan.error_code.clear();
+    sink(scan);
+  });
 }
 
 struct BagWriter::Impl {

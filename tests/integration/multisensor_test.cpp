@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <algorithm>
 #include <map>
 #include <optional>
@@ -95,6 +96,8 @@ class MultisensorTest : public ::testing::Test {
     ASSERT_TRUE(status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0) << read_text(dir_ / "sim.err");
     ASSERT_TRUE(fs::exists(dir_ / "rec" / "hokuyo.scip"));
   }
+  // The work directory (recordings, logs, every output datagram in NAME/output.jsonl) is kept
+  // when a test failed, or always with MOTL_KEEP set in the environment.
   static void TearDownTestSuite() {
     if (!failed_ && !std::getenv("MOTL_KEEP")) fs::remove_all(dir_);
     else std::fprintf(stderr, "kept %s for inspection\n", dir_.c_str());
@@ -333,13 +336,16 @@ TEST_F(MultisensorTest, ATenTimesFasterReplayGivesTheRecordedSpeeds) {
   // The Hokuyo connected after the replay had begun and joined the data's timeline, not the
   // host's: its scans sit where they sat at 1x against the VLP-16's revolutions. Before the lead
   // came from every VLP-16 packet's stamp against its arrival, carried on at the measured rate,
-  // it came from revolution ends and the scans sat 0.15 s early on an idle machine (15 cm at
-  // walking speed), 0.25 s on a busy one; now within 0.01 s idle, 0.06 s with three processes
-  // spinning on two cores.
+  // it came from revolution ends and the scans sat early: 0.15 s on an idle machine (15 cm at
+  // walking speed), 0.25 s on a busy one. Now within 0.01 s idle. What remains on a busy machine
+  // is the Hokuyo's own receive times read late (its reading thread woken late), ten times over
+  // at 10x, and lateness only puts scans later: +0.04 to +0.08 s with three processes spinning
+  // on two cores. Hence the bounds: early at most 0.05 s (the old fault), late at most 0.2 s.
   const std::optional<double> shift = leg_shift_s(normal.detections, fast.detections);
   ASSERT_TRUE(shift.has_value());
   std::printf("leg frames against the 3D frames at 10x vs 1x: %+.4f s\n", *shift);
-  EXPECT_LT(std::abs(*shift), 0.08);
+  EXPECT_GT(*shift, -0.05);
+  EXPECT_LT(*shift, 0.2);
   ASSERT_GT(n1, 1000u);
   ASSERT_GT(n10, 500u);  // a busy machine may drop some frames at 10x, never most
   EXPECT_GT(speed1, 0.2);

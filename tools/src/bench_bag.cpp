@@ -80,7 +80,7 @@ int bench_bag(const BenchOptions& options) {
   const fs::path dir = tmp;
   int status = 0;
   try {
-    // The scene's data packets, once into a pcap and once into a bag (76 to a VelodyneScan).
+    // The scene's data packets, once into a pcap and once into a bag (a VelodyneScan a revolution).
     const sim::Scene scene = sim::load_scene_file(options.scene);
     const sim::World world(scene, options.seed, options.seconds + 60.0);
     sim::Vlp16Renderer renderer(world, scene.vlp16, sim::default_start_utc_ns(), options.seed);
@@ -98,7 +98,7 @@ int bench_bag(const BenchOptions& options) {
         p.stamp_ns = packet.send_ns;
         std::copy(packet.bytes.begin(), packet.bytes.end(), p.bytes.begin());
         scan.push_back(p);
-        if (scan.size() == 76) {
+        if (scan.size() == rosbag_io::kPacketsPerScan) {
           bag.write_vlp16_scan(rosbag_io::kDefaultVlp16Topic, scan, "velodyne");
           scan.clear();
         }
@@ -115,7 +115,7 @@ int bench_bag(const BenchOptions& options) {
       pcap_s.push_back(p.seconds);
     }
     const double bag_median = percentile(bag_s, 0.5), pcap_median = percentile(pcap_s, 0.5);
-    const std::uint64_t scans = (b.packets + 75) / 76;
+    const std::uint64_t scans = (b.packets + rosbag_io::kPacketsPerScan - 1) / rosbag_io::kPacketsPerScan;
     std::printf("motl bench bag: %.0f s of %s, %llu packets (%llu VelodyneScans), %llu revolutions (median of %d)\n",
                 options.seconds, fs::path(options.scene).stem().c_str(), static_cast<unsigned long long>(b.packets),
                 static_cast<unsigned long long>(scans), static_cast<unsigned long long>(b.revolutions),

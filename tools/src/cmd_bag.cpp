@@ -27,8 +27,6 @@ using rosbag_io::BagReader;
 using rosbag_io::BagWriter;
 using rosbag_io::Vlp16Packet;
 
-// The ROS velodyne driver publishes one VelodyneScan per revolution: ceil(754 packets/s / 10 Hz).
-constexpr std::size_t kPacketsPerScan = 76;
 
 int info(const std::string& bag) {
   BagReader reader(bag);
@@ -67,7 +65,7 @@ int export_recording(const std::string& dir, const std::string& out, const std::
       std::copy(d.bytes.begin(), d.bytes.begin() + static_cast<std::ptrdiff_t>(d.size), p.bytes.begin());
       scan.push_back(p);
       ++packets;
-      if (scan.size() == kPacketsPerScan) flush();
+      if (scan.size() == rosbag_io::kPacketsPerScan) flush();
     }
     if (!scan.empty()) flush();
     for (; next_odometry < odometry.size(); ++next_odometry)

@@ -77,10 +77,10 @@ std::optional<int> parse(int argc, char** argv, ReplayArgs& a) {
   std::string to, xtion_fault;
   int position_port = 0;
   CLI::Option* input = app.add_option("input", a.input, "FILE.pcap or a recording directory");
-  CLI::Option* bag = app.add_option("--bag", a.bag, "a ROS1 bag (velodyne_msgs/VelodyneScan on /velodyne_packets, "
-                                                     "nav_msgs/Odometry on /odom) instead of FILE.pcap|DIR")
-                         ->check(CLI::ExistingFile)
-                         ->excludes(input);
+  app.add_option("--bag", a.bag, "a ROS1 bag (velodyne_msgs/VelodyneScan on /velodyne_packets, nav_msgs/Odometry on "
+                                 "/odom) instead of FILE.pcap|DIR")
+      ->check(CLI::ExistingFile)
+      ->excludes(input);
   app.add_option("--to", to, "destination host (name or IPv4 address) and data port, e.g. 127.0.0.1:2368")
       ->type_name("HOST:PORT")
       ->required();
@@ -166,7 +166,6 @@ std::optional<int> parse(int argc, char** argv, ReplayArgs& a) {
     std::fprintf(stderr, "motl replay: %s\nRun with --help for more information.\n", e.what());
     return 2;
   }
-  (void)bag;
   return std::nullopt;
 }
 

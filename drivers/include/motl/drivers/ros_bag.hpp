@@ -33,6 +33,8 @@ inline constexpr const char* kOdometryMd5 = "cd5e73d190d741a2f92e81eda573aca7";
 inline constexpr const char* kLaserScanType = "sensor_msgs/LaserScan";
 inline constexpr const char* kLaserScanMd5 = "90c7ef2dc6895d81024acba2ac42f369";
 inline constexpr std::size_t kVlp16PacketBytes = 1206;
+// The ROS velodyne driver publishes one VelodyneScan a revolution: ceil(754 packets/s / 10 Hz).
+inline constexpr std::size_t kPacketsPerScan = 76;
 
 class BagError : public std::runtime_error {
  public:
