@@ -33,6 +33,7 @@ add_library(motl_core STATIC
   src/leg_detector.cpp
   src/upper_body_template.cpp
   src/laser_scan_codec.cpp
+  src/depth_frame_codec.cpp
   src/upper_body_rois.cpp
   src/upper_body_detector.cpp
 )

@@ -39,7 +39,7 @@ motl_warnings(motl_sim_oni)
 # Ground-truth-labelled revolutions (recordings or in-memory renders) for eval, run and bench.
 add_library(motl_tools_common STATIC src/labelled_revolutions.cpp src/cluster_truth.cpp src/plot.cpp
   src/offline_run.cpp src/run_report.cpp src/evaluation.cpp src/person_truth.cpp
-  src/scene_mount.cpp src/recorded_scans.cpp
+  src/scene_mount.cpp src/recorded_scans.cpp src/record_file.cpp
   src/leg_scans.cpp src/leg_evaluation.cpp src/depth_frames.cpp src/upper_body_evaluation.cpp
   src/recorded_depth.cpp src/xtion_feed.cpp)
 target_include_directories(motl_tools_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)

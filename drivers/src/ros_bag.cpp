@@ -67,6 +67,77 @@ constexpr const char* kLaserScanDefinition =
     "time stamp\n"
     "string frame_id\n";
 
+#define MOTL_ROS_HEADER_DEFINITION                                                   \
+  "================================================================================\n" \
+  "MSG: std_msgs/Header\n"                                                            \
+  "uint32 seq\n"                                                                      \
+  "time stamp\n"                                                                      \
+  "string frame_id\n"
+
+// sensor_msgs/Image (md5 kImageMd5), CameraInfo (kCameraInfoMd5) and tf2_msgs/TFMessage
+// (kTfMd5), raw like LaserScan; tests check every definition's md5 sum with genpy.
+constexpr const char* kImageDefinition =
+    "Header header\n"
+    "uint32 height\n"
+    "uint32 width\n"
+    "string encoding\n"
+    "uint8 is_bigendian\n"
+    "uint32 step\n"
+    "uint8[] data\n"
+    "\n" MOTL_ROS_HEADER_DEFINITION;
+
+constexpr const char* kCameraInfoDefinition =
+    "Header header\n"
+    "uint32 height\n"
+    "uint32 width\n"
+    "string distortion_model\n"
+    "float64[] D\n"
+    "float64[9] K\n"
+    "float64[9] R\n"
+    "float64[12] P\n"
+    "uint32 binning_x\n"
+    "uint32 binning_y\n"
+    "RegionOfInterest roi\n"
+    "\n" MOTL_ROS_HEADER_DEFINITION
+    "\n"
+    "================================================================================\n"
+    "MSG: sensor_msgs/RegionOfInterest\n"
+    "uint32 x_offset\n"
+    "uint32 y_offset\n"
+    "uint32 height\n"
+    "uint32 width\n"
+    "bool do_rectify\n";
+
+constexpr const char* kTfDefinition =
+    "geometry_msgs/TransformStamped[] transforms\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: geometry_msgs/TransformStamped\n"
+    "Header header\n"
+    "string child_frame_id\n"
+    "Transform transform\n"
+    "\n" MOTL_ROS_HEADER_DEFINITION
+    "\n"
+    "================================================================================\n"
+    "MSG: geometry_msgs/Transform\n"
+    "Vector3 translation\n"
+    "Quaternion rotation\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: geometry_msgs/Vector3\n"
+    "float64 x\n"
+    "float64 y\n"
+    "float64 z\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: geometry_msgs/Quaternion\n"
+    "float64 x\n"
+    "float64 y\n"
+    "float64 z\n"
+    "float64 w\n";
+
+#undef MOTL_ROS_HEADER_DEFINITION
+
 // A serialized message of a type this build has no C++ class for.
 struct RawMessage {
   std::vector<std::uint8_t> bytes;
@@ -101,6 +172,19 @@ class Cursor {
     float v;
     std::memcpy(&v, &bits, sizeof v);
     return v;
+  }
+  std::uint8_t u8() { return *take(1); }
+  double f64() {
+    const std::uint64_t lo = u32();
+    const std::uint64_t bits = lo | static_cast<std::uint64_t>(u32()) << 32;
+    double v;
+    std::memcpy(&v, &bits, sizeof v);
+    return v;
+  }
+  std::string string() {
+    const std::uint32_t n = u32();
+    const auto* p = reinterpret_cast<const char*>(take(n));
+    return std::string(p, n);
   }
   TimeNs time() {
     const std::uint32_t sec = u32();
@@ -138,11 +222,32 @@ void put_f32(std::vector<std::uint8_t>& out, float v) {
   std::memcpy(&bits, &v, sizeof bits);
   put_u32(out, bits);
 }
+void put_f64(std::vector<std::uint8_t>& out, double v) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  put_u32(out, static_cast<std::uint32_t>(bits));
+  put_u32(out, static_cast<std::uint32_t>(bits >> 32));
+}
+void put_string(std::vector<std::uint8_t>& out, const std::string& s) {
+  put_u32(out, static_cast<std::uint32_t>(s.size()));
+  out.insert(out.end(), s.begin(), s.end());
+}
 void put_time(std::vector<std::uint8_t>& out, TimeNs ns) {
   const ros::Time t = to_ros(ns);
   put_u32(out, t.sec);
   put_u32(out, t.nsec);
 }
+void put_header(std::vector<std::uint8_t>& out, std::uint32_t seq, TimeNs stamp_ns, const std::string& frame_id) {
+  put_u32(out, seq);
+  put_time(out, stamp_ns);
+  put_string(out, frame_id);
+}
+
+struct CameraInfo {
+  TimeNs stamp_ns = 0;
+  std::uint32_t width = 0, height = 0;
+  CameraIntrinsics k;
+};
 
 }  // namespace
 }  // namespace motl::rosbag_io
@@ -378,16 +483,144 @@ std::uint64_t BagReader::read_laser_scans(const std::string& topic,
   });
 }
 
+std::uint64_t BagReader::read_depth_images(const std::string& image_topic, const std::string& info_topic,
+                                           const std::function<void(const DepthImage&)>& sink) const {
+  // The camera's intrinsics first: CameraInfo is small and changes rarely (never, for a camera
+  // that is not re-calibrated while it records).
+  std::vector<CameraInfo> infos;
+  std::vector<std::uint8_t> buffer;
+  for_each_message(impl_->path, impl_->bag, info_topic, kCameraInfoType, kCameraInfoMd5,
+                   [&](const rosbag::MessageInstance& m) {
+                     serialized(m, buffer);
+                     Cursor c(buffer);
+                     CameraInfo info;
+                     c.u32();
+                     info.stamp_ns = c.time();
+                     c.skip(c.u32());  // frame_id
+                     info.height = c.u32();
+                     info.width = c.u32();
+                     c.skip(c.u32());  // distortion_model: the depth image is used as it is
+                     c.skip(static_cast<std::size_t>(c.u32()) * 8);  // D
+                     double k[9];
+                     for (double& v : k) v = c.f64();
+                     info.k = CameraIntrinsics{k[0], k[4], k[2], k[5]};
+                     if (!(info.k.fx > 0.0) || !(info.k.fy > 0.0) || !std::isfinite(info.k.fx) ||
+                         !std::isfinite(info.k.fy) || !std::isfinite(info.k.cx) || !std::isfinite(info.k.cy))
+                       throw BagError("a CameraInfo whose K (fx " + std::to_string(info.k.fx) + ", fy " +
+                                      std::to_string(info.k.fy) + ") is not a camera's");
+                     infos.push_back(info);
+                   });
+  if (infos.empty()) throw BagError(impl_->path + ": topic " + info_topic + " has no CameraInfo message");
+  std::size_t info_at = 0;
+  DepthImage frame;
+  return for_each_message(
+      impl_->path, impl_->bag, image_topic, kImageType, kImageMd5, [&](const rosbag::MessageInstance& m) {
+        serialized(m, buffer);
+        Cursor c(buffer);
+        frame.sequence = c.u32();
+        frame.stamp_ns = c.time();
+        c.skip(c.u32());  // frame_id
+        const std::uint32_t height = c.u32();
+        const std::uint32_t width = c.u32();
+        const std::string encoding = c.string();
+        const bool big_endian = c.u8() != 0;
+        const std::uint32_t step = c.u32();
+        const std::uint32_t size = c.u32();
+        const bool mm = encoding == "16UC1" || encoding == "mono16";
+        if (!mm && encoding != "32FC1")
+          throw BagError("a depth image in " + encoding + " (MOTL reads 16UC1 millimetres and 32FC1 metres)");
+        const std::size_t bytes_per_pixel = mm ? 2 : 4;
+        if (width < 1 || height < 1 || width > 4096 || height > 4096 || step < width * bytes_per_pixel ||
+            static_cast<std::uint64_t>(step) * height > size || size != c.left())
+          throw BagError("a " + std::to_string(width) + "x" + std::to_string(height) + " " + encoding + " image with step " +
+                         std::to_string(step) + " and " + std::to_string(size) + " bytes of data");
+        while (info_at + 1 < infos.size() && infos[info_at + 1].stamp_ns <= frame.stamp_ns) ++info_at;
+        const CameraInfo& info = infos[info_at];
+        if (info.width != width || info.height != height)
+          throw BagError("a " + std::to_string(width) + "x" + std::to_string(height) + " image with a " +
+                         std::to_string(info.width) + "x" + std::to_string(info.height) + " CameraInfo on " + info_topic);
+        frame.width = static_cast<int>(width);
+        frame.height = static_cast<int>(height);
+        frame.intrinsics = info.k;
+        frame.depth_mm.resize(static_cast<std::size_t>(width) * height);
+        const std::uint8_t* data = c.take(size);
+        for (std::uint32_t v = 0; v < height; ++v) {
+          const std::uint8_t* row = data + static_cast<std::size_t>(v) * step;
+          std::uint16_t* out = frame.depth_mm.data() + static_cast<std::size_t>(v) * width;
+          for (std::uint32_t u = 0; u < width; ++u) {
+            const std::uint8_t* p = row + u * bytes_per_pixel;
+            if (mm) {
+              out[u] = big_endian ? static_cast<std::uint16_t>(p[0] << 8 | p[1]) : static_cast<std::uint16_t>(p[1] << 8 | p[0]);
+              continue;
+            }
+            std::uint32_t bits = big_endian ? (std::uint32_t{p[0]} << 24 | std::uint32_t{p[1]} << 16 | std::uint32_t{p[2]} << 8 | p[3])
+                                            : (std::uint32_t{p[3]} << 24 | std::uint32_t{p[2]} << 16 | std::uint32_t{p[1]} << 8 | p[0]);
+            float metres;
+            std::memcpy(&metres, &bits, sizeof metres);
+            const double millimetres = std::round(static_cast<double>(metres) * 1000.0);
+            out[u] = std::isfinite(metres) && millimetres >= 1.0 && millimetres <= 65535.0
+                         ? static_cast<std::uint16_t>(millimetres)
+                         : std::uint16_t{0};
+          }
+        }
+        sink(frame);
+      });
+}
+
+std::uint64_t BagReader::read_transforms(const std::string& topic, const std::function<void(const Transform&)>& sink) const {
+  std::vector<std::uint8_t> buffer;
+  Transform t;
+  return for_each_message(impl_->path, impl_->bag, topic, kTfType, kTfMd5, [&](const rosbag::MessageInstance& m) {
+    serialized(m, buffer);
+    Cursor c(buffer);
+    const std::uint32_t n = c.u32();
+    if (static_cast<std::uint64_t>(n) * 72 > c.left())
+      throw BagError("claims " + std::to_string(n) + " transforms in " + std::to_string(c.left()) + " bytes");
+    for (std::uint32_t i = 0; i < n; ++i) {
+      c.u32();
+      t.stamp_ns = c.time();
+      t.parent = c.string();
+      t.child = c.string();
+      t.x = c.f64();
+      t.y = c.f64();
+      t.z = c.f64();
+      t.qx = c.f64();
+      t.qy = c.f64();
+      t.qz = c.f64();
+      t.qw = c.f64();
+      const double norm = std::sqrt(t.qx * t.qx + t.qy * t.qy + t.qz * t.qz + t.qw * t.qw);
+      if (!std::isfinite(t.x) || !std::isfinite(t.y) || !std::isfinite(t.z) || !(std::abs(norm - 1.0) < 1e-3))
+        throw BagError("transform " + t.parent + " -> " + t.child + " is not a rigid transform (quaternion norm " +
+                       std::to_string(norm) + ")");
+      sink(t);
+    }
+    if (c.left() != 0) throw BagError(std::to_string(c.left()) + " bytes after the last transform");
+  });
+}
+
 struct BagWriter::Impl {
   std::string path;
   rosbag::Bag bag;
-  std::uint32_t scan_seq = 0, odometry_seq = 0;
+  std::uint32_t scan_seq = 0, odometry_seq = 0, depth_seq = 0, tf_seq = 0;
+
+  void write(const std::string& topic, TimeNs stamp_ns, const RawMessage& m) {
+    try {
+      bag.write(topic, to_ros(stamp_ns), m);
+    } catch (const BagError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw BagError(path + ": writing " + topic + ": " + e.what());
+    }
+  }
 };
 
-BagWriter::BagWriter(const std::string& path) : impl_(std::make_unique<Impl>()) {
+BagWriter::BagWriter(const std::string& path, Compression compression) : impl_(std::make_unique<Impl>()) {
   impl_->path = path;
   try {
     impl_->bag.open(path, rosbag::bagmode::Write);
+    impl_->bag.setCompression(compression == Compression::kLz4   ? rosbag::compression::LZ4
+                              : compression == Compression::kBz2 ? rosbag::compression::BZ2
+                                                                 : rosbag::compression::Uncompressed);
   } catch (const std::exception& e) {
     throw BagError(path + ": cannot create a bag: " + e.what());
   }
@@ -405,22 +638,13 @@ void BagWriter::write_vlp16_scan(const std::string& topic, const std::vector<Vlp
   if (packets.empty()) return;
   RawMessage m;
   m.bytes.reserve(24 + frame_id.size() + packets.size() * (8 + kVlp16PacketBytes));
-  put_u32(m.bytes, impl_->scan_seq++);
-  put_time(m.bytes, packets.back().stamp_ns);
-  put_u32(m.bytes, static_cast<std::uint32_t>(frame_id.size()));
-  m.bytes.insert(m.bytes.end(), frame_id.begin(), frame_id.end());
+  put_header(m.bytes, impl_->scan_seq++, packets.back().stamp_ns, frame_id);
   put_u32(m.bytes, static_cast<std::uint32_t>(packets.size()));
   for (const Vlp16Packet& p : packets) {
     put_time(m.bytes, p.stamp_ns);
     m.bytes.insert(m.bytes.end(), p.bytes.begin(), p.bytes.end());
   }
-  try {
-    impl_->bag.write(topic, to_ros(packets.back().stamp_ns), m);
-  } catch (const BagError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw BagError(impl_->path + ": writing " + topic + ": " + e.what());
-  }
+  impl_->write(topic, packets.back().stamp_ns, m);
 }
 
 void BagWriter::write_odometry(const std::string& topic, const Odometry& o, const std::string& frame_id,
@@ -450,10 +674,7 @@ void BagWriter::write_laser_scan(const std::string& topic, const LaserScan& scan
   m.md5 = kLaserScanMd5;
   m.definition = kLaserScanDefinition;
   const std::size_t n = scan.range_m.size();
-  put_u32(m.bytes, static_cast<std::uint32_t>(scan.sequence));
-  put_time(m.bytes, scan.first_step_ns);
-  put_u32(m.bytes, static_cast<std::uint32_t>(frame_id.size()));
-  m.bytes.insert(m.bytes.end(), frame_id.begin(), frame_id.end());
+  put_header(m.bytes, static_cast<std::uint32_t>(scan.sequence), scan.first_step_ns, frame_id);
   put_f32(m.bytes, static_cast<float>(scan.first_angle_rad));
   put_f32(m.bytes, static_cast<float>(scan.angle_rad(n == 0 ? 0 : n - 1)));
   put_f32(m.bytes, static_cast<float>(scan.angle_increment_rad));
@@ -465,13 +686,60 @@ void BagWriter::write_laser_scan(const std::string& topic, const LaserScan& scan
   for (const float r : scan.range_m) put_f32(m.bytes, r);
   put_u32(m.bytes, static_cast<std::uint32_t>(scan.intensity.size()));
   for (const float v : scan.intensity) put_f32(m.bytes, v);
-  try {
-    impl_->bag.write(topic, to_ros(scan.first_step_ns), m);
-  } catch (const BagError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw BagError(impl_->path + ": writing " + topic + ": " + e.what());
+  impl_->write(topic, scan.first_step_ns, m);
+}
+
+void BagWriter::write_depth_image(const std::string& image_topic, const std::string& info_topic, const DepthImage& f,
+                                  const std::string& frame_id) {
+  const std::uint32_t seq = impl_->depth_seq++;
+  RawMessage info;
+  info.type = kCameraInfoType;
+  info.md5 = kCameraInfoMd5;
+  info.definition = kCameraInfoDefinition;
+  put_header(info.bytes, seq, f.stamp_ns, frame_id);
+  put_u32(info.bytes, static_cast<std::uint32_t>(f.height));
+  put_u32(info.bytes, static_cast<std::uint32_t>(f.width));
+  put_string(info.bytes, "plumb_bob");
+  put_u32(info.bytes, 5);  // D: no distortion
+  for (int i = 0; i < 5; ++i) put_f64(info.bytes, 0.0);
+  const CameraIntrinsics& k = f.intrinsics;
+  for (const double v : {k.fx, 0.0, k.cx, 0.0, k.fy, k.cy, 0.0, 0.0, 1.0}) put_f64(info.bytes, v);
+  for (const double v : {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0}) put_f64(info.bytes, v);
+  for (const double v : {k.fx, 0.0, k.cx, 0.0, 0.0, k.fy, k.cy, 0.0, 0.0, 0.0, 1.0, 0.0}) put_f64(info.bytes, v);
+  for (int i = 0; i < 6; ++i) put_u32(info.bytes, 0);  // binning, roi offsets and size
+  info.bytes.push_back(0);                             // roi.do_rectify
+  impl_->write(info_topic, f.stamp_ns, info);
+
+  RawMessage image;
+  image.type = kImageType;
+  image.md5 = kImageMd5;
+  image.definition = kImageDefinition;
+  put_header(image.bytes, seq, f.stamp_ns, frame_id);
+  put_u32(image.bytes, static_cast<std::uint32_t>(f.height));
+  put_u32(image.bytes, static_cast<std::uint32_t>(f.width));
+  put_string(image.bytes, "16UC1");
+  image.bytes.push_back(0);  // little-endian
+  put_u32(image.bytes, static_cast<std::uint32_t>(f.width) * 2);
+  put_u32(image.bytes, static_cast<std::uint32_t>(f.depth_mm.size() * 2));
+  for (const std::uint16_t v : f.depth_mm) {
+    image.bytes.push_back(static_cast<std::uint8_t>(v));
+    image.bytes.push_back(static_cast<std::uint8_t>(v >> 8));
   }
+  impl_->write(image_topic, f.stamp_ns, image);
+}
+
+void BagWriter::write_transforms(const std::string& topic, const std::vector<Transform>& transforms, TimeNs stamp_ns) {
+  RawMessage m;
+  m.type = kTfType;
+  m.md5 = kTfMd5;
+  m.definition = kTfDefinition;
+  put_u32(m.bytes, static_cast<std::uint32_t>(transforms.size()));
+  for (const Transform& t : transforms) {
+    put_header(m.bytes, impl_->tf_seq++, t.stamp_ns, t.parent);
+    put_string(m.bytes, t.child);
+    for (const double v : {t.x, t.y, t.z, t.qx, t.qy, t.qz, t.qw}) put_f64(m.bytes, v);
+  }
+  impl_->write(topic, stamp_ns, m);
 }
 
 void BagWriter::close() {

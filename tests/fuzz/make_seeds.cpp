@@ -28,6 +28,7 @@
 #include "learning_test_data.hpp"  // tests/unit: the toy training sets of the classifier tests
 #include "motl/core/learner_state_codec.hpp"
 #include "motl/core/leg_classifier.hpp"
+#include "motl/core/depth_frame_codec.hpp"
 #include "motl/core/laser_scan_codec.hpp"
 #include "motl/core/upper_body_template.hpp"
 #include "motl/core/model_codec.hpp"
@@ -452,6 +453,24 @@ void laser_scan_seeds(const fs::path& out) {
   }
 }
 
+// The depth-frame records: a small frame with a blob, holes and a long run, and one without holes.
+void depth_frame_seeds(const fs::path& out) {
+  motl::DepthImage f;
+  f.stamp_ns = 1'700'000'000'000'000'000LL;
+  f.width = 40;
+  f.height = 30;
+  f.intrinsics = motl::CameraIntrinsics{35.6, 35.6, 19.5, 14.5};
+  f.depth_mm.assign(1200, 0);
+  for (int v = 5; v < 20; ++v)
+    for (int u = 10; u < 18; ++u) f.depth_mm[static_cast<std::size_t>(v * 40 + u)] = static_cast<std::uint16_t>(1500 + u * v);
+  for (const bool holes : {true, false}) {
+    if (!holes) std::fill(f.depth_mm.begin(), f.depth_mm.end(), std::uint16_t{2000});
+    std::vector<std::uint8_t> record;
+    motl::append_depth_frame_record(f, record);
+    write_file(out / "depth_frames" / (holes ? "with_holes.bin" : "dense.bin"), Bytes(record.begin() + 4, record.end() - 4));
+  }
+}
+
 void config_seeds(const fs::path& source, const fs::path& out) {
   const fs::path dir = out / "config";
   fs::copy_file(source / "config" / "motld.yaml", dir / "motld.yaml", fs::copy_options::overwrite_existing);
@@ -503,7 +522,8 @@ int main(int argc, char** argv) {
   try {
     const fs::path source = argv[1], out = argv[2];
     for (const char* target : {"vlp16_stream", "pcap_frame", "pcap_file", "odometry", "model", "sample_store",
-                               "config", "http_request", "hokuyo_stream", "leg_model", "upper_body", "laser_scans"}) {
+                               "config", "http_request", "hokuyo_stream", "leg_model", "upper_body", "laser_scans",
+                               "depth_frames"}) {
       fs::create_directories(out / target);
     }
     packet_seeds(source / "tests" / "data", out);
@@ -512,6 +532,7 @@ int main(int argc, char** argv) {
     hokuyo_seeds(out);
     upper_body_seeds(out);
     laser_scan_seeds(out);
+    depth_frame_seeds(out);
     config_seeds(source, out);
     for (const auto& entry : fs::directory_iterator(out)) {
       if (entry.is_directory()) {

@@ -8,10 +8,14 @@ reference implementation): MOTL's C++ never touches this.
                                         every odometry pose
   rosbag_fixture.py write BAG [none|bz2|lz4]
                                         a bag written here: 3 VelodyneScans of synthetic packets
-                                        5 nav_msgs/Odometry and 2 sensor_msgs/LaserScan (5 rays)
-                                        on the paper's topics, its chunks
-                                        compressed as ROS writes them
+                                        5 nav_msgs/Odometry, 2 sensor_msgs/LaserScan (5 rays) and
+                                        3 depth sensor_msgs/Image (4x3: 16UC1 with row padding,
+                                        16UC1 big-endian, 32FC1) with 2 CameraInfo on the paper's
+                                        topics, its chunks compressed as ROS writes them
   rosbag_fixture.py write-wrong-type BAG  /velodyne_packets as std_msgs/String
+  rosbag_fixture.py write-bad-depth BAG rgb8|no-info|size
+                                        the VLP-16 scans and one depth image that MOTL refuses:
+                                        a colour image, no CameraInfo, a CameraInfo of another size
 """
 import hashlib
 import json
@@ -22,7 +26,9 @@ import genpy
 import genpy.dynamic
 import rosbag
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import LaserScan
+import struct
+
+from sensor_msgs.msg import CameraInfo, Image, LaserScan
 from std_msgs.msg import String
 
 VELODYNE_SCAN = """Header           header
@@ -60,6 +66,9 @@ def describe(path):
             elif msg._type == "sensor_msgs/LaserScan":
                 out["laser_scans"].append([msg.header.stamp.to_nsec(), msg.angle_min, msg.angle_increment,
                                            msg.time_increment, len(msg.ranges), len(msg.intensities)])
+            elif msg._type == "sensor_msgs/Image":
+                out.setdefault("images", []).append([msg.header.stamp.to_nsec(), msg.encoding, msg.width,
+                                                     msg.height, hashlib.sha1(bytes(msg.data)).hexdigest()])
             elif msg._type == "nav_msgs/Odometry":
                 q = msg.pose.pose.orientation
                 yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
@@ -68,7 +77,7 @@ def describe(path):
     print(json.dumps(out))
 
 
-def write(path, compression="none"):
+def write(path, compression="none", depth=True):
     Scan = velodyne_scan_class()
     Packet = genpy.dynamic.generate_dynamic("velodyne_msgs/VelodyneScan", VELODYNE_SCAN)["velodyne_msgs/VelodynePacket"]
     t0 = 1_700_000_000_000_000_000
@@ -113,6 +122,65 @@ def write(path, compression="none"):
             scan.ranges = [1.0 + k, float("nan"), 0.05, 31.0, float("inf")]  # one valid, four not
             scan.intensities = [100.0, 0.0, 0.0, 0.0, 0.0]
             bag.write("/scan", scan, scan.header.stamp)
+        if depth:
+            write_depth(bag)
+
+
+T0 = 1_700_000_000_000_000_000
+
+
+def camera_info(stamp_ns, fx, width=4, height=3):
+    info = CameraInfo()
+    info.header.stamp = genpy.Time(nsecs=stamp_ns)
+    info.header.frame_id = "camera_depth_optical_frame"
+    info.width, info.height = width, height
+    info.distortion_model = "plumb_bob"
+    info.D = [0.0] * 5
+    info.K = [fx, 0.0, 1.5, 0.0, fx + 1.0, 1.25, 0.0, 0.0, 1.0]
+    info.P = [fx, 0.0, 1.5, 0.0, 0.0, fx + 1.0, 1.25, 0.0, 0.0, 0.0, 1.0, 0.0]
+    return info
+
+
+def depth_image(stamp_ns, seq, encoding, big_endian=False, pad=0):
+    """4x3 pixels; 16UC1 values 1000 * (v + 1) + u (mm); 32FC1 the values below (m)."""
+    image = Image()
+    image.header.seq = seq
+    image.header.stamp = genpy.Time(nsecs=stamp_ns)
+    image.header.frame_id = "camera_depth_optical_frame"
+    image.width, image.height = 4, 3
+    image.encoding = encoding
+    image.is_bigendian = 1 if big_endian else 0
+    order = ">" if big_endian else "<"
+    if encoding == "32FC1":
+        values = [1.5, float("nan"), float("inf"), -1.0, 70.0, 0.0, 0.0004, 2.0006, 3.25, 0.8, 65.535, 1.0]
+        rows = [struct.pack(order + "4f", *values[4 * v:4 * v + 4]) for v in range(3)]
+        image.step = 16
+    else:
+        rows = [struct.pack(order + "4H", *[1000 * (v + 1) + u for u in range(4)]) + b"\xee" * pad for v in range(3)]
+        image.step = 8 + pad
+    image.data = b"".join(rows)
+    return image
+
+
+def write_depth(bag):
+    bag.write("/camera/depth/camera_info", camera_info(T0, 500.0), genpy.Time(nsecs=T0))
+    bag.write("/camera/depth/camera_info", camera_info(T0 + 40_000_000, 510.0), genpy.Time(nsecs=T0 + 40_000_000))
+    for k, (encoding, big_endian, pad) in enumerate([("16UC1", False, 2), ("16UC1", True, 0), ("32FC1", False, 0)]):
+        stamp = T0 + 10_000_000 + 40_000_000 * k
+        bag.write("/camera/depth/image_raw", depth_image(stamp, k, encoding, big_endian, pad), genpy.Time(nsecs=stamp))
+
+
+def write_bad_depth(path, kind):
+    write(path, "none", depth=False)
+    with rosbag.Bag(path, "a") as bag:
+        stamp = T0 + 10_000_000
+        image = depth_image(stamp, 0, "16UC1")
+        if kind == "rgb8":
+            image.encoding = "rgb8"
+        if kind != "no-info":
+            bag.write("/camera/depth/camera_info", camera_info(T0, 500.0, width=8 if kind == "size" else 4),
+                      genpy.Time(nsecs=T0))
+        bag.write("/camera/depth/image_raw", image, genpy.Time(nsecs=stamp))
 
 
 def write_wrong_type(path):
@@ -121,4 +189,5 @@ def write_wrong_type(path):
 
 
 if __name__ == "__main__":
-    {"describe": describe, "write": write, "write-wrong-type": write_wrong_type}[sys.argv[1]](*sys.argv[2:])
+    {"describe": describe, "write": write, "write-wrong-type": write_wrong_type,
+     "write-bad-depth": write_bad_depth}[sys.argv[1]](*sys.argv[2:])

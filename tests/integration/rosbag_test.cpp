@@ -18,10 +18,12 @@
 #include <fstream>
 #include <map>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "motl/core/depth_frame_codec.hpp"
 #include "motl/core/laser_scan_codec.hpp"
 #include "motl/drivers/pcap_source.hpp"
 #include "process_util.hpp"
@@ -74,23 +76,31 @@ class RosbagTest : public ::testing::Test {
     return out;
   }
 
-  // laser_scans.bin through the core codec, every record's CRC checked.
-  static std::vector<motl::LaserScan> read_laser_scans(const fs::path& path) {
+  // A record file (laser_scans.bin, depth_frames.bin) through its core codec, every record's CRC
+  // checked.
+  template <typename Decode, typename Check, typename Crc>
+  static auto read_records(const fs::path& path, Check check_header, Decode decode, Crc crc_of) {
     const std::string bytes = read_text(path);
     const auto* p = reinterpret_cast<const std::uint8_t*>(bytes.data());
-    motl::check_laser_scan_file_header(p, bytes.size());
-    std::vector<motl::LaserScan> out;
+    check_header(p, bytes.size());
+    std::vector<decltype(decode(p, 0))> out;
     for (std::size_t at = 12; at + 4 <= bytes.size();) {
       std::uint32_t size = 0, crc = 0;
       std::memcpy(&size, p + at, 4);
       EXPECT_LE(at + 8 + size, bytes.size());
       if (at + 8 + size > bytes.size()) break;
       std::memcpy(&crc, p + at + 4 + size, 4);
-      EXPECT_EQ(crc, motl::laser_scan_record_crc(p + at + 4, size));
-      out.push_back(motl::decode_laser_scan(p + at + 4, size));
+      EXPECT_EQ(crc, crc_of(p + at + 4, size));
+      out.push_back(decode(p + at + 4, size));
       at += 8 + size;
     }
     return out;
+  }
+  static std::vector<motl::LaserScan> read_laser_scans(const fs::path& path) {
+    return read_records(path, motl::check_laser_scan_file_header, motl::decode_laser_scan, motl::laser_scan_record_crc);
+  }
+  static std::vector<motl::DepthImage> read_depth_frames(const fs::path& path) {
+    return read_records(path, motl::check_depth_frame_file_header, motl::decode_depth_frame, motl::depth_frame_record_crc);
   }
 
   static fs::path dir_;
@@ -192,6 +202,75 @@ TEST_F(RosbagTest, ARecordingAndItsBagGiveTheSamePacketsOdometryAndModels) {
   EXPECT_EQ(read_text(dir_ / "run-capture-2d" / "iterations.csv"), read_text(dir_ / "run-bag-2d" / "iterations.csv"));
 }
 
+// With the depth camera: a recording's xtion.oni (through OpenNI2's player) and its bag's depth
+// Images with CameraInfo give the same frames, the same upper-body and leg detections and the
+// same learning, in --mode all.
+TEST_F(RosbagTest, ARecordingWithTheCameraAndItsBagGiveTheSameDetections) {
+  const fs::path rec = dir_ / "rec-xtion";
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "sim", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/atrium.yaml", "--seed",
+                 "43", "--duration", "10", "--xtion", "--out", rec.string(), "--quiet"},
+                "sim-xtion"),
+            0)
+      << read_text(dir_ / "sim-xtion.err");
+  const fs::path bag = dir_ / "rec-xtion.bag";
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "bag", "export", rec.string(), "--out", bag.string(), "--compression", "lz4", "--quiet"},
+                "export-xtion"),
+            0)
+      << read_text(dir_ / "export-xtion.err");
+  const json d = describe(bag, "describe-xtion");
+  ASSERT_FALSE(d.is_discarded());
+  for (const auto& [topic, type, md5] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"/camera/depth/image_raw", "sensor_msgs/Image", "060021388200f6f0f447d0fcd9c64743"},
+           {"/camera/depth/camera_info", "sensor_msgs/CameraInfo", "c9a58c1b0b154e0e6da7578cb991d214"}}) {
+    const json& t = d["topics"][topic];
+    EXPECT_EQ(t["type"], type) << topic;
+    EXPECT_EQ(t["md5"], md5) << topic;
+    EXPECT_TRUE(t["definition_gives_md5"].get<bool>()) << topic;
+    EXPECT_EQ(t["messages"].get<int>(), 300) << topic;  // 30 Hz for 10 s
+  }
+  ASSERT_EQ(d["images"].size(), 300u);
+  EXPECT_EQ(d["images"][0][1], "16UC1");
+  EXPECT_EQ(d["images"][0][2].get<int>(), 640);
+  EXPECT_EQ(d["images"][0][3].get<int>(), 480);
+
+  // The recording as a real capture has it (no simulator truth, no scene) and the bag.
+  const fs::path capture = dir_ / "capture-xtion";
+  fs::create_directories(capture);
+  for (const char* file : {"vlp16.pcap", "odom.csv", "hokuyo.scip", "xtion.oni", "xtion_frames.csv"})
+    fs::copy_file(rec / file, capture / file);
+  std::map<std::string, std::string> outputs;
+  for (const auto& [name, input] : std::vector<std::pair<std::string, std::vector<std::string>>>{
+           {"capture-all", {"--recording", capture.string()}}, {"bag-all", {"--bag", bag.string()}}}) {
+    std::vector<std::string> args = {MOTL_TOOL_PATH, "run"};
+    args.insert(args.end(), input.begin(), input.end());
+    for (const char* a : {"--deterministic", "--quiet", "--mode", "all", "--set", "learner.batch_positives=20", "--set",
+                          "learner.batch_negatives=20", "--out"})
+      args.emplace_back(a);
+    args.push_back((dir_ / ("run-" + name)).string());
+    ASSERT_EQ(run(args, "run-" + name), 0) << read_text(dir_ / ("run-" + name + ".err"));
+    std::string text = read_text(dir_ / ("run-" + name + ".out"));
+    const std::size_t wall = text.find(" s wall");
+    ASSERT_NE(wall, std::string::npos) << text;
+    text.erase(text.rfind(',', wall), wall - text.rfind(',', wall));  // the wall-clock time
+    outputs[name] = text;
+  }
+  const std::size_t frames_at = outputs["capture-all"].find(" Xtion depth frames, ");
+  ASSERT_NE(frames_at, std::string::npos) << outputs["capture-all"];
+  EXPECT_GE(std::stoi(outputs["capture-all"].substr(outputs["capture-all"].rfind(' ', frames_at - 1) + 1)), 290);
+  EXPECT_EQ(outputs["capture-all"].find(" 0 upper-body detections"), std::string::npos) << outputs["capture-all"];
+  EXPECT_EQ(outputs["capture-all"], outputs["bag-all"]);
+  std::size_t compared = 0;
+  for (const auto& entry : fs::directory_iterator(dir_ / "run-capture-all")) {
+    const std::string file = entry.path().filename().string();
+    if (file == "timing.csv") continue;
+    EXPECT_EQ(read_text(entry.path()), read_text(dir_ / "run-bag-all" / file)) << file;
+    compared += file.rfind("model-", 0) == 0;
+  }
+  EXPECT_GE(compared, 1u) << outputs["capture-all"];
+  // 640x480 frames at a fraction of their 600 KB (runs of holes coded once).
+  EXPECT_LT(fs::file_size(dir_ / "run-bag-all" / "bag-recording" / "depth_frames.bin"), 300u * 200'000u);
+}
+
 // Uncompressed and with the chunk compressions ROS writes (bz2, lz4).
 class RosbagCompressionTest : public RosbagTest, public ::testing::WithParamInterface<std::string> {};
 
@@ -234,6 +313,34 @@ TEST_P(RosbagCompressionTest, ABagWrittenByPythonsRosbagIsImported) {
       ASSERT_EQ(s.intensity.size(), 5u);
       EXPECT_FLOAT_EQ(s.intensity[0], 100.0f);
     }
+  }
+  // Depth images: 16UC1 with row padding and big-endian, 32FC1 in metres (not finite, not
+  // positive, under 0.5 mm or beyond 65.535 m: no data), each with the intrinsics of the latest
+  // CameraInfo at or before it.
+  {
+    const std::vector<motl::DepthImage> frames = read_depth_frames(out / "depth_frames.bin");
+    ASSERT_EQ(frames.size(), 3u);
+    for (std::size_t k = 0; k < 3; ++k) {
+      const motl::DepthImage& f = frames[k];
+      EXPECT_EQ(f.stamp_ns, 1'700'000'000'010'000'000LL + static_cast<long long>(k) * 40'000'000LL) << k;
+      EXPECT_EQ(f.sequence, k);
+      ASSERT_EQ(f.width, 4);
+      ASSERT_EQ(f.height, 3);
+      const double fx = k == 0 ? 500.0 : 510.0;
+      EXPECT_EQ(f.intrinsics.fx, fx) << k;
+      EXPECT_EQ(f.intrinsics.fy, fx + 1.0) << k;
+      EXPECT_EQ(f.intrinsics.cx, 1.5);
+      EXPECT_EQ(f.intrinsics.cy, 1.25);
+      if (k < 2) {
+        for (int v = 0; v < 3; ++v)
+          for (int u = 0; u < 4; ++u) EXPECT_EQ(f.at(u, v), 1000 * (v + 1) + u) << k << " " << u << "," << v;
+      } else {
+        const std::vector<std::uint16_t> mm = {1500, 0, 0, 0, 0, 0, 0, 2001, 3250, 800, 65535, 1000};
+        EXPECT_EQ(f.depth_mm, mm);
+      }
+    }
+    ASSERT_TRUE(d.contains("images"));
+    EXPECT_EQ(d["images"].size(), 3u);
   }
   // Odometry: stamps, positions, the yaw from the quaternion, the twist as robot-frame velocities.
   std::ifstream csv(out / "odom.csv");
@@ -346,6 +453,24 @@ TEST_F(RosbagTest, BadBagsAreRefusedWithWhatIsWrong) {
             1);
   EXPECT_NE(read_text(dir_ / "bad5.err").find("no topic /base/odom"), std::string::npos) << read_text(dir_ / "bad5.err");
   EXPECT_FALSE(fs::exists(dir_ / "bad5" / "vlp16.pcap"));  // checked before anything was written
+
+  // Depth images MOTL cannot use: each refused with the bag, the topic, the message and why, and
+  // nothing of the half-read bag left behind.
+  for (const auto& [kind, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"rgb8", "topic /camera/depth/image_raw, message 0 (bag time 1700000000010000000 ns): a depth image in rgb8"},
+           {"no-info", "no topic /camera/depth/camera_info"},
+           {"size", "message 0 (bag time 1700000000010000000 ns): a 4x3 image with a 8x3 CameraInfo"}}) {
+    const fs::path bad = dir_ / ("depth-" + kind + ".bag");
+    ASSERT_EQ(run({kPython, fixture(), "write-bad-depth", bad.string(), kind}, "write-depth-" + kind), 0)
+        << read_text(dir_ / ("write-depth-" + kind + ".err"));
+    const fs::path out = dir_ / ("bad-depth-" + kind);
+    EXPECT_EQ(run({MOTL_TOOL_PATH, "bag", "import", bad.string(), "--out", out.string()}, "bad-depth-" + kind), 1);
+    const std::string err = read_text(dir_ / ("bad-depth-" + kind + ".err"));
+    EXPECT_NE(err.find(bad.string() + ": "), std::string::npos) << err;
+    EXPECT_NE(err.find(expected), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(out / "vlp16.pcap")) << kind;
+    EXPECT_FALSE(fs::exists(out / "depth_frames.bin")) << kind;
+  }
 }
 
 }  // namespace

@@ -1,22 +1,56 @@
 #include "bag_recording.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <stdexcept>
 #include <vector>
 
+#include "motl/core/depth_frame_codec.hpp"
+#include "motl/core/depth_image.hpp"
 #include "motl/core/laser_scan_codec.hpp"
 #include "motl/drivers/pcap_source.hpp"
 #include "motl/drivers/vlp16_wire.hpp"
 #include "motl/sim/odometry_csv.hpp"
 #include "motl/sim/recording.hpp"
+#include "offline_run.hpp"
+#include "recorded_depth.hpp"
+#include "recorded_scans.hpp"
 
 namespace motl::tools {
 
 namespace fs = std::filesystem;
 
-BagImport import_bag(const std::string& bag, const std::string& dir, const BagTopics& topics, bool quiet) {
+namespace {
+
+// A record file (header, then what `read` emits) at `path` when `wanted`; otherwise none there (an
+// earlier import's file is not this bag's). Returns `read`'s count.
+std::uint64_t write_records(
+    const fs::path& path, bool wanted, const std::vector<std::uint8_t>& header,
+    const std::function<std::uint64_t(const std::function<void(std::vector<std::uint8_t>&)>&)>& read) {
+  if (!wanted) {
+    std::error_code ec;
+    fs::remove(path, ec);
+    return 0;
+  }
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw std::runtime_error(path.string() + ": cannot create");
+  const auto emit = [&](std::vector<std::uint8_t>& bytes) {
+    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  };
+  std::vector<std::uint8_t> first = header;
+  emit(first);
+  const std::uint64_t n = read(emit);
+  out.close();
+  if (!out) throw std::runtime_error(path.string() + ": write failed");
+  return n;
+}
+
+BagImport import_files(const std::string& bag, const std::string& dir, const BagTopics& topics, bool quiet,
+                       bool& writing) {
   rosbag_io::BagReader reader(bag);
   BagImport r;
   // Every topic is checked (present, of its type and md5 sum) before anything is written.
@@ -25,7 +59,13 @@ BagImport import_bag(const std::string& bag, const std::string& dir, const BagTo
   if (r.with_odometry) reader.check_topic(topics.odometry, rosbag_io::kOdometryType, rosbag_io::kOdometryMd5);
   r.with_laser_scans = topics.laser_scan_required || reader.has_topic(topics.laser_scan);
   if (r.with_laser_scans) reader.check_topic(topics.laser_scan, rosbag_io::kLaserScanType, rosbag_io::kLaserScanMd5);
+  r.with_depth = topics.depth_required || reader.has_topic(topics.depth);
+  if (r.with_depth) {
+    reader.check_topic(topics.depth, rosbag_io::kImageType, rosbag_io::kImageMd5);
+    reader.check_topic(topics.camera_info, rosbag_io::kCameraInfoType, rosbag_io::kCameraInfoMd5);
+  }
   fs::create_directories(dir);
+  writing = true;
   {
     PcapWriter pcap((fs::path(dir) / "vlp16.pcap").string());
     r.scans = reader.read_vlp16(topics.vlp16, [&](const rosbag_io::Vlp16Packet& p) {
@@ -48,36 +88,160 @@ BagImport import_bag(const std::string& bag, const std::string& dir, const BagTo
     std::error_code ec;
     fs::remove(csv_path, ec);  // an earlier import's odometry is not this bag's
   }
-  const fs::path scans_path = fs::path(dir) / "laser_scans.bin";
-  if (r.with_laser_scans) {
-    std::ofstream out(scans_path, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(scans_path.string() + ": cannot create");
-    std::vector<std::uint8_t> bytes = encode_laser_scan_file_header();
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    r.laser_scans = reader.read_laser_scans(topics.laser_scan, [&](const LaserScan& scan) {
-      bytes.clear();
-      append_laser_scan_record(scan, bytes);
-      out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    });
-    out.close();
-    if (!out) throw std::runtime_error(scans_path.string() + ": write failed");
-  } else {
-    std::error_code ec;
-    fs::remove(scans_path, ec);
-  }
+  r.laser_scans = write_records(fs::path(dir) / "laser_scans.bin", r.with_laser_scans, encode_laser_scan_file_header(),
+                                [&](const std::function<void(std::vector<std::uint8_t>&)>& emit) {
+                                  std::vector<std::uint8_t> bytes;
+                                  return reader.read_laser_scans(topics.laser_scan, [&](const LaserScan& scan) {
+                                    bytes.clear();
+                                    append_laser_scan_record(scan, bytes);
+                                    emit(bytes);
+                                  });
+                                });
+  r.depth_frames = write_records(fs::path(dir) / "depth_frames.bin", r.with_depth, encode_depth_frame_file_header(),
+                                 [&](const std::function<void(std::vector<std::uint8_t>&)>& emit) {
+                                   std::vector<std::uint8_t> bytes;
+                                   return reader.read_depth_images(topics.depth, topics.camera_info,
+                                                                   [&](const DepthImage& frame) {
+                                                                     bytes.clear();
+                                                                     append_depth_frame_record(frame, bytes);
+                                                                     emit(bytes);
+                                                                   });
+                                 });
   if (!quiet && r.packets >= 20000) std::fprintf(stderr, "\n");
   return r;
+}
+
+}  // namespace
+
+BagImport import_bag(const std::string& bag, const std::string& dir, const BagTopics& topics, bool quiet) {
+  bool writing = false;
+  try {
+    return import_files(bag, dir, topics, quiet, writing);
+  } catch (...) {
+    // A bag that fails half way leaves no half recording behind.
+    if (!writing) throw;
+    std::error_code ec;
+    for (const char* file : {"vlp16.pcap", "odom.csv", "laser_scans.bin", "depth_frames.bin"})
+      fs::remove(fs::path(dir) / file, ec);
+    throw;
+  }
+}
+
+void BagTopicOptions::add(CLI::App& app, CLI::Option* bag_option) {
+  const auto option = [&](const char* name, std::string& value, const char* what) {
+    CLI::Option* o = app.add_option(name, value, what)->capture_default_str();
+    if (bag_option != nullptr) o->needs(bag_option);
+    return o;
+  };
+  option("--vlp16-topic", topics_.vlp16, "the bag's VLP-16 packets (velodyne_msgs/VelodyneScan)");
+  odometry_ = option("--odom-topic", topics_.odometry, "the bag's odometry (nav_msgs/Odometry; default: used when the "
+                                                       "bag has it)");
+  laser_scan_ = option("--scan-topic", topics_.laser_scan, "the bag's 2D LiDAR (sensor_msgs/LaserScan, for --mode "
+                                                           "3d+2d and all; default: used when the bag has it)");
+  depth_ = option("--depth-topic", topics_.depth, "the bag's depth images (sensor_msgs/Image 16UC1 or 32FC1, for "
+                                                  "--mode 3d+rgbd and all; default: used when the bag has it)");
+  option("--camera-info-topic", topics_.camera_info, "the depth images' sensor_msgs/CameraInfo");
+}
+
+BagTopics BagTopicOptions::topics() const {
+  BagTopics t = topics_;
+  t.odometry_required = odometry_ != nullptr && odometry_->count() > 0;
+  t.laser_scan_required = laser_scan_ != nullptr && laser_scan_->count() > 0;
+  t.depth_required = depth_ != nullptr && depth_->count() > 0;
+  return t;
 }
 
 std::string describe(const BagImport& r, const std::string& bag, const BagTopics& topics, const std::string& dir) {
   char line[1024];
   std::snprintf(line, sizeof line,
                 "%s: %llu VLP-16 packets in %llu scans from %s, %llu odometry messages from %s, %llu laser scans "
-                "from %s -> %s",
+                "from %s, %llu depth images from %s -> %s",
                 bag.c_str(), static_cast<unsigned long long>(r.packets), static_cast<unsigned long long>(r.scans),
                 topics.vlp16.c_str(), static_cast<unsigned long long>(r.odometry),
                 r.with_odometry ? topics.odometry.c_str() : "(none)", static_cast<unsigned long long>(r.laser_scans),
-                r.with_laser_scans ? topics.laser_scan.c_str() : "(none)", dir.c_str());
+                r.with_laser_scans ? topics.laser_scan.c_str() : "(none)",
+                static_cast<unsigned long long>(r.depth_frames), r.with_depth ? topics.depth.c_str() : "(none)",
+                dir.c_str());
+  return line;
+}
+
+rosbag_io::Compression compression_from_name(const std::string& name) {
+  if (name == "none") return rosbag_io::Compression::kNone;
+  if (name == "lz4") return rosbag_io::Compression::kLz4;
+  if (name == "bz2") return rosbag_io::Compression::kBz2;
+  throw std::invalid_argument("compression '" + name + "' (none, lz4 or bz2)");
+}
+
+BagExport export_recording(const std::string& dir, const std::string& out, const BagTopics& topics,
+                           rosbag_io::Compression compression, bool quiet) {
+  const fs::path pcap_path = fs::path(dir) / "vlp16.pcap";
+  if (!fs::exists(pcap_path)) throw std::runtime_error(pcap_path.string() + ": missing (not a recording directory?)");
+  const fs::path odom_path = fs::path(dir) / "odom.csv";
+  const std::vector<Odometry> odometry = fs::exists(odom_path) ? read_odometry_csv(odom_path) : std::vector<Odometry>{};
+  const std::string tmp = out + ".tmp";
+  BagExport r;
+  {
+    rosbag_io::BagWriter bag(tmp, compression);
+    PcapSource source(PcapSourceOptions{pcap_path.string(), {vlp16::kDefaultDataPort}});
+    std::vector<rosbag_io::Vlp16Packet> scan;
+    std::size_t next_odometry = 0;
+    const auto flush = [&] {
+      // Odometry up to the scan's stamp goes first: the bag stays in time order.
+      while (next_odometry < odometry.size() && odometry[next_odometry].stamp_ns <= scan.back().stamp_ns)
+        bag.write_odometry(topics.odometry, odometry[next_odometry++], "odom", "base_link");
+      bag.write_vlp16_scan(topics.vlp16, scan, "velodyne");
+      ++r.scans;
+      scan.clear();
+    };
+    Datagram d;
+    while (source.read(d, std::chrono::milliseconds(0)) == ReadResult::kDatagram) {
+      if (d.size != rosbag_io::kVlp16PacketBytes) continue;  // position packets: not in VelodyneScan
+      rosbag_io::Vlp16Packet p;
+      p.stamp_ns = d.host_stamp_ns;
+      std::copy(d.bytes.begin(), d.bytes.begin() + static_cast<std::ptrdiff_t>(d.size), p.bytes.begin());
+      scan.push_back(p);
+      ++r.packets;
+      if (scan.size() == rosbag_io::kPacketsPerScan) flush();
+    }
+    if (!scan.empty()) flush();
+    for (; next_odometry < odometry.size(); ++next_odometry)
+      bag.write_odometry(topics.odometry, odometry[next_odometry], "odom", "base_link");
+    r.odometry = odometry.size();
+    // The 2D LiDAR's scans as the recording has them (hokuyo.scip decoded as motld would).
+    if (RecordedScans::exists(dir)) {
+      RecordedScans recorded(dir);
+      LaserScan laser;
+      while (recorded.next(laser)) {
+        bag.write_laser_scan(topics.laser_scan, laser, "laser");
+        ++r.laser_scans;
+      }
+    }
+    // The depth frames on the host timeline, as `motl run` reads them.
+    if (RecordedDepth::exists(dir)) {
+      RecordedDepth recorded(dir);
+      DepthImage frame;
+      while (recorded.next(frame)) {
+        bag.write_depth_image(topics.depth, topics.camera_info, frame, "camera_depth_optical_frame");
+        if (++r.depth_frames % 300 == 0 && !quiet)
+          std::fprintf(stderr, "\r%s: %llu depth frames", out.c_str(), static_cast<unsigned long long>(r.depth_frames));
+      }
+      if (!quiet && r.depth_frames >= 300) std::fprintf(stderr, "\n");
+    }
+    bag.close();
+  }
+  fs::rename(tmp, out);
+  return r;
+}
+
+std::string describe(const BagExport& r, const std::string& dir, const BagTopics& topics, const std::string& out) {
+  char line[1024];
+  std::snprintf(line, sizeof line,
+                "%s: %llu VLP-16 packets in %llu scans on %s, %llu odometry messages on %s, %llu laser scans on %s, "
+                "%llu depth images on %s -> %s",
+                dir.c_str(), static_cast<unsigned long long>(r.packets), static_cast<unsigned long long>(r.scans),
+                topics.vlp16.c_str(), static_cast<unsigned long long>(r.odometry), topics.odometry.c_str(),
+                static_cast<unsigned long long>(r.laser_scans), topics.laser_scan.c_str(),
+                static_cast<unsigned long long>(r.depth_frames), topics.depth.c_str(), out.c_str());
   return line;
 }
 

@@ -1,6 +1,6 @@
 #pragma once
-// A ROS1 bag's VLP-16 packets, odometry and 2D LiDAR scans as a recording directory (vlp16.pcap,
-// odom.csv, laser_scans.bin) that `motl run`, `motl eval` and `motl replay` read (`motl bag
+// A ROS1 bag's VLP-16 packets, odometry, 2D LiDAR scans and depth images as a recording directory
+// (vlp16.pcap, odom.csv, laser_scans.bin, depth_frames.bin) that `motl run`, `motl eval` and `motl replay` read (`motl bag
 // import`, `motl run --bag`).
 
 #include <cstdint>
@@ -8,19 +8,42 @@
 
 #include "motl/drivers/ros_bag.hpp"
 
+namespace CLI {
+class App;
+class Option;
+}  // namespace CLI
+
 namespace motl::tools {
 
 struct BagTopics {
   std::string vlp16 = rosbag_io::kDefaultVlp16Topic;
   std::string odometry = rosbag_io::kDefaultOdometryTopic;
   std::string laser_scan = rosbag_io::kDefaultLaserScanTopic;
+  std::string depth = rosbag_io::kDefaultDepthTopic;
+  std::string camera_info = rosbag_io::kDefaultCameraInfoTopic;
   bool odometry_required = false;  // named by the user: its absence is an error, not "no odometry"
   bool laser_scan_required = false;
+  bool depth_required = false;
+};
+
+// The --*-topic options of a command that reads bags (motl run, eval, replay, bag import), each
+// needing `bag_option` when given; topics() after parsing: a topic named on the command line must
+// be in the bag.
+class BagTopicOptions {
+ public:
+  void add(CLI::App& app, CLI::Option* bag_option);
+  BagTopics topics() const;
+
+ private:
+  BagTopics topics_;
+  CLI::Option* odometry_ = nullptr;
+  CLI::Option* laser_scan_ = nullptr;
+  CLI::Option* depth_ = nullptr;
 };
 
 struct BagImport {
-  std::uint64_t packets = 0, scans = 0, odometry = 0, laser_scans = 0;
-  bool with_odometry = false, with_laser_scans = false;
+  std::uint64_t packets = 0, scans = 0, odometry = 0, laser_scans = 0, depth_frames = 0;
+  bool with_odometry = false, with_laser_scans = false, with_depth = false;
 };
 
 // Checks the topics before writing anything; throws rosbag_io::BagError (bag, topic, what was
@@ -29,5 +52,20 @@ BagImport import_bag(const std::string& bag, const std::string& dir, const BagTo
 
 // One line for the user: what came from where into where.
 std::string describe(const BagImport& import, const std::string& bag, const BagTopics& topics, const std::string& dir);
+
+struct BagExport {
+  std::uint64_t packets = 0, scans = 0, odometry = 0, laser_scans = 0, depth_frames = 0;
+};
+
+// A recording directory as a bag at `out` (written as OUT.tmp, renamed when complete): its VLP-16
+// data packets (one VelodyneScan per 76), odometry, 2D LiDAR scans (hokuyo.scip decoded as motld
+// would, or laser_scans.bin) and depth frames (xtion.oni on the host timeline, or
+// depth_frames.bin) on `topics`. Throws std::runtime_error (rosbag_io::BagError for the bag).
+BagExport export_recording(const std::string& dir, const std::string& out, const BagTopics& topics,
+                           rosbag_io::Compression compression, bool quiet);
+std::string describe(const BagExport& r, const std::string& dir, const BagTopics& topics, const std::string& out);
+
+// "none", "lz4", "bz2" (std::invalid_argument otherwise).
+rosbag_io::Compression compression_from_name(const std::string& name);
 
 }  // namespace motl::tools

@@ -37,58 +37,6 @@ int info(const std::string& bag) {
   return 0;
 }
 
-int export_recording(const std::string& dir, const std::string& out, const std::string& vlp16_topic,
-                     const std::string& odom_topic, const std::string& scan_topic) {
-  const fs::path pcap_path = fs::path(dir) / "vlp16.pcap";
-  if (!fs::exists(pcap_path)) throw std::runtime_error(pcap_path.string() + ": missing (not a recording directory?)");
-  const std::vector<Odometry> odometry = read_odometry_csv(fs::path(dir) / "odom.csv");
-  const std::string tmp = out + ".tmp";
-  std::uint64_t packets = 0, scans = 0, laser_scans = 0;
-  {
-    BagWriter bag(tmp);
-    PcapSource source(PcapSourceOptions{pcap_path.string(), {vlp16::kDefaultDataPort}});
-    std::vector<Vlp16Packet> scan;
-    std::size_t next_odometry = 0;
-    const auto flush = [&] {
-      // Odometry up to the scan's stamp goes first: the bag stays in time order.
-      while (next_odometry < odometry.size() && odometry[next_odometry].stamp_ns <= scan.back().stamp_ns)
-        bag.write_odometry(odom_topic, odometry[next_odometry++], "odom", "base_link");
-      bag.write_vlp16_scan(vlp16_topic, scan, "velodyne");
-      ++scans;
-      scan.clear();
-    };
-    Datagram d;
-    while (source.read(d, std::chrono::milliseconds(0)) == ReadResult::kDatagram) {
-      if (d.size != rosbag_io::kVlp16PacketBytes) continue;  // position packets: not in VelodyneScan
-      Vlp16Packet p;
-      p.stamp_ns = d.host_stamp_ns;
-      std::copy(d.bytes.begin(), d.bytes.begin() + static_cast<std::ptrdiff_t>(d.size), p.bytes.begin());
-      scan.push_back(p);
-      ++packets;
-      if (scan.size() == rosbag_io::kPacketsPerScan) flush();
-    }
-    if (!scan.empty()) flush();
-    for (; next_odometry < odometry.size(); ++next_odometry)
-      bag.write_odometry(odom_topic, odometry[next_odometry], "odom", "base_link");
-    // The 2D LiDAR's scans as the recording has them (hokuyo.scip decoded as motld would).
-    if (RecordedScans::exists(dir)) {
-      RecordedScans recorded(dir);
-      LaserScan laser;
-      while (recorded.next(laser)) {
-        bag.write_laser_scan(scan_topic, laser, "laser");
-        ++laser_scans;
-      }
-    }
-    bag.close();
-  }
-  fs::rename(tmp, out);
-  std::printf("%s: %llu VLP-16 packets in %llu scans on %s, %zu odometry messages on %s, %llu laser scans on %s -> %s\n",
-              dir.c_str(), static_cast<unsigned long long>(packets), static_cast<unsigned long long>(scans),
-              vlp16_topic.c_str(), odometry.size(), odom_topic.c_str(), static_cast<unsigned long long>(laser_scans),
-              scan_topic.c_str(), out.c_str());
-  return 0;
-}
-
 }  // namespace
 
 int cmd_bag(int argc, char** argv) {
@@ -96,8 +44,8 @@ int cmd_bag(int argc, char** argv) {
                "motl bag");
   app.require_subcommand(1);
   std::string bag, out, dir;
-  std::string vlp16_topic = rosbag_io::kDefaultVlp16Topic, odom_topic = rosbag_io::kDefaultOdometryTopic;
-  std::string scan_topic = rosbag_io::kDefaultLaserScanTopic;
+  BagTopics export_topics;
+  std::string compression = "none";
   bool quiet = false;
 
   CLI::App* info_cmd = app.add_subcommand("info", "list a bag's topics, types, md5 sums and message counts");
@@ -111,24 +59,26 @@ int cmd_bag(int argc, char** argv) {
   import_cmd->add_option("bag", bag, "the bag")->required()->check(CLI::ExistingFile);
   import_cmd->add_option("--out", out, "recording directory to write (created; its vlp16.pcap and odom.csv replaced)")
       ->required();
-  import_cmd->add_option("--vlp16-topic", vlp16_topic, "VelodyneScan topic")->capture_default_str();
-  CLI::Option* odom_import =
-      import_cmd->add_option("--odom-topic", odom_topic, "Odometry topic (default: used when the bag has it)")
-          ->capture_default_str();
-  CLI::Option* scan_import =
-      import_cmd->add_option("--scan-topic", scan_topic, "LaserScan topic, into laser_scans.bin (default: used when "
-                                                         "the bag has it)")
-          ->capture_default_str();
+  BagTopicOptions import_topics;
+  import_topics.add(*import_cmd, nullptr);
   import_cmd->add_flag("--quiet", quiet, "no progress on stderr");
 
   CLI::App* export_cmd = app.add_subcommand(
-      "export", "write a recording directory's VLP-16 data packets (one VelodyneScan per 76 packets, as the ROS "
-                "driver publishes a revolution) and odometry as a bag");
+      "export", "write a recording directory as a bag: its VLP-16 data packets (one VelodyneScan per 76 packets, as the "
+                "ROS driver publishes a revolution), odometry, 2D LiDAR scans (LaserScan), depth frames (Image with "
+                "CameraInfo)");
   export_cmd->add_option("dir", dir, "recording directory")->required()->check(CLI::ExistingDirectory);
   export_cmd->add_option("--out", out, "bag to write (through FILE.tmp and a rename)")->required();
-  export_cmd->add_option("--vlp16-topic", vlp16_topic, "VelodyneScan topic")->capture_default_str();
-  export_cmd->add_option("--odom-topic", odom_topic, "Odometry topic")->capture_default_str();
-  export_cmd->add_option("--scan-topic", scan_topic, "LaserScan topic (when the recording has hokuyo.scip)")
+  export_cmd->add_flag("--quiet", quiet, "no progress on stderr");
+  export_cmd->add_option("--vlp16-topic", export_topics.vlp16, "VelodyneScan topic")->capture_default_str();
+  export_cmd->add_option("--odom-topic", export_topics.odometry, "Odometry topic")->capture_default_str();
+  export_cmd->add_option("--scan-topic", export_topics.laser_scan, "LaserScan topic (when the recording has the 2D LiDAR)")
+      ->capture_default_str();
+  export_cmd->add_option("--depth-topic", export_topics.depth, "Image topic (16UC1, when the recording has depth frames)")
+      ->capture_default_str();
+  export_cmd->add_option("--camera-info-topic", export_topics.camera_info, "CameraInfo topic")->capture_default_str();
+  export_cmd->add_option("--compression", compression, "the bag's chunks: none (as rosbag record writes them), lz4, bz2")
+      ->check(CLI::IsMember({"none", "lz4", "bz2"}))
       ->capture_default_str();
 
   try {
@@ -138,11 +88,13 @@ int cmd_bag(int argc, char** argv) {
   }
   if (info_cmd->parsed()) return info(bag);
   if (import_cmd->parsed()) {
-    const BagTopics topics{vlp16_topic, odom_topic, scan_topic, odom_import->count() > 0, scan_import->count() > 0};
+    const BagTopics topics = import_topics.topics();
     std::printf("%s\n", describe(import_bag(bag, out, topics, quiet), bag, topics, out).c_str());
     return 0;
   }
-  return export_recording(dir, out, vlp16_topic, odom_topic, scan_topic);
+  const BagExport r = export_recording(dir, out, export_topics, compression_from_name(compression), quiet);
+  std::printf("%s\n", describe(r, dir, export_topics, out).c_str());
+  return 0;
 }
 
 }  // namespace motl::tools

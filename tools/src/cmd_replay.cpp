@@ -58,6 +58,7 @@ constexpr double kDefaultMaxGapS = 5.0;
 struct ReplayArgs {
   std::string input;
   std::string bag;  // a ROS1 bag instead of input
+  BagTopicOptions topics;
   std::string host;
   int data_port = 0;
   int position_port = -1;  // -1: data_port + kPositionPortOffset
@@ -77,10 +78,12 @@ std::optional<int> parse(int argc, char** argv, ReplayArgs& a) {
   std::string to, xtion_fault;
   int position_port = 0;
   CLI::Option* input = app.add_option("input", a.input, "FILE.pcap or a recording directory");
-  app.add_option("--bag", a.bag, "a ROS1 bag (velodyne_msgs/VelodyneScan on /velodyne_packets, nav_msgs/Odometry on "
-                                 "/odom) instead of FILE.pcap|DIR")
-      ->check(CLI::ExistingFile)
-      ->excludes(input);
+  CLI::Option* bag = app.add_option("--bag", a.bag, "a ROS1 bag (velodyne_msgs/VelodyneScan on /velodyne_packets, "
+                                                    "nav_msgs/Odometry on /odom, depth images for --xtion-socket) "
+                                                    "instead of FILE.pcap|DIR")
+                         ->check(CLI::ExistingFile)
+                         ->excludes(input);
+  a.topics.add(app, bag);
   app.add_option("--to", to, "destination host (name or IPv4 address) and data port, e.g. 127.0.0.1:2368")
       ->type_name("HOST:PORT")
       ->required();
@@ -266,7 +269,7 @@ int cmd_replay(int argc, char** argv) {
     std::string pattern = (std::filesystem::temp_directory_path() / "motl-replay-bag-XXXXXX").string();
     if (::mkdtemp(pattern.data()) == nullptr) throw std::runtime_error(std::string("mkdtemp: ") + std::strerror(errno));
     imported.path = pattern;
-    const BagTopics topics;
+    const BagTopics topics = args.topics.topics();
     const BagImport r = import_bag(args.bag, imported.path, topics, args.quiet);
     if (!args.quiet) std::fprintf(stderr, "motl replay: %s\n", describe(r, args.bag, topics, imported.path).c_str());
     args.input = imported.path;

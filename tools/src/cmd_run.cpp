@@ -37,24 +37,15 @@ constexpr const char* kDescription =
 int cmd_run(int argc, char** argv) {
   std::string recording, bag, out, mode, config_file;
   std::vector<std::string> overrides;
-  BagTopics topics;
+  BagTopicOptions topic_options;
   bool deterministic = false, no_odometry = false, quiet = false;
   CLI::App app(kDescription, "motl run");
   CLI::Option* recording_option =
       app.add_option("--recording", recording, "recording directory")->check(CLI::ExistingDirectory);
-  CLI::Option* bag_option = app.add_option("--bag", bag, "a ROS1 bag (velodyne_msgs/VelodyneScan, nav_msgs/Odometry)")
+  CLI::Option* bag_option = app.add_option("--bag", bag, "a ROS1 bag (imported into OUT/bag-recording first; README \"ROS1 bags\")")
                                 ->check(CLI::ExistingFile)
                                 ->excludes(recording_option);
-  app.add_option("--vlp16-topic", topics.vlp16, "the bag's VelodyneScan topic")->capture_default_str()->needs(bag_option);
-  CLI::Option* odom_topic = app.add_option("--odom-topic", topics.odometry, "the bag's Odometry topic (default: used "
-                                                                             "when the bag has it)")
-                                ->capture_default_str()
-                                ->needs(bag_option);
-  CLI::Option* scan_topic =
-      app.add_option("--scan-topic", topics.laser_scan, "the bag's LaserScan topic, for --mode 3d+2d (default: used "
-                                                         "when the bag has it)")
-          ->capture_default_str()
-          ->needs(bag_option);
+  topic_options.add(app, bag_option);
   app.add_option("--out", out, "output directory")->required();
   app.add_flag("--deterministic", deterministic,
                "train synchronously at each iteration boundary: two runs give identical models (otherwise "
@@ -82,8 +73,7 @@ int cmd_run(int argc, char** argv) {
     return 2;
   }
   if (!bag.empty()) {
-    topics.odometry_required = odom_topic->count() > 0;
-    topics.laser_scan_required = scan_topic->count() > 0;
+    const BagTopics topics = topic_options.topics();
     recording = (std::filesystem::path(out) / "bag-recording").string();
     const BagImport imported = import_bag(bag, recording, topics, quiet);
     if (!quiet) std::fprintf(stderr, "motl run: %s\n", describe(imported, bag, topics, recording).c_str());

@@ -3,16 +3,20 @@
 // and DIR/xtion_frames.csv, the host time each frame arrived; tools/sim/FORMATS.md), stamped on
 // the host timeline as motld's OpenNI2 client stamps them: the device clock mapped with an
 // OffsetEstimator from the arrival times. So `motl run` and `motl eval` see the frames motld
-// would. Streaming, one frame ahead; owned by one thread.
+// would. Or, when there is no xtion.oni, DIR/depth_frames.bin (frames imported from a ROS bag's
+// sensor_msgs/Image, already on the host timeline, with the bag's intrinsics). Streaming, one
+// frame ahead; owned by one thread.
 
 #include <cstdint>
 #include <fstream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "motl/core/clock_sync.hpp"
 #include "motl/core/depth_image.hpp"
 #include "motl/drivers/oni_file.hpp"
+#include "record_file.hpp"
 
 namespace motl::tools {
 
@@ -21,26 +25,35 @@ class RecordedDepth {
   // Throws std::runtime_error naming the file when one is missing or unreadable.
   explicit RecordedDepth(const std::string& recording_dir);
   // The next frame in recording order; false at the end. Throws std::runtime_error naming the
-  // file and line when xtion_frames.csv is malformed or holds fewer frames than xtion.oni.
+  // file and line when xtion_frames.csv is malformed or holds fewer frames than xtion.oni, or the
+  // file, record and byte offset when a record of depth_frames.bin is truncated or corrupt.
   bool next(DepthImage& out);
   // The next frame's stamp without consuming it; false at the end.
   bool peek_stamp(TimeNs& stamp_ns);
-  std::size_t frame_count() const { return reader_.frame_count(); }
   // Of the frame the last next() returned: the camera's counter as the .oni holds it (0 at the
-  // first frame) and the recorded host receive time.
+  // first frame) and the recorded host receive time. From depth_frames.bin: the stamp less the
+  // first frame's, and the stamp.
   std::uint64_t device_timestamp_us() const { return device_us_; }
   TimeNs receive_ns() const { return receive_ns_; }
-  int width() const { return reader_.width(); }
-  int height() const { return reader_.height(); }
-  int fps() const { return reader_.fps(); }
+  // From xtion.oni's stream, or depth_frames.bin's first frame (fps from its first two stamps).
+  int width() const { return width_; }
+  int height() const { return height_; }
+  int fps() const { return fps_; }
 
   static bool exists(const std::string& recording_dir);
 
  private:
   bool fill();
+  bool fill_oni();
+  bool fill_file();
 
   std::string csv_path_;
-  xtion::OniReader reader_;
+  std::unique_ptr<xtion::OniReader> reader_;  // xtion.oni
+  std::unique_ptr<RecordFileReader> file_;    // or depth_frames.bin
+  std::vector<std::uint8_t> record_;
+  TimeNs first_stamp_ns_ = 0;
+  bool have_first_ = false;
+  int width_ = 0, height_ = 0, fps_ = 0;
   std::ifstream csv_;
   std::uint64_t line_ = 1;
   OffsetEstimator offset_;

@@ -27,15 +27,8 @@ RecordedScans::RecordedScans(const std::string& recording_dir) {
     return;
   }
   path_ = file_path(recording_dir);
-  file_.open(path_, std::ios::binary);
-  if (!file_) throw std::runtime_error(path_ + ": cannot open");
-  std::uint8_t header[12];
-  file_.read(reinterpret_cast<char*>(header), sizeof header);
-  try {
-    check_laser_scan_file_header(header, static_cast<std::size_t>(file_.gcount()));
-  } catch (const LaserScanFormatError& e) {
-    throw std::runtime_error(path_ + ": " + e.what());
-  }
+  file_ = std::make_unique<RecordFileReader>(path_, kMaxLaserScanRecordBytes, check_laser_scan_file_header,
+                                             laser_scan_record_crc);
 }
 
 bool RecordedScans::fill() { return reader_ ? fill_scip() : fill_file(); }
@@ -56,29 +49,12 @@ bool RecordedScans::fill_scip() {
 
 bool RecordedScans::fill_file() {
   if (!ready_.empty()) return true;
-  const std::streamoff offset = file_.tellg();
-  std::uint32_t size = 0;
-  file_.read(reinterpret_cast<char*>(&size), sizeof size);
-  if (file_.gcount() == 0) return false;  // the end, between records
-  const auto fail = [&](const std::string& what) {
-    throw std::runtime_error(path_ + ": record " + std::to_string(records_) + " at byte " + std::to_string(offset) +
-                             ": " + what);
-  };
-  if (file_.gcount() != sizeof size) fail("truncated size field");
-  if (size > kMaxLaserScanRecordBytes) fail("a record of " + std::to_string(size) + " bytes");
-  record_.resize(size);
-  std::uint32_t crc = 0;
-  file_.read(reinterpret_cast<char*>(record_.data()), size);
-  if (static_cast<std::uint32_t>(file_.gcount()) != size) fail("truncated");
-  file_.read(reinterpret_cast<char*>(&crc), sizeof crc);
-  if (file_.gcount() != sizeof crc) fail("truncated CRC");
-  if (crc != laser_scan_record_crc(record_.data(), record_.size())) fail("CRC mismatch (corrupt)");
+  if (!file_->next(record_)) return false;
   try {
     ready_.push_back(decode_laser_scan(record_.data(), record_.size()));
   } catch (const LaserScanFormatError& e) {
-    fail(e.what());
+    file_->fail(e.what());
   }
-  ++records_;
   return true;
 }
 

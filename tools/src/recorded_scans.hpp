@@ -7,7 +7,6 @@
 
 #include <cstddef>
 #include <deque>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,6 +14,7 @@
 #include "motl/core/laser_scan.hpp"
 #include "motl/drivers/hokuyo_stream.hpp"
 #include "motl/drivers/scip_recording.hpp"
+#include "record_file.hpp"
 
 namespace motl::tools {
 
@@ -40,8 +40,7 @@ class RecordedScans {
 
   std::string path_;
   std::unique_ptr<ScipRecordingReader> reader_;  // hokuyo.scip
-  std::ifstream file_;                           // or laser_scans.bin
-  std::uint64_t records_ = 0;
+  std::unique_ptr<RecordFileReader> file_;       // or laser_scans.bin
   std::vector<std::uint8_t> record_;
   hokuyo::Stream stream_;
   std::vector<LaserScan> decoded_;

@@ -1,6 +1,8 @@
 #pragma once
 // ROS1 bags (rosbag format 2.0) as robots record them: the VLP-16 as raw velodyne_msgs/VelodyneScan
-// packets and the base's nav_msgs/Odometry, read and written with Debian's rosbag_storage. The
+// packets, the base's nav_msgs/Odometry, the 2D LiDAR's sensor_msgs/LaserScan, the depth camera's
+// sensor_msgs/Image with its CameraInfo and tf2_msgs/TFMessage (tf, tf_static), read and written
+// with Debian's rosbag_storage. The
 // one module that sees ROS types: everything here speaks MOTL's own (a packet's 1206 bytes and
 // its receive stamp, Odometry), so the packets go through MOTL's own VLP-16 codec exactly as if
 // they had come over UDP.
@@ -16,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "motl/core/depth_image.hpp"
 #include "motl/core/laser_scan.hpp"
 #include "motl/core/odometry.hpp"
 #include "motl/core/time.hpp"
@@ -32,6 +35,17 @@ inline constexpr const char* kOdometryType = "nav_msgs/Odometry";
 inline constexpr const char* kOdometryMd5 = "cd5e73d190d741a2f92e81eda573aca7";
 inline constexpr const char* kLaserScanType = "sensor_msgs/LaserScan";
 inline constexpr const char* kLaserScanMd5 = "90c7ef2dc6895d81024acba2ac42f369";
+// openni2_launch with camera_namespace /camera (the paper's launch files): the raw depth image.
+inline constexpr const char* kDefaultDepthTopic = "/camera/depth/image_raw";
+inline constexpr const char* kDefaultCameraInfoTopic = "/camera/depth/camera_info";
+inline constexpr const char* kDefaultTfTopic = "/tf";
+inline constexpr const char* kDefaultTfStaticTopic = "/tf_static";
+inline constexpr const char* kImageType = "sensor_msgs/Image";
+inline constexpr const char* kImageMd5 = "060021388200f6f0f447d0fcd9c64743";
+inline constexpr const char* kCameraInfoType = "sensor_msgs/CameraInfo";
+inline constexpr const char* kCameraInfoMd5 = "c9a58c1b0b154e0e6da7578cb991d214";
+inline constexpr const char* kTfType = "tf2_msgs/TFMessage";
+inline constexpr const char* kTfMd5 = "94810edda583a504dfda3829e70d7eec";
 inline constexpr std::size_t kVlp16PacketBytes = 1206;
 // The ROS velodyne driver publishes one VelodyneScan a revolution: ceil(754 packets/s / 10 Hz).
 inline constexpr std::size_t kPacketsPerScan = 76;
@@ -44,6 +58,14 @@ class BagError : public std::runtime_error {
 struct Vlp16Packet {
   TimeNs stamp_ns = 0;  // VelodynePacket.stamp: when the driver received it
   std::array<std::uint8_t, kVlp16PacketBytes> bytes{};
+};
+
+// One geometry_msgs/TransformStamped: p_parent = T · p_child.
+struct Transform {
+  TimeNs stamp_ns = 0;
+  std::string parent, child;
+  double x = 0.0, y = 0.0, z = 0.0;
+  double qx = 0.0, qy = 0.0, qz = 0.0, qw = 1.0;
 };
 
 struct TopicInfo {
@@ -72,15 +94,26 @@ class BagReader {
   // Every LaserScan on `topic`: the header stamp is the first ray's time (ROS), time_increment
   // the time between rays; a range outside [range_min, range_max] or not finite is NaN.
   std::uint64_t read_laser_scans(const std::string& topic, const std::function<void(const LaserScan&)>& sink) const;
+  // Every depth Image on `image_topic` (encoding 16UC1 in millimetres or 32FC1 in metres, either
+  // byte order; a 32FC1 value that is not finite, not positive or beyond 65.535 m is no data),
+  // with the intrinsics (K) of the latest CameraInfo on `info_topic` stamped at or before it (the
+  // first one for images before it). Throws BagError for another encoding, a CameraInfo of
+  // another size or with unusable K, or no CameraInfo at all.
+  std::uint64_t read_depth_images(const std::string& image_topic, const std::string& info_topic,
+                                  const std::function<void(const DepthImage&)>& sink) const;
+  // Every transform of every TFMessage on `topic` (tf or tf_static), in bag time order.
+  std::uint64_t read_transforms(const std::string& topic, const std::function<void(const Transform&)>& sink) const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
+enum class Compression { kNone, kBz2, kLz4 };  // of the bag's chunks, as rosbag writes them
+
 class BagWriter {
  public:
-  explicit BagWriter(const std::string& path);  // throws BagError
+  explicit BagWriter(const std::string& path, Compression compression = Compression::kNone);  // throws BagError
   ~BagWriter();                                 // closes
   BagWriter(const BagWriter&) = delete;
   BagWriter& operator=(const BagWriter&) = delete;
@@ -92,6 +125,12 @@ class BagWriter {
                       const std::string& child_frame_id);
   // A sensor_msgs/LaserScan (NaN ranges stay NaN; scan_time from the steps' period).
   void write_laser_scan(const std::string& topic, const LaserScan& scan, const std::string& frame_id);
+  // A 16UC1 sensor_msgs/Image (millimetres, little-endian) and its sensor_msgs/CameraInfo (K and
+  // P from the intrinsics, no distortion), both stamped with the frame's stamp.
+  void write_depth_image(const std::string& image_topic, const std::string& info_topic, const DepthImage& frame,
+                         const std::string& frame_id);
+  // One TFMessage with `transforms`, at bag time `stamp_ns`.
+  void write_transforms(const std::string& topic, const std::vector<Transform>& transforms, TimeNs stamp_ns);
   void close();
 
  private:
