@@ -41,9 +41,10 @@ add_library(motl_tools_common STATIC src/labelled_revolutions.cpp src/cluster_tr
   src/offline_run.cpp src/run_report.cpp src/evaluation.cpp src/person_truth.cpp
   src/scene_mount.cpp src/recorded_scans.cpp src/record_file.cpp
   src/leg_scans.cpp src/leg_evaluation.cpp src/depth_frames.cpp src/upper_body_evaluation.cpp
-  src/recorded_depth.cpp src/xtion_feed.cpp)
+  src/recorded_depth.cpp src/xtion_feed.cpp src/annotations.cpp)
 target_include_directories(motl_tools_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(motl_tools_common PUBLIC motl_sim motl_drivers motl_xtion motl_daemon)
+target_link_libraries(motl_tools_common PRIVATE yaml-cpp)
 # cairo: the evaluation's figures as SVG and PNG (plot.cpp only).
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 target_link_libraries(motl_tools_common PRIVATE PkgConfig::CAIRO)
@@ -63,6 +64,7 @@ add_executable(motl
   src/cmd_train_legs.cpp
   src/cmd_train_upper_body.cpp
   src/cmd_bag.cpp
+  src/cmd_annotate.cpp
   src/bag_recording.cpp
   src/bench_clustering.cpp
   src/bench_training.cpp

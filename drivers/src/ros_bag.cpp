@@ -567,6 +567,23 @@ std::uint64_t BagReader::read_depth_images(const std::string& image_topic, const
       });
 }
 
+std::string BagReader::first_frame_id(const std::string& topic) const {
+  try {
+    rosbag::View view(impl_->bag, rosbag::TopicQuery(topic));
+    for (const rosbag::MessageInstance& m : view) {
+      std::vector<std::uint8_t> buffer;
+      serialized(m, buffer);
+      Cursor c(buffer);
+      c.u32();
+      c.time();
+      return c.string();
+    }
+  } catch (const std::exception& e) {
+    throw BagError(impl_->path + ": topic " + topic + ", first message: " + e.what());
+  }
+  return {};
+}
+
 std::uint64_t BagReader::read_transforms(const std::string& topic, const std::function<void(const Transform&)>& sink) const {
   std::vector<std::uint8_t> buffer;
   Transform t;

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
@@ -19,12 +21,32 @@
 #include "offline_run.hpp"
 #include "recorded_depth.hpp"
 #include "recorded_scans.hpp"
+#include "scene_mount.hpp"
 
 namespace motl::tools {
 
 namespace fs = std::filesystem;
 
 namespace {
+
+// Camera optical axes in its body frame (x forward, y left, z up): x right, y down, z forward.
+const Eigen::Matrix3d kBodyOptical = (Eigen::Matrix3d() << 0, 0, 1, -1, 0, 0, 0, -1, 0).finished();
+
+rosbag_io::Transform transform_of(const Eigen::Isometry3d& t, const std::string& child, TimeNs stamp_ns) {
+  rosbag_io::Transform out;
+  out.stamp_ns = stamp_ns;
+  out.parent = "base_link";
+  out.child = child;
+  out.x = t.translation().x();
+  out.y = t.translation().y();
+  out.z = t.translation().z();
+  const Eigen::Quaterniond q(t.rotation());
+  out.qx = q.x();
+  out.qy = q.y();
+  out.qz = q.z();
+  out.qw = q.w();
+  return out;
+}
 
 // A record file (header, then what `read` emits) at `path` when `wanted`; otherwise none there (an
 // earlier import's file is not this bag's). Returns `read`'s count.
@@ -107,6 +129,46 @@ BagImport import_files(const std::string& bag, const std::string& dir, const Bag
                                                                      emit(bytes);
                                                                    });
                                  });
+  // The sensors' mounts from tf_static (and tf, for mounts a robot_state_publisher repeats there).
+  RecordingMounts mounts;
+  std::map<std::string, rosbag_io::Transform> parent_of;  // child frame -> its first transform
+  for (const std::string& topic : {topics.tf_static, topics.tf}) {
+    if (!reader.has_topic(topic)) continue;
+    reader.read_transforms(topic, [&](const rosbag_io::Transform& t) { parent_of.try_emplace(t.child, t); });
+  }
+  const auto to_base = [&](std::string frame) -> std::optional<Eigen::Isometry3d> {
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    for (int depth = 0; depth < 16 && !frame.empty(); ++depth) {
+      if (frame == "base_link") return t;
+      const auto it = parent_of.find(frame);
+      if (it == parent_of.end()) return std::nullopt;
+      const rosbag_io::Transform& e = it->second;
+      Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
+      step.translate(Eigen::Vector3d(e.x, e.y, e.z));
+      step.rotate(Eigen::Quaterniond(e.qw, e.qx, e.qy, e.qz).normalized());
+      t = step * t;
+      frame = e.parent;
+    }
+    return std::nullopt;
+  };
+  if (const auto t = to_base(reader.first_frame_id(topics.vlp16))) {
+    mounts.vlp16 = mount_pose(*t);
+    r.mounts.push_back("vlp16");
+  }
+  if (r.with_laser_scans) {
+    if (const auto t = to_base(reader.first_frame_id(topics.laser_scan))) {
+      mounts.hokuyo = mount_pose(*t);
+      r.mounts.push_back("hokuyo");
+    }
+  }
+  if (r.with_depth) {
+    if (const auto t = to_base(reader.first_frame_id(topics.depth))) {
+      // The image's frame is the optical one (x right, y down, z forward): the mount is the body's.
+      mounts.xtion = mount_pose(Eigen::Isometry3d(*t * Eigen::Isometry3d(kBodyOptical).inverse()));
+      r.mounts.push_back("xtion");
+    }
+  }
+  write_recording_mounts(dir, mounts);
   if (!quiet && r.packets >= 20000) std::fprintf(stderr, "\n");
   return r;
 }
@@ -152,16 +214,18 @@ BagTopics BagTopicOptions::topics() const {
 }
 
 std::string describe(const BagImport& r, const std::string& bag, const BagTopics& topics, const std::string& dir) {
+  std::string mounts;
+  for (const std::string& m : r.mounts) mounts += (mounts.empty() ? "" : ", ") + m;
   char line[1024];
   std::snprintf(line, sizeof line,
                 "%s: %llu VLP-16 packets in %llu scans from %s, %llu odometry messages from %s, %llu laser scans "
-                "from %s, %llu depth images from %s -> %s",
+                "from %s, %llu depth images from %s, mounts from tf: %s -> %s",
                 bag.c_str(), static_cast<unsigned long long>(r.packets), static_cast<unsigned long long>(r.scans),
                 topics.vlp16.c_str(), static_cast<unsigned long long>(r.odometry),
                 r.with_odometry ? topics.odometry.c_str() : "(none)", static_cast<unsigned long long>(r.laser_scans),
                 r.with_laser_scans ? topics.laser_scan.c_str() : "(none)",
                 static_cast<unsigned long long>(r.depth_frames), r.with_depth ? topics.depth.c_str() : "(none)",
-                dir.c_str());
+                mounts.empty() ? "(none)" : mounts.c_str(), dir.c_str());
   return line;
 }
 
@@ -180,6 +244,7 @@ BagExport export_recording(const std::string& dir, const std::string& out, const
   const std::vector<Odometry> odometry = fs::exists(odom_path) ? read_odometry_csv(odom_path) : std::vector<Odometry>{};
   const std::string tmp = out + ".tmp";
   BagExport r;
+  TimeNs first_stamp_ns = 0;
   {
     rosbag_io::BagWriter bag(tmp, compression);
     PcapSource source(PcapSourceOptions{pcap_path.string(), {vlp16::kDefaultDataPort}});
@@ -198,6 +263,7 @@ BagExport export_recording(const std::string& dir, const std::string& out, const
       if (d.size != rosbag_io::kVlp16PacketBytes) continue;  // position packets: not in VelodyneScan
       rosbag_io::Vlp16Packet p;
       p.stamp_ns = d.host_stamp_ns;
+      if (r.packets == 0) first_stamp_ns = p.stamp_ns;
       std::copy(d.bytes.begin(), d.bytes.begin() + static_cast<std::ptrdiff_t>(d.size), p.bytes.begin());
       scan.push_back(p);
       ++r.packets;
@@ -207,6 +273,20 @@ BagExport export_recording(const std::string& dir, const std::string& out, const
     for (; next_odometry < odometry.size(); ++next_odometry)
       bag.write_odometry(topics.odometry, odometry[next_odometry], "odom", "base_link");
     r.odometry = odometry.size();
+    // The sensors' mounts, once, as robot_state_publisher latches them on tf_static.
+    const RecordingMounts mounts = read_recording_mounts(dir);
+    std::vector<rosbag_io::Transform> transforms;
+    if (mounts.vlp16) transforms.push_back(transform_of(mount_transform(*mounts.vlp16), "velodyne", first_stamp_ns));
+    if (mounts.hokuyo && RecordedScans::exists(dir))
+      transforms.push_back(transform_of(mount_transform(*mounts.hokuyo), "laser", first_stamp_ns));
+    const std::optional<CameraMount> camera = recording_xtion_mount(dir);
+    if (camera && RecordedDepth::exists(dir)) {
+      const sim::MountPose body{camera->x_m, camera->y_m, camera->z_m, camera->roll_rad, camera->pitch_rad, camera->yaw_rad};
+      transforms.push_back(transform_of(mount_transform(body) * Eigen::Isometry3d(kBodyOptical),
+                                        "camera_depth_optical_frame", first_stamp_ns));
+    }
+    if (!transforms.empty()) bag.write_transforms(topics.tf_static, transforms, first_stamp_ns);
+    r.transforms = transforms.size();
     // The 2D LiDAR's scans as the recording has them (hokuyo.scip decoded as motld would).
     if (RecordedScans::exists(dir)) {
       RecordedScans recorded(dir);
@@ -237,11 +317,12 @@ std::string describe(const BagExport& r, const std::string& dir, const BagTopics
   char line[1024];
   std::snprintf(line, sizeof line,
                 "%s: %llu VLP-16 packets in %llu scans on %s, %llu odometry messages on %s, %llu laser scans on %s, "
-                "%llu depth images on %s -> %s",
+                "%llu depth images on %s, %llu sensor mounts on %s -> %s",
                 dir.c_str(), static_cast<unsigned long long>(r.packets), static_cast<unsigned long long>(r.scans),
                 topics.vlp16.c_str(), static_cast<unsigned long long>(r.odometry), topics.odometry.c_str(),
                 static_cast<unsigned long long>(r.laser_scans), topics.laser_scan.c_str(),
-                static_cast<unsigned long long>(r.depth_frames), topics.depth.c_str(), out.c_str());
+                static_cast<unsigned long long>(r.depth_frames), topics.depth.c_str(),
+                static_cast<unsigned long long>(r.transforms), topics.tf_static.c_str(), out.c_str());
   return line;
 }
 

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "motl/drivers/ros_bag.hpp"
 
@@ -21,6 +22,8 @@ struct BagTopics {
   std::string laser_scan = rosbag_io::kDefaultLaserScanTopic;
   std::string depth = rosbag_io::kDefaultDepthTopic;
   std::string camera_info = rosbag_io::kDefaultCameraInfoTopic;
+  std::string tf = rosbag_io::kDefaultTfTopic;
+  std::string tf_static = rosbag_io::kDefaultTfStaticTopic;
   bool odometry_required = false;  // named by the user: its absence is an error, not "no odometry"
   bool laser_scan_required = false;
   bool depth_required = false;
@@ -44,6 +47,7 @@ class BagTopicOptions {
 struct BagImport {
   std::uint64_t packets = 0, scans = 0, odometry = 0, laser_scans = 0, depth_frames = 0;
   bool with_odometry = false, with_laser_scans = false, with_depth = false;
+  std::vector<std::string> mounts;  // the sensors whose mounts came from the bag's tf (mounts.yaml)
 };
 
 // Checks the topics before writing anything; throws rosbag_io::BagError (bag, topic, what was
@@ -54,7 +58,7 @@ BagImport import_bag(const std::string& bag, const std::string& dir, const BagTo
 std::string describe(const BagImport& import, const std::string& bag, const BagTopics& topics, const std::string& dir);
 
 struct BagExport {
-  std::uint64_t packets = 0, scans = 0, odometry = 0, laser_scans = 0, depth_frames = 0;
+  std::uint64_t packets = 0, scans = 0, odometry = 0, laser_scans = 0, depth_frames = 0, transforms = 0;
 };
 
 // A recording directory as a bag at `out` (written as OUT.tmp, renamed when complete): its VLP-16

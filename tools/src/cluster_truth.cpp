@@ -76,6 +76,36 @@ std::vector<VisiblePerson> visible_people(const LabelledRevolution& r, const Fil
   return people;
 }
 
+std::vector<VisiblePerson> boxed_people(const Revolution& r, const FilteredCloud& filtered,
+                                        const VolumeFilterOptions& volume,
+                                        const std::vector<std::pair<std::uint32_t, Box3>>& boxes) {
+  const auto inside = [](const Box3& b, const LidarPoint& p) {
+    return p.x_m >= b.min_m.x() && p.x_m <= b.max_m.x() && p.y_m >= b.min_m.y() && p.y_m <= b.max_m.y() &&
+           p.z_m >= b.min_m.z() && p.z_m <= b.max_m.z();
+  };
+  std::vector<VisiblePerson> people;
+  std::vector<Eigen::Vector3f> robot_points;
+  for (const auto& [id, box] : boxes) {
+    VisiblePerson p;
+    p.object_id = id;
+    p.box = box;
+    p.surviving_box = empty_box();
+    for (const LidarPoint& q : r.points) p.points += inside(box, q);
+    robot_points.clear();
+    for (std::size_t k = 0; k < filtered.size(); ++k) {
+      const LidarPoint& q = r.points[filtered.index[k]];
+      if (!inside(box, q)) continue;
+      grow(p.surviving_box, q);
+      ++p.surviving_points;
+      robot_points.push_back(filtered.robot_m[k]);
+    }
+    if (!robot_points.empty())
+      p.surviving_human_sized = is_human_sized(bounding_box(robot_points.data(), robot_points.size()), volume);
+    people.push_back(p);
+  }
+  return people;
+}
+
 ClusterTruth cluster_truth(const LabelledRevolution& r, const std::vector<std::uint32_t>& indices,
                            const std::vector<VisiblePerson>& people) {
   ClusterTruth t;

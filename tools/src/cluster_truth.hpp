@@ -49,6 +49,13 @@ std::vector<VisiblePerson> visible_people(const LabelledRevolution& revolution);
 std::vector<VisiblePerson> visible_people(const LabelledRevolution& revolution, const FilteredCloud& filtered,
                                           const VolumeFilterOptions& volume);
 
+// Annotated people: one per box (id, sensor-frame box as drawn, kept as the strict box), with the
+// returns inside it (whoever they hit) as its points and those that pass the height filter as its
+// surviving ones. Ordered as given.
+std::vector<VisiblePerson> boxed_people(const Revolution& revolution, const FilteredCloud& filtered,
+                                        const VolumeFilterOptions& volume,
+                                        const std::vector<std::pair<std::uint32_t, Box3>>& boxes);
+
 // Truth of one cluster given the indices of its points in revolution.points.
 ClusterTruth cluster_truth(const LabelledRevolution& revolution, const std::vector<std::uint32_t>& indices,
                            const std::vector<VisiblePerson>& people);

@@ -1,4 +1,5 @@
-// `motl eval --train DIR --test DIR --mode MODE[,MODE...] --iterations N --out DIR`
+// `motl eval --train DIR|--train-bag BAG --test DIR|--test-bag BAG [--test-annotations FILE]
+//  --mode MODE[,MODE...] --iterations N --out DIR`
 
 #include <algorithm>
 #include <chrono>
@@ -7,8 +8,13 @@
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <optional>
 #include <string>
+#include <tuple>
 
+#include <CLI/CLI.hpp>
+
+#include "bag_recording.hpp"
 #include "commands.hpp"
 #include "evaluation.hpp"
 #include "motl/core/label_generator.hpp"
@@ -21,35 +27,19 @@ namespace motl::tools {
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: motl eval --train DIR --test DIR --out DIR [--mode MODE[,MODE...]] [--iterations N]\n"
-    "                 [--test-frames N] [--baseline-samples N] [--baseline-negatives KIND]\n"
-    "                 [--min-person-points N]\n"
-    "                 [--config FILE] [--set KEY=VALUE]... [--quiet]\n"
-    "\n"
-    "The paper's experiment on two simulated recordings (`motl sim --out`): online learning on\n"
-    "--train (deterministic), the classifier of every iteration scored on --test-frames revolutions\n"
-    "of --test (any scene), beside offline classifiers trained on ground-truth clusters of --train.\n"
-    "Writes to --out: results.csv and results.md (mode, iteration, samples, wrong positive labels,\n"
-    "AP and clustering recall against the strict box of all of a person's returns and against the\n"
-    "box of the returns that survive the height filter; the offline baselines; a perfect classifier\n"
-    "on the pipeline's clusters), recall.csv (clustering recall by posture, group and range band,\n"
-    "the share of people whose surviving points are human-sized, and why the others are missed:\n"
-    "merged, split, volume filter, box; also in results.md),\n"
-    "pr_online_<mode>.csv and pr_offline.csv (precision-recall of each mode's final online\n"
-    "classifier and of the offline one), ap.svg/.png and pr.svg/.png. The same inputs give the same numbers.\n"
-    "\n"
-    "  --mode MODES             comma-separated label modes, each learned on its own from the same\n"
-    "                           recording: 3d-only (default), 3d+2d (needs the recording's\n"
-    "                           hokuyo.scip), 3d+rgbd (its xtion.oni: `motl sim --xtion`), all\n"
-    "  --iterations N           online iterations to run (default 7, as the paper)\n"
-    "  --test-frames N          test revolutions, evenly spread (default 100)\n"
-    "  --baseline-samples N     ground-truth positives and as many negatives (default 2100)\n"
-    "  --baseline-negatives K   human-sized: the offline negatives are human-sized non-person clusters,\n"
-    "                           as the test detections are; both (default): also the old baseline,\n"
-    "                           negatives from every non-person cluster (row offline_any_negatives)\n"
-    "  --min-person-points N    people with fewer points are don't care (default 10)\n";
-
+constexpr const char* kDescription =
+    "The paper's experiment: online learning on --train (a `motl sim` recording, any recording directory, or\n"
+    "--train-bag, deterministic), the classifier of every iteration scored on a test set of another recording\n"
+    "(--test DIR or --test-bag BAG): --test-frames revolutions of a simulated recording scored against its ground\n"
+    "truth, or the frames --test-annotations annotates (README \"Evaluation on annotated frames\"). Beside them, an\n"
+    "offline classifier trained on the ground-truth clusters of --train (when it is simulated) and a perfect\n"
+    "classifier on the pipeline's clusters.\n"
+    "Writes to --out: results.csv and results.md (mode, iteration, samples, wrong positive labels, AP and\n"
+    "clustering recall against the strict box of all of a person's returns and against the box of the returns that\n"
+    "survive the height filter; the offline baselines; the perfect classifier), recall.csv (clustering recall by\n"
+    "posture, group and range band, the share of people whose surviving points are human-sized, and why the others\n"
+    "are missed), pr_online_<mode>.csv and pr_offline.csv (precision-recall of each mode's final online classifier\n"
+    "and of the offline one), ap.svg/.png and pr.svg/.png. The same inputs give the same numbers.";
 std::string write_file(const std::filesystem::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
@@ -91,7 +81,7 @@ double recall_at_half(const Score& s) {
 }
 
 // "Which of the paper's observations hold here" (Yan et al. 2018 §V, Figs. 5 and 6).
-std::string observations(const std::vector<ModeRun>& runs, const Score& offline) {
+std::string observations(const std::vector<ModeRun>& runs, const Score* offline) {
   auto find = [&](LabelMode mode) -> const ModeRun* {
     for (const ModeRun& r : runs) {
       if (r.mode == mode) return &r;
@@ -120,13 +110,17 @@ std::string observations(const std::vector<ModeRun>& runs, const Score& offline)
     std::snprintf(line, sizeof line, "- \"all\" (3D + 2D + RGB-D) ends above every other combination: %s (%.3f; %s).\n",
                   runs.size() > 1 ? holds(above) : "not measured (no other mode run)", all->last_ap, others.c_str());
     md += line;
+    if (offline == nullptr) {
+      md += "- \"all\" against the offline baseline: not measured (the training recording has no ground truth).\n";
+      return md;
+    }
     std::snprintf(line, sizeof line,
                   "- \"all\" ends at or above the offline baseline: %s (%.3f vs %.3f).\n"
                   "- The online multisensor classifier has a higher recall than the offline one (at P >= 0.5): %s "
                   "(%.3f vs %.3f).\n",
-                  holds(all->last_ap >= offline.ap), all->last_ap, offline.ap,
-                  holds(recall_at_half(all->last) > recall_at_half(offline)), recall_at_half(all->last),
-                  recall_at_half(offline));
+                  holds(all->last_ap >= offline->ap), all->last_ap, offline->ap,
+                  holds(recall_at_half(all->last) > recall_at_half(*offline)), recall_at_half(all->last),
+                  recall_at_half(*offline));
     md += line;
   }
   return md;
@@ -157,64 +151,86 @@ std::string file_name(LabelMode mode) {
 }  // namespace
 
 int cmd_eval(int argc, char** argv) {
-  std::string train, test_dir, out, modes_arg = "3d-only";
+  std::string train, train_bag, test_dir, test_bag, annotations_path, out, modes_arg = "3d-only";
+  std::string baseline_negatives = "both";
   std::uint32_t iterations = 7;
+  std::size_t baseline_samples = 2100;
   TestSetOptions test_options;
   BaselineOptions baseline_options;
   bool quiet = false;
+  std::optional<std::string> config_file;
+  std::vector<std::string> overrides;
+  BagTopicOptions topic_options;
+  CLI::App app(kDescription, "motl eval");
+  CLI::Option* train_option = app.add_option("--train", train, "recording to learn on")->check(CLI::ExistingDirectory);
+  app.add_option("--train-bag", train_bag, "a ROS1 bag to learn on (imported into "
+                                                                           "OUT/train-recording)")
+                                      ->check(CLI::ExistingFile)
+                                      ->excludes(train_option);
+  CLI::Option* test_option = app.add_option("--test", test_dir, "recording to test on")->check(CLI::ExistingDirectory);
+  app.add_option("--test-bag", test_bag, "a ROS1 bag to test on (imported into "
+                                                                        "OUT/test-recording; needs --test-annotations)")
+                                     ->check(CLI::ExistingFile)
+                                     ->excludes(test_option);
+  app.add_option("--test-annotations", annotations_path,
+                 "annotated frames of the test recording (annotations.jsonl: `motl annotate`); without it the test "
+                 "recording's simulator truth is used")
+      ->check(CLI::ExistingFile);
+  app.add_option("--out", out, "output directory")->required();
+  app.add_option("--mode", modes_arg,
+                 "comma-separated label modes, each learned on its own from the same recording: 3d-only, 3d+2d (needs "
+                 "the recording's 2D LiDAR), 3d+rgbd (its depth camera: `motl sim --xtion`), all")
+      ->capture_default_str();
+  app.add_option("--iterations", iterations, "online iterations to run (as the paper)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--test-frames", test_options.frames, "test revolutions, evenly spread (simulator truth)")
+      ->capture_default_str();
+  app.add_option("--baseline-samples", baseline_samples, "ground-truth positives and as many negatives")
+      ->capture_default_str();
+  app.add_option("--baseline-negatives", baseline_negatives,
+                 "human-sized: the offline negatives are human-sized non-person clusters, as the test detections "
+                 "are; both: also the old baseline, negatives from every non-person cluster (row offline_any_negatives)")
+      ->check(CLI::IsMember({"human-sized", "both"}))
+      ->capture_default_str();
+  app.add_option("--min-person-points", test_options.min_person_points, "people with fewer points are don't care")
+      ->capture_default_str();
+  app.add_option("--config", config_file, "motld configuration (the same keys; README)")->check(CLI::ExistingFile);
+  app.add_option("--set", overrides, "override one key, e.g. --set learner.svm_c=8 (repeatable)");
+  topic_options.add(app, nullptr);
+  app.add_flag("--quiet", quiet, "no progress on stderr");
   std::vector<LabelMode> modes;
-  ConfigArgs config_args;
   daemon::DaemonConfig config;
   try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string arg = argv[i];
-      if (config_args.take(argc, argv, i)) continue;
-      if (arg == "--help" || arg == "-h") {
-        std::fputs(kUsage, stdout);
-        return 0;
-      }
-      if (arg == "--quiet") {
-        quiet = true;
-        continue;
-      }
-      if (i + 1 >= argc) throw std::invalid_argument("missing value after '" + arg + "'");
-      const std::string value = argv[++i];
-      if (arg == "--train") {
-        train = value;
-      } else if (arg == "--test") {
-        test_dir = value;
-      } else if (arg == "--out") {
-        out = value;
-      } else if (arg == "--mode") {
-        modes_arg = value;
-      } else if (arg == "--iterations") {
-        iterations = static_cast<std::uint32_t>(std::stoul(value));
-        if (iterations == 0) throw std::invalid_argument("--iterations must be at least 1");
-      } else if (arg == "--test-frames") {
-        test_options.frames = std::stoul(value);
-      } else if (arg == "--baseline-samples") {
-        baseline_options.positives = baseline_options.negatives = std::stoul(value);
-      } else if (arg == "--baseline-negatives") {
-        if (value != "human-sized" && value != "both") {
-          throw std::invalid_argument("--baseline-negatives must be human-sized or both");
-        }
-        baseline_options.any_negatives = value == "both";
-      } else if (arg == "--min-person-points") {
-        test_options.min_person_points = static_cast<std::uint32_t>(std::stoul(value));
-      } else {
-        throw std::invalid_argument("unexpected argument '" + arg + "'");
-      }
-    }
-    if (train.empty() || test_dir.empty() || out.empty()) throw std::invalid_argument("--train, --test and --out are required");
+    app.parse(argc, argv);
+    if (train.empty() && train_bag.empty()) throw CLI::RequiredError("--train or --train-bag");
+    if (test_dir.empty() && test_bag.empty()) throw CLI::RequiredError("--test or --test-bag");
+    if (!test_bag.empty() && annotations_path.empty())
+      throw CLI::ValidationError("--test-bag", "a bag has no ground truth: give its --test-annotations");
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  baseline_options.positives = baseline_options.negatives = baseline_samples;
+  baseline_options.any_negatives = baseline_negatives == "both";
+  try {
     modes = parse_modes(modes_arg);
-    config_args.overrides.push_back("learner.max_iterations=" + std::to_string(iterations));
-    config = daemon::load_config(config_args.file, config_args.overrides);
+    overrides.push_back("learner.max_iterations=" + std::to_string(iterations));
+    config = daemon::load_config(config_file, overrides);
   } catch (const daemon::ConfigError& e) {
     std::fprintf(stderr, "motl eval: configuration error: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "motl eval: %s\n\n%s", e.what(), kUsage);
+    std::fprintf(stderr, "motl eval: %s\n", e.what());
     return 2;
+  }
+  std::filesystem::create_directories(out);
+  const BagTopics topics = topic_options.topics();
+  for (auto [bag, dir, name] : {std::tuple<const std::string&, std::string&, const char*>{train_bag, train, "train"},
+                                std::tuple<const std::string&, std::string&, const char*>{test_bag, test_dir, "test"}}) {
+    if (bag.empty()) continue;
+    dir = (std::filesystem::path(out) / (std::string(name) + "-recording")).string();
+    const BagImport imported = import_bag(bag, dir, topics, quiet);
+    if (!quiet) std::fprintf(stderr, "motl eval: %s\n", describe(imported, bag, topics, dir).c_str());
   }
 
   init_libsvm();
@@ -237,14 +253,25 @@ int cmd_eval(int argc, char** argv) {
     ModeRun r;
     r.mode = mode;
     r.result = run_recording(train, mode_run);
-    if (!r.result.has_truth) throw std::runtime_error(train + ": no ground truth (vlp16_hits.bin)");
     runs.push_back(std::move(r));
   }
-  if (!quiet) std::fprintf(stderr, "motl eval: offline baselines from %s\n", train.c_str());
-  const Baselines baselines = train_offline_baselines(train, run.perception.detection,
-                                                      run.perception.learner.learner.svm, baseline_options);
-  if (!quiet) std::fprintf(stderr, "motl eval: test set from %s\n", test_dir.c_str());
-  const TestSet test = build_test_set(test_dir, run.perception.detection, test_options);
+  // The offline baselines need the training recording's ground truth (a simulated one).
+  std::optional<Baselines> baselines;
+  if (runs.front().result.has_truth) {
+    if (!quiet) std::fprintf(stderr, "motl eval: offline baselines from %s\n", train.c_str());
+    baselines = train_offline_baselines(train, run.perception.detection, run.perception.learner.learner.svm,
+                                        baseline_options);
+  } else if (!quiet) {
+    std::fprintf(stderr, "motl eval: %s has no ground truth (vlp16_hits.bin): no offline baseline\n", train.c_str());
+  }
+  if (!quiet)
+    std::fprintf(stderr, "motl eval: test set from %s%s%s\n", test_dir.c_str(),
+                 annotations_path.empty() ? "" : ", frames annotated in ", annotations_path.c_str());
+  const TestSet test =
+      annotations_path.empty()
+          ? build_test_set(test_dir, run.perception.detection, test_options)
+          : build_annotated_test_set(test_dir, read_annotations(annotations_path), run.perception.detection, test_options);
+  if (test.frames == 0) throw std::runtime_error(test_dir + ": no test frames");
 
   // results.csv keeps its first nine columns; the surviving-box scores and the segmentation's
   // ceiling come after them.
@@ -309,24 +336,29 @@ int cmd_eval(int argc, char** argv) {
                               pr_points(last_online), false, false});
     write_file(dir / (std::string("pr_online_") + file_name(m.mode) + ".csv"), pr_csv(last_online));
   }
-  const Score offline = score_model(test, *baselines.human_sized.model);
-  add_row("offline", "offline", "offline (ground truth, human-sized negatives)", "", baselines.human_sized.positives,
-          baselines.human_sized.negatives, 0, offline,
-          score_model(test, *baselines.human_sized.model, TruthBox::kSurviving), true);
-  if (baselines.any.model) {
-    add_row("offline", "offline_any_negatives", "offline (ground truth, any negatives)", "", baselines.any.positives,
-            baselines.any.negatives, 0, score_model(test, *baselines.any.model),
-            score_model(test, *baselines.any.model, TruthBox::kSurviving), true);
+  std::optional<Score> offline;
+  if (baselines) {
+    offline = score_model(test, *baselines->human_sized.model);
+    add_row("offline", "offline", "offline (ground truth, human-sized negatives)", "", baselines->human_sized.positives,
+            baselines->human_sized.negatives, 0, *offline,
+            score_model(test, *baselines->human_sized.model, TruthBox::kSurviving), true);
+    if (baselines->any.model) {
+      add_row("offline", "offline_any_negatives", "offline (ground truth, any negatives)", "",
+              baselines->any.positives, baselines->any.negatives, 0, score_model(test, *baselines->any.model),
+              score_model(test, *baselines->any.model, TruthBox::kSurviving), true);
+    }
   }
   const Score perfect = score_perfect(test, TruthBox::kStrict);
   add_row("ceiling", "perfect", "perfect classifier (segmentation ceiling)", "", 0, 0, 0, perfect,
           score_perfect(test, TruthBox::kSurviving), false);
   std::snprintf(line, sizeof line,
-                "\nTest set: %zu revolutions of %s, %zu people counted (%zu don't care, < %u points; %zu counted by "
-                "their surviving points), %zu human-sized clusters. Training: %s, %llu revolutions.\n"
+                "\nTest set: %zu revolutions of %s%s%s, %zu people counted (%zu don't care: < %u points%s; %zu counted "
+                "by their surviving points), %zu human-sized clusters. Training: %s, %llu revolutions.\n"
                 "Segmentation ceiling: %.1f%% of counted people have surviving points (height filter %.2f..%.2f m) "
                 "whose box passes the volume filter.\n",
-                test.frames, test_dir.c_str(), test.people, test.dont_care_people, test_options.min_person_points,
+                test.frames, test_dir.c_str(), annotations_path.empty() ? "" : " annotated in ",
+                annotations_path.c_str(), test.people, test.dont_care_people, test_options.min_person_points,
+                annotations_path.empty() ? "" : ", group or dont_care boxes",
                 test.people_surviving, test.clusters.size(), train.c_str(),
                 static_cast<unsigned long long>(runs.front().result.revolutions), 100.0 * test.human_sized_share(),
                 run.perception.detection.detection.height.z_min_m, run.perception.detection.detection.height.z_max_m);
@@ -370,16 +402,18 @@ int cmd_eval(int argc, char** argv) {
   }
 
   md += misses_md;
-  md += observations(runs, offline);
+  md += observations(runs, offline ? &*offline : nullptr);
 
   write_file(dir / "results.csv", csv);
   write_file(dir / "results.md", md);
   write_file(dir / "recall.csv", recall_csv);
-  write_file(dir / "pr_offline.csv", pr_csv(offline));
-  ap_plot.series.push_back({"offline", {{0.0, offline.ap}, {ap_plot.x_max, offline.ap}}, false, true});
+  if (offline) {
+    write_file(dir / "pr_offline.csv", pr_csv(*offline));
+    ap_plot.series.push_back({"offline", {{0.0, offline->ap}, {ap_plot.x_max, offline->ap}}, false, true});
+  }
   ap_plot.series.push_back({"perfect classifier", {{0.0, perfect.ap}, {ap_plot.x_max, perfect.ap}}, false, true});
   write_plot(ap_plot, dir / "ap");
-  pr_plot.series.push_back({"offline", pr_points(offline), false, true});
+  if (offline) pr_plot.series.push_back({"offline", pr_points(*offline), false, true});
   write_plot(pr_plot, dir / "pr");
 
   std::fputs(md.c_str(), stdout);

@@ -83,7 +83,8 @@ int cmd_run(int argc, char** argv) {
   OfflineRunOptions options;
   options.perception = daemon::perception_options(config);
   if (use_recording_mount(recording, config, options.perception) && !quiet)
-    std::fprintf(stderr, "motl run: sensor mount from %s/scene.yaml\n", recording.c_str());
+    std::fprintf(stderr, "motl run: sensor mounts from %s/%s\n", recording.c_str(),
+                 std::filesystem::exists(std::filesystem::path(recording) / "scene.yaml") ? "scene.yaml" : "mounts.yaml");
   options.deterministic = deterministic;
   options.use_odometry = !no_odometry;
   options.out_dir = out;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <stdexcept>
 
@@ -110,20 +111,108 @@ const char* to_string(Miss miss) {
   return "?";
 }
 
+namespace {
+
+std::size_t count_revolutions(const std::string& recording_dir, bool require_hits) {
+  std::size_t total = 0;
+  auto counter = open_recording(recording_dir, require_hits);
+  LabelledRevolution r;
+  while (counter->next(r)) ++total;
+  if (total == 0) throw std::runtime_error(recording_dir + ": no revolutions");
+  return total;
+}
+
+// An annotated person of a test frame (build_annotated_test_set): the box as drawn, sensor frame.
+struct AnnotatedPerson {
+  Box3 box;
+  bool counted_category = true;  // pedestrian; group and dont_care are never positives
+};
+
+// One test frame: the people of the labelled revolution `r` (every object of class person with a
+// return) and the human-sized clusters the stage made of it. `truth` gives posture and group
+// (simulated recordings); `annotated` replaces each person's strict box with the annotated one.
+void add_test_frame(TestSet& test, const LabelledRevolution& r, const daemon::Detection3dStage& stage,
+                    const daemon::Detection3dStageOptions& detection, const TestSetOptions& options,
+                    const PersonTruth* truth, const std::map<std::uint32_t, AnnotatedPerson>* annotated,
+                    FilteredCloud& filtered) {
+  const auto frame = static_cast<std::uint32_t>(test.frames++);
+  // The height filter's survivors, as the stage's own Detector3d computes them.
+  filter_height(r.revolution, detection.detection.height, filtered);
+  std::vector<VisiblePerson> people;
+  if (annotated == nullptr) {
+    people = visible_people(r, filtered, detection.detection.volume);
+  } else {
+    std::vector<std::pair<std::uint32_t, Box3>> boxes;
+    for (const auto& [id, person] : *annotated) boxes.emplace_back(id, person.box);
+    people = boxed_people(r.revolution, filtered, detection.detection.volume, boxes);
+  }
+  const TimeNs mid_ns = r.revolution.start_ns + (r.revolution.end_ns - r.revolution.start_ns) / 2;
+  const std::size_t first_person = test.persons.size();
+  std::map<std::uint32_t, std::size_t> person_index;  // id -> test.persons
+  for (const VisiblePerson& p : people) {
+    TestPerson t;
+    t.frame = frame;
+    t.id = p.object_id;
+    PersonState state;
+    t.truth_known = truth != nullptr && truth->find(mid_ns, p.object_id, state);
+    t.activity = state.activity;
+    t.in_group = state.in_group;
+    t.range_m = (0.5f * (p.box.min_m + p.box.max_m)).head<2>().norm();
+    t.points = p.points;
+    t.surviving_points = p.surviving_points;
+    const bool category = annotated == nullptr || annotated->at(p.object_id).counted_category;
+    t.counted = category && p.points >= options.min_person_points;
+    t.counted_surviving = category && p.surviving_points >= options.min_person_points;
+    t.human_sized_surviving = p.surviving_human_sized;
+    if (t.counted) {
+      ++test.people;
+      if (t.human_sized_surviving) ++test.people_human_sized;
+    } else {
+      ++test.dont_care_people;
+    }
+    if (t.counted_surviving) ++test.people_surviving;
+    person_index[p.object_id] = test.persons.size();
+    test.persons.push_back(t);
+  }
+  for (const Cluster3d& c : stage.clusters()) {
+    if (!c.human_sized) continue;
+    const ClusterTruth ct = cluster_truth(r, c.point_indices, people);
+    TestCluster t;
+    t.features = c.features;
+    t.frame = frame;
+    t.range_m = c.centroid_m.head<2>().norm();
+    if (ct.best_iou > options.iou_threshold) {
+      TestPerson& p = test.persons[person_index.at(ct.best_person)];
+      t.person = ct.best_person;
+      t.dont_care = !p.counted;
+      if (p.counted) p.clustered = true;
+    }
+    if (ct.best_iou_surviving > options.iou_threshold) {
+      TestPerson& p = test.persons[person_index.at(ct.best_person_surviving)];
+      t.person_surviving = ct.best_person_surviving;
+      t.dont_care_surviving = !p.counted_surviving;
+      if (p.counted_surviving) p.clustered_surviving = true;
+    }
+    test.clusters.push_back(t);
+  }
+  const std::vector<Cluster3d>& clusters = stage.clusters();
+  std::vector<int> cluster_of(r.revolution.points.size(), -1);
+  for (std::size_t c = 0; c < clusters.size(); ++c) {
+    for (const std::uint32_t i : clusters[c].point_indices) cluster_of[i] = static_cast<int>(c);
+  }
+  for (std::size_t k = first_person; k < test.persons.size(); ++k) {
+    TestPerson& p = test.persons[k];
+    test.people_clustered += p.clustered;
+    test.people_clustered_surviving += p.clustered_surviving;
+    if (p.counted && !p.clustered) p.miss = classify_miss(r, clusters, cluster_of, filtered, p.id, p.surviving_points);
+  }
+}
+
+}  // namespace
+
 TestSet build_test_set(const std::string& recording_dir, const daemon::Detection3dStageOptions& detection,
                        const TestSetOptions& options) {
-  std::size_t total = 0;
-  {
-    auto counter = open_recording(recording_dir);
-    LabelledRevolution r;
-    while (counter->next(r)) ++total;
-  }
-  if (total == 0) throw std::runtime_error(recording_dir + ": no revolutions");
-  const std::size_t frames = std::min(options.frames, total);
-  // Evenly spaced, centred in their slots: frame k is revolution floor((k + 0.5) · total / frames).
-  std::vector<std::size_t> picks;
-  for (std::size_t k = 0; k < frames; ++k) picks.push_back((2 * k + 1) * total / (2 * frames));
-
+  const std::vector<std::size_t> picks = test_frame_picks(count_revolutions(recording_dir, true), options.frames);
   const PersonTruth truth = PersonTruth::read(recording_dir);
   TestSet test;
   daemon::Detection3dStage stage(detection);
@@ -139,71 +228,134 @@ TestSet build_test_set(const std::string& recording_dir, const daemon::Detection
     odometry.feed_until(r.revolution.end_ns, stage);
     stage.process(r.revolution, nullptr, out);
     if (index++ != picks[next]) continue;
-    const auto frame = static_cast<std::uint32_t>(next++);
-    // The height filter's survivors, as the stage's own Detector3d computes them.
-    filter_height(r.revolution, detection.detection.height, filtered);
-    const std::vector<VisiblePerson> people = visible_people(r, filtered, detection.detection.volume);
-    const TimeNs mid_ns = r.revolution.start_ns + (r.revolution.end_ns - r.revolution.start_ns) / 2;
-    const std::size_t first_person = test.persons.size();
-    std::map<std::uint32_t, std::size_t> person_index;  // id -> test.persons
-    for (const VisiblePerson& p : people) {
-      TestPerson t;
-      t.frame = frame;
-      t.id = p.object_id;
-      PersonState state;
-      t.truth_known = truth.find(mid_ns, p.object_id, state);
-      t.activity = state.activity;
-      t.in_group = state.in_group;
-      t.range_m = (0.5f * (p.box.min_m + p.box.max_m)).head<2>().norm();
-      t.points = p.points;
-      t.surviving_points = p.surviving_points;
-      t.counted = p.points >= options.min_person_points;
-      t.counted_surviving = p.surviving_points >= options.min_person_points;
-      t.human_sized_surviving = p.surviving_human_sized;
-      if (t.counted) {
-        ++test.people;
-        if (t.human_sized_surviving) ++test.people_human_sized;
-      } else {
-        ++test.dont_care_people;
-      }
-      if (t.counted_surviving) ++test.people_surviving;
-      person_index[p.object_id] = test.persons.size();
-      test.persons.push_back(t);
+    ++next;
+    add_test_frame(test, r, stage, detection, options, &truth, nullptr, filtered);
+  }
+  return test;
+}
+
+std::vector<std::size_t> test_frame_picks(std::size_t total, std::size_t frames) {
+  frames = std::min(frames, total);
+  // Evenly spaced, centred in their slots: frame k is revolution floor((k + 0.5) · total / frames).
+  std::vector<std::size_t> picks;
+  for (std::size_t k = 0; k < frames; ++k) picks.push_back((2 * k + 1) * total / (2 * frames));
+  return picks;
+}
+
+Annotations truth_annotations(const std::string& recording_dir, std::size_t frames, std::uint32_t min_person_points) {
+  const std::vector<std::size_t> picks = test_frame_picks(count_revolutions(recording_dir, true), frames);
+  Annotations a;
+  auto source = open_recording(recording_dir);
+  LabelledRevolution r;
+  std::size_t index = 0, next = 0;
+  while (next < picks.size() && source->next(r)) {
+    if (index++ != picks[next]) continue;
+    ++next;
+    AnnotatedFrame f;
+    f.stamp_ns = r.revolution.end_ns;
+    for (const VisiblePerson& p : visible_people(r)) {
+      AnnotatedBox box;
+      box.category = p.points >= min_person_points ? AnnotationCategory::kPedestrian : AnnotationCategory::kDontCare;
+      box.box = p.box;
+      // A person seen as one point has a flat box; an annotator's box has a size.
+      box.box.max_m = box.box.max_m.cwiseMax(box.box.min_m + Eigen::Vector3f::Constant(1e-3f));
+      f.boxes.push_back(box);
     }
+    a.frames.push_back(std::move(f));
+  }
+  return a;
+}
+
+void draft_annotations(const std::string& recording_dir, const daemon::Detection3dStageOptions& detection,
+                       std::size_t frames, const std::function<void(const AnnotationDraft&)>& each) {
+  const std::vector<std::size_t> picks = test_frame_picks(count_revolutions(recording_dir, false), frames);
+  daemon::Detection3dStage stage(detection);
+  daemon::Detection3dOutput out;
+  OdometryFeed odometry(recording_dir);
+  auto source = open_recording(recording_dir, false);
+  LabelledRevolution r;
+  AnnotationDraft draft;
+  std::size_t index = 0, next = 0;
+  while (next < picks.size() && source->next(r)) {
+    odometry.feed_until(r.revolution.end_ns, stage);
+    stage.process(r.revolution, nullptr, out);
+    if (index++ != picks[next]) continue;
+    ++next;
+    draft.frame = AnnotatedFrame{};
+    draft.frame.stamp_ns = r.revolution.end_ns;
     for (const Cluster3d& c : stage.clusters()) {
       if (!c.human_sized) continue;
-      const ClusterTruth ct = cluster_truth(r, c.point_indices, people);
-      TestCluster t;
-      t.features = c.features;
-      t.frame = frame;
-      t.range_m = c.centroid_m.head<2>().norm();
-      if (ct.best_iou > options.iou_threshold) {
-        TestPerson& p = test.persons[person_index.at(ct.best_person)];
-        t.person = ct.best_person;
-        t.dont_care = !p.counted;
-        if (p.counted) p.clustered = true;
+      AnnotatedBox box;
+      box.category = AnnotationCategory::kCandidate;
+      box.box.min_m = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
+      box.box.max_m = -box.box.min_m;
+      for (const std::uint32_t i : c.point_indices) {
+        const LidarPoint& q = r.revolution.points[i];
+        box.box.min_m = box.box.min_m.cwiseMin(Eigen::Vector3f(q.x_m, q.y_m, q.z_m));
+        box.box.max_m = box.box.max_m.cwiseMax(Eigen::Vector3f(q.x_m, q.y_m, q.z_m));
       }
-      if (ct.best_iou_surviving > options.iou_threshold) {
-        TestPerson& p = test.persons[person_index.at(ct.best_person_surviving)];
-        t.person_surviving = ct.best_person_surviving;
-        t.dont_care_surviving = !p.counted_surviving;
-        if (p.counted_surviving) p.clustered_surviving = true;
-      }
-      test.clusters.push_back(t);
+      box.box.max_m = box.box.max_m.cwiseMax(box.box.min_m + Eigen::Vector3f::Constant(1e-3f));
+      draft.frame.boxes.push_back(box);
     }
-    const std::vector<Cluster3d>& clusters = stage.clusters();
-    std::vector<int> cluster_of(r.revolution.points.size(), -1);
-    for (std::size_t c = 0; c < clusters.size(); ++c) {
-      for (const std::uint32_t i : clusters[c].point_indices) cluster_of[i] = static_cast<int>(c);
-    }
-    for (std::size_t k = first_person; k < test.persons.size(); ++k) {
-      TestPerson& p = test.persons[k];
-      test.people_clustered += p.clustered;
-      test.people_clustered_surviving += p.clustered_surviving;
-      if (p.counted && !p.clustered) p.miss = classify_miss(r, clusters, cluster_of, filtered, p.id, p.surviving_points);
-    }
+    draft.revolution = r.revolution;
+    each(draft);
   }
-  test.frames = next;
+}
+
+TestSet build_annotated_test_set(const std::string& recording_dir, const Annotations& annotations,
+                                 const daemon::Detection3dStageOptions& detection, const TestSetOptions& options) {
+  TestSet test;
+  daemon::Detection3dStage stage(detection);
+  daemon::Detection3dOutput out;
+  FilteredCloud filtered;
+  OdometryFeed odometry(recording_dir);
+  auto source = open_recording(recording_dir, false);
+  LabelledRevolution r;
+  std::vector<bool> used(annotations.frames.size(), false);
+  std::map<std::uint32_t, AnnotatedPerson> annotated;
+  const Eigen::Isometry3f& mount = detection.detection.height.sensor_to_robot;
+  while (source->next(r)) {
+    odometry.feed_until(r.revolution.end_ns, stage);
+    stage.process(r.revolution, nullptr, out);
+    const AnnotatedFrame* f = find_frame(annotations, r.revolution.end_ns, kAnnotationToleranceNs);
+    if (f == nullptr || used[static_cast<std::size_t>(f - annotations.frames.data())]) continue;
+    used[static_cast<std::size_t>(f - annotations.frames.data())] = true;
+    // Every return labelled with the annotated box it falls in (the smallest, where boxes
+    // overlap), as if the annotator's boxes were the simulator's people.
+    std::vector<Box3> boxes;
+    annotated.clear();
+    for (std::size_t b = 0; b < f->boxes.size(); ++b) {
+      const AnnotatedBox& box = f->boxes[b];
+      if (box.category == AnnotationCategory::kCandidate)
+        throw std::runtime_error(annotations.path + ":" + std::to_string(f->line) + ": box " + std::to_string(b) +
+                                 " is still a candidate (set its category: pedestrian, group or dont_care)");
+      boxes.push_back(sensor_box(*f, box, mount));
+      annotated[static_cast<std::uint32_t>(b + 1)] = {boxes.back(), box.category == AnnotationCategory::kPedestrian};
+    }
+    const std::size_t n = r.revolution.points.size();
+    r.object_id.assign(n, sim::kNoObject);
+    r.object_class.assign(n, sim::ObjectClass::kNone);
+    for (std::size_t i = 0; i < n; ++i) {
+      const LidarPoint& q = r.revolution.points[i];
+      const Eigen::Vector3f p(q.x_m, q.y_m, q.z_m);
+      float smallest = std::numeric_limits<float>::max();
+      for (std::size_t b = 0; b < boxes.size(); ++b) {
+        if (!((p.array() >= boxes[b].min_m.array()).all() && (p.array() <= boxes[b].max_m.array()).all())) continue;
+        const float volume = boxes[b].size_m().prod();
+        if (volume >= smallest) continue;
+        smallest = volume;
+        r.object_id[i] = static_cast<std::uint32_t>(b + 1);
+        r.object_class[i] = sim::ObjectClass::kPerson;
+      }
+    }
+    add_test_frame(test, r, stage, detection, options, nullptr, &annotated, filtered);
+  }
+  for (std::size_t k = 0; k < used.size(); ++k) {
+    if (!used[k])
+      throw std::runtime_error(annotations.path + ":" + std::to_string(annotations.frames[k].line) +
+                               ": no revolution of " + recording_dir + " ends within 50 ms of stamp_ns " +
+                               std::to_string(annotations.frames[k].stamp_ns));
+  }
   return test;
 }
 

@@ -17,10 +17,12 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "annotations.hpp"
 #include "labelled_revolutions.hpp"
 #include "person_truth.hpp"
 #include "motl/core/average_precision.hpp"
@@ -108,6 +110,39 @@ struct TestSet {
 // recording's odometry (odom.csv), so that the test frames are segmented as motld would.
 TestSet build_test_set(const std::string& recording_dir, const daemon::Detection3dStageOptions& detection,
                        const TestSetOptions& options);
+
+// The revolutions build_test_set picks of `total`: `frames` evenly spread, centred in their slots.
+std::vector<std::size_t> test_frame_picks(std::size_t total, std::size_t frames);
+
+// A revolution is an annotated frame when it ends within this of the frame's stamp.
+inline constexpr TimeNs kAnnotationToleranceNs = 50 * kNsPerMs;
+
+// The test set of the revolutions `annotations` annotates (any recording: a real capture, an
+// imported bag, a simulated one, whose own truth is then not used): each return is labelled with
+// the annotated box it falls in, each box is a person whose strict box is the box as drawn and
+// whose surviving box is that of its returns that pass the height filter; pedestrians with at
+// least min_person_points returns are counted, groups and dont_care boxes are don't care.
+// Posture and group are unknown. Throws std::runtime_error naming the annotation file and line
+// for a frame no revolution ends near, or a box left a candidate.
+TestSet build_annotated_test_set(const std::string& recording_dir, const Annotations& annotations,
+                                 const daemon::Detection3dStageOptions& detection, const TestSetOptions& options);
+
+// Annotations from a simulated recording's truth, of the revolutions build_test_set picks: every
+// visible person's strict box (sensor frame), pedestrian with at least `min_person_points`
+// returns, dont_care with fewer. What an annotator would draw; `motl eval --test-annotations` on
+// it scores as the truth does.
+Annotations truth_annotations(const std::string& recording_dir, std::size_t frames, std::uint32_t min_person_points);
+
+// A frame to annotate: the revolution (sensor frame) and the pipeline's human-sized clusters as
+// candidate boxes.
+struct AnnotationDraft {
+  Revolution revolution;
+  AnnotatedFrame frame;
+};
+// `frames` revolutions of any recording, evenly spread as build_test_set picks them, each through
+// the 3D stage with the recording's odometry; `each` is called per draft.
+void draft_annotations(const std::string& recording_dir, const daemon::Detection3dStageOptions& detection,
+                       std::size_t frames, const std::function<void(const AnnotationDraft&)>& each);
 
 struct Score {
   double ap = 0.0;

@@ -10,6 +10,7 @@
 
 #include "motl/core/depth_image.hpp"
 #include "motl/core/leg_detector.hpp"
+#include "motl/sim/scene.hpp"
 
 namespace motl::tools {
 
@@ -25,5 +26,20 @@ std::optional<CameraMount> recording_xtion_mount(const std::string& recording_di
 
 // The mount of DIR/scene.yaml, or nothing when the recording has no scene (a real capture).
 std::optional<Eigen::Isometry3f> recording_mount(const std::string& recording_dir);
+
+// A recording's sensor mounts on base_link (REP-103; the Xtion's is its body frame, x forward, as
+// a scene's xtion.mount). From DIR/scene.yaml (a simulated recording: the VLP-16's, the Hokuyo's
+// and the Xtion's when the scene enables them) or DIR/mounts.yaml (`motl bag import`: from the
+// bag's tf_static). The recording_*_mount functions above read mounts.yaml when there is no scene.
+struct RecordingMounts {
+  std::optional<sim::MountPose> vlp16, hokuyo, xtion;
+};
+RecordingMounts read_recording_mounts(const std::string& recording_dir);
+// DIR/mounts.yaml with the mounts that are set (none: the file is removed).
+void write_recording_mounts(const std::string& recording_dir, const RecordingMounts& mounts);
+
+// p_base = T · p_sensor of a mount; a pose of a transform (rotation as yaw·pitch·roll).
+Eigen::Isometry3d mount_transform(const sim::MountPose& m);
+sim::MountPose mount_pose(const Eigen::Isometry3d& t);
 
 }  // namespace motl::tools

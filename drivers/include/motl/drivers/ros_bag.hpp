@@ -101,6 +101,9 @@ class BagReader {
   // another size or with unusable K, or no CameraInfo at all.
   std::uint64_t read_depth_images(const std::string& image_topic, const std::string& info_topic,
                                   const std::function<void(const DepthImage&)>& sink) const;
+  // The header frame_id of the first message on `topic` (a message type that starts with a
+  // std_msgs/Header); empty when the topic has no message.
+  std::string first_frame_id(const std::string& topic) const;
   // Every transform of every TFMessage on `topic` (tf or tf_static), in bag time order.
   std::uint64_t read_transforms(const std::string& topic, const std::function<void(const Transform&)>& sink) const;
 
