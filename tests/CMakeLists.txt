@@ -112,6 +112,10 @@ if(TARGET motl)
             LIBS motl_drivers nlohmann_json::nlohmann_json)
   target_compile_definitions(rosbag_test PRIVATE MOTL_TOOL_PATH="$<TARGET_FILE:motl>")
   add_dependencies(rosbag_test motl)
+  motl_test(NAME annotations_test LABELS integration TIMEOUT 600 SOURCES integration/annotations_test.cpp
+            LIBS nlohmann_json::nlohmann_json)
+  target_compile_definitions(annotations_test PRIVATE MOTL_TOOL_PATH="$<TARGET_FILE:motl>")
+  add_dependencies(annotations_test motl)
   motl_test(NAME offline_determinism_test LABELS integration TIMEOUT 900
             SOURCES integration/offline_determinism_test.cpp)
   target_compile_definitions(offline_determinism_test PRIVATE MOTL_TOOL_PATH="$<TARGET_FILE:motl>")

@@ -11,7 +11,9 @@ reference implementation): MOTL's C++ never touches this.
                                         5 nav_msgs/Odometry, 2 sensor_msgs/LaserScan (5 rays) and
                                         3 depth sensor_msgs/Image (4x3: 16UC1 with row padding,
                                         16UC1 big-endian, 32FC1) with 2 CameraInfo on the paper's
-                                        topics, its chunks compressed as ROS writes them
+                                        topics, tf_static with the VLP-16 (through a mast frame)
+                                        and the camera's optical frame, its chunks compressed as
+                                        ROS writes them
   rosbag_fixture.py write-wrong-type BAG  /velodyne_packets as std_msgs/String
   rosbag_fixture.py write-bad-depth BAG rgb8|no-info|size
                                         the VLP-16 scans and one depth image that MOTL refuses:
@@ -45,6 +47,66 @@ uint8[1206] data
 """
 
 
+TF_MESSAGE = """geometry_msgs/TransformStamped[] transforms
+================================================================================
+MSG: geometry_msgs/TransformStamped
+Header header
+string child_frame_id
+Transform transform
+================================================================================
+MSG: std_msgs/Header
+uint32 seq
+time stamp
+string frame_id
+================================================================================
+MSG: geometry_msgs/Transform
+Vector3 translation
+Quaternion rotation
+================================================================================
+MSG: geometry_msgs/Vector3
+float64 x
+float64 y
+float64 z
+================================================================================
+MSG: geometry_msgs/Quaternion
+float64 x
+float64 y
+float64 z
+float64 w
+"""
+
+
+def quaternion(m):
+    """The unit quaternion (x, y, z, w) of a proper rotation matrix (rows)."""
+    w = math.sqrt(max(0.0, 1 + m[0][0] + m[1][1] + m[2][2])) / 2
+    x = math.copysign(math.sqrt(max(0.0, 1 + m[0][0] - m[1][1] - m[2][2])) / 2, m[2][1] - m[1][2])
+    y = math.copysign(math.sqrt(max(0.0, 1 - m[0][0] + m[1][1] - m[2][2])) / 2, m[0][2] - m[2][0])
+    z = math.copysign(math.sqrt(max(0.0, 1 - m[0][0] - m[1][1] + m[2][2])) / 2, m[1][0] - m[0][1])
+    return x, y, z, w
+
+
+def write_tf_static(bag, stamp_ns):
+    """base_link -> mast -> velodyne (0.1, 0, 0.85, yaw 90 deg) and base_link ->
+    camera_depth_optical_frame of a camera body at (0.2, 0, 1.5) pitched 0.2 rad down."""
+    Tf = genpy.dynamic.generate_dynamic("tf2_msgs/TFMessage", TF_MESSAGE)
+    msg = Tf["tf2_msgs/TFMessage"]()
+    c, s = math.cos(0.2), math.sin(0.2)
+    pitch = [[c, 0, s], [0, 1, 0], [-s, 0, c]]
+    body_optical = [[0, 0, 1], [-1, 0, 0], [0, -1, 0]]
+    optical = [[sum(pitch[i][k] * body_optical[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+    for parent, child, xyz, q in [("base_link", "mast", (0.1, 0.0, 0.5), (0, 0, math.sin(math.pi / 4), math.cos(math.pi / 4))),
+                                  ("mast", "velodyne", (0.0, 0.0, 0.35), (0, 0, 0, 1)),
+                                  ("base_link", "camera_depth_optical_frame", (0.2, 0.0, 1.5), quaternion(optical))]:
+        t = Tf["geometry_msgs/TransformStamped"]()
+        t.header.stamp = genpy.Time(nsecs=stamp_ns)
+        t.header.frame_id = parent
+        t.child_frame_id = child
+        t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = xyz
+        t.transform.rotation.x, t.transform.rotation.y, t.transform.rotation.z, t.transform.rotation.w = q
+        msg.transforms.append(t)
+    bag.write("/tf_static", msg, genpy.Time(nsecs=stamp_ns))
+
+
 def velodyne_scan_class(definition=VELODYNE_SCAN):
     return genpy.dynamic.generate_dynamic("velodyne_msgs/VelodyneScan", definition)["velodyne_msgs/VelodyneScan"]
 
@@ -66,6 +128,11 @@ def describe(path):
             elif msg._type == "sensor_msgs/LaserScan":
                 out["laser_scans"].append([msg.header.stamp.to_nsec(), msg.angle_min, msg.angle_increment,
                                            msg.time_increment, len(msg.ranges), len(msg.intensities)])
+            elif msg._type == "tf2_msgs/TFMessage":
+                for t in msg.transforms:
+                    v, q = t.transform.translation, t.transform.rotation
+                    out.setdefault("transforms", []).append([t.header.frame_id, t.child_frame_id, v.x, v.y, v.z,
+                                                             q.x, q.y, q.z, q.w])
             elif msg._type == "sensor_msgs/Image":
                 out.setdefault("images", []).append([msg.header.stamp.to_nsec(), msg.encoding, msg.width,
                                                      msg.height, hashlib.sha1(bytes(msg.data)).hexdigest()])
@@ -124,6 +191,7 @@ def write(path, compression="none", depth=True):
             bag.write("/scan", scan, scan.header.stamp)
         if depth:
             write_depth(bag)
+            write_tf_static(bag, t0)
 
 
 T0 = 1_700_000_000_000_000_000

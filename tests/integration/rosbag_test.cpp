@@ -17,6 +17,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -157,11 +158,30 @@ TEST_F(RosbagTest, ARecordingAndItsBagGiveTheSamePacketsOdometryAndModels) {
   EXPECT_EQ(differ, 0u);
   EXPECT_EQ(read_text(dir_ / "imported" / "odom.csv"), read_text(dir_ / "rec" / "odom.csv"));
 
-  // The learning loop on the recording as a real capture has it (its packets and odometry, no
-  // simulator truth) and on the bag (motl run --bag): the same models, byte for byte.
+  // The sensors' mounts as tf_static (base_link -> velodyne, laser), back as mounts.yaml.
+  const json& tf = d["topics"]["/tf_static"];
+  EXPECT_EQ(tf["type"], "tf2_msgs/TFMessage");
+  EXPECT_EQ(tf["md5"], "94810edda583a504dfda3829e70d7eec");
+  EXPECT_TRUE(tf["definition_gives_md5"].get<bool>());
+  ASSERT_TRUE(d.contains("transforms"));
+  ASSERT_EQ(d["transforms"].size(), 2u);
+  EXPECT_EQ(d["transforms"][0][0], "base_link");
+  EXPECT_EQ(d["transforms"][0][1], "velodyne");
+  EXPECT_NEAR(d["transforms"][0][4].get<double>(), 0.85, 1e-12);  // atrium.yaml's VLP-16 height
+  EXPECT_EQ(d["transforms"][1][1], "laser");
+  EXPECT_NEAR(d["transforms"][1][4].get<double>(), 0.30, 1e-12);
+  const std::string mounts = read_text(dir_ / "imported" / "mounts.yaml");
+  EXPECT_NE(mounts.find("vlp16: {x_m: 0.10000000000000001, y_m: 0, z_m: 0.84999999999999998"), std::string::npos)
+      << mounts;
+  EXPECT_NE(mounts.find("hokuyo: {x_m: 0.25"), std::string::npos) << mounts;
+
+  // The learning loop on the recording as a real capture has it (its packets, odometry and
+  // scene for the mounts, no simulator truth) and on the bag (motl run --bag): the same models,
+  // byte for byte.
   fs::create_directories(dir_ / "capture");
   fs::copy_file(dir_ / "rec" / "vlp16.pcap", dir_ / "capture" / "vlp16.pcap");
   fs::copy_file(dir_ / "rec" / "odom.csv", dir_ / "capture" / "odom.csv");
+  fs::copy_file(dir_ / "rec" / "scene.yaml", dir_ / "capture" / "scene.yaml");
   for (const auto& [name, input] : std::vector<std::pair<std::string, std::vector<std::string>>>{
            {"capture", {"--recording", (dir_ / "capture").string()}}, {"bag", {"--bag", bag.string()}}}) {
     std::vector<std::string> args = {MOTL_TOOL_PATH, "run"};
@@ -233,10 +253,11 @@ TEST_F(RosbagTest, ARecordingWithTheCameraAndItsBagGiveTheSameDetections) {
   EXPECT_EQ(d["images"][0][2].get<int>(), 640);
   EXPECT_EQ(d["images"][0][3].get<int>(), 480);
 
-  // The recording as a real capture has it (no simulator truth, no scene) and the bag.
+  // The recording as a real capture has it (no simulator truth; the scene for the mounts) and the
+  // bag (its mounts from tf_static, the camera's through its optical frame).
   const fs::path capture = dir_ / "capture-xtion";
   fs::create_directories(capture);
-  for (const char* file : {"vlp16.pcap", "odom.csv", "hokuyo.scip", "xtion.oni", "xtion_frames.csv"})
+  for (const char* file : {"vlp16.pcap", "odom.csv", "hokuyo.scip", "xtion.oni", "xtion_frames.csv", "scene.yaml"})
     fs::copy_file(rec / file, capture / file);
   std::map<std::string, std::string> outputs;
   for (const auto& [name, input] : std::vector<std::pair<std::string, std::vector<std::string>>>{
@@ -267,8 +288,101 @@ TEST_F(RosbagTest, ARecordingWithTheCameraAndItsBagGiveTheSameDetections) {
     compared += file.rfind("model-", 0) == 0;
   }
   EXPECT_GE(compared, 1u) << outputs["capture-all"];
+  EXPECT_NE(read_text(dir_ / "run-bag-all" / "bag-recording" / "mounts.yaml").find("xtion: {x_m: 0.20000000000000001, y_m: 0, z_m: 1.5900000000000001, roll_rad: 0, pitch_rad: "),
+            std::string::npos);
   // 640x480 frames at a fraction of their 600 KB (runs of holes coded once).
   EXPECT_LT(fs::file_size(dir_ / "run-bag-all" / "bag-recording" / "depth_frames.bin"), 300u * 200'000u);
+}
+
+// results.csv as rows of fields.
+std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::stringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    std::vector<std::string> fields;
+    std::stringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) fields.push_back(cell);
+    rows.push_back(fields);
+  }
+  return rows;
+}
+
+// The paper's protocol on real data: learn from a bag, test on another bag's annotated frames.
+// With annotations made from a simulated test recording's truth, every score is the one the
+// truth gives; from bags, the same online scores (the bags carry no truth: no wrong-label counts,
+// no offline baseline).
+TEST_F(RosbagTest, AnEvaluationFromBagsOnAnnotatedFramesScoresAsTheTruthDoes) {
+  const fs::path test = dir_ / "test-hall";
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "sim", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/hall.yaml", "--seed",
+                 "44", "--duration", "15", "--out", test.string(), "--quiet"},
+                "sim-hall"),
+            0)
+      << read_text(dir_ / "sim-hall.err");
+  const fs::path annotations = dir_ / "test-hall.jsonl";
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "annotate", "truth", "--recording", test.string(), "--frames", "30", "--out",
+                 annotations.string()},
+                "annotate-truth"),
+            0)
+      << read_text(dir_ / "annotate-truth.err");
+  for (const auto& [name, recording] : {std::pair<std::string, fs::path>{"rec-eval", dir_ / "rec"},
+                                        std::pair<std::string, fs::path>{"test-eval", test}}) {
+    ASSERT_EQ(run({MOTL_TOOL_PATH, "bag", "export", recording.string(), "--out", (dir_ / (name + ".bag")).string()},
+                  "export-" + name),
+              0)
+        << read_text(dir_ / ("export-" + name + ".err"));
+  }
+  const std::vector<std::string> common = {"--iterations", "2", "--set", "learner.batch_positives=40", "--set",
+                                           "learner.batch_negatives=40", "--baseline-samples", "300", "--quiet"};
+  std::map<std::string, std::vector<std::vector<std::string>>> results;
+  for (const auto& [name, input] : std::vector<std::pair<std::string, std::vector<std::string>>>{
+           {"truth", {"--train", (dir_ / "rec").string(), "--test", test.string(), "--test-frames", "30"}},
+           {"annotated", {"--train", (dir_ / "rec").string(), "--test", test.string(), "--test-annotations",
+                          annotations.string()}},
+           {"bags", {"--train-bag", (dir_ / "rec-eval.bag").string(), "--test-bag", (dir_ / "test-eval.bag").string(),
+                     "--test-annotations", annotations.string()}}}) {
+    std::vector<std::string> args = {MOTL_TOOL_PATH, "eval"};
+    args.insert(args.end(), input.begin(), input.end());
+    args.insert(args.end(), common.begin(), common.end());
+    args.push_back("--out");
+    args.push_back((dir_ / ("eval-" + name)).string());
+    ASSERT_EQ(run(args, "eval-" + name), 0) << read_text(dir_ / ("eval-" + name + ".err"));
+    results[name] = csv_rows(read_text(dir_ / ("eval-" + name) / "results.csv"));
+  }
+  // The strict box's scores are the truth's exactly (an annotated box is the box of the person's
+  // returns); the surviving box holds every surviving return inside the annotated box, a
+  // neighbour's arm included, so its scores are close, not equal.
+  const auto same = [](const std::vector<std::string>& got, const std::vector<std::string>& want, bool with_labels) {
+    ASSERT_EQ(got.size(), want.size());
+    for (const std::size_t c : {0, 1, 2, 3, 4, 7, 8, 11}) EXPECT_EQ(got[c], want[c]) << got[0] << " " << got[2] << ", column " << c;
+    for (const std::size_t c : {9, 10}) EXPECT_NEAR(std::stod(got[c]), std::stod(want[c]), 0.005) << c;
+    if (with_labels) EXPECT_EQ(got[5], want[5]);
+    else EXPECT_EQ(got[5], "0");  // no truth, no wrong-label count
+  };
+  ASSERT_EQ(results["truth"].size(), 6u) << read_text(dir_ / "eval-truth" / "results.csv");  // header, 2 online, 2 offline, ceiling
+  ASSERT_EQ(results["annotated"].size(), 6u);
+  for (std::size_t r = 1; r < 6; ++r) same(results["annotated"][r], results["truth"][r], true);
+  // From the bags: the online rows and the ceiling.
+  std::vector<std::vector<std::string>> expected;
+  for (const auto& row : results["truth"])
+    if (row[0] != "offline") expected.push_back(row);
+  const auto& bags = results["bags"];
+  ASSERT_EQ(bags.size(), expected.size()) << read_text(dir_ / "eval-bags" / "results.csv");
+  for (std::size_t r = 1; r < bags.size(); ++r) same(bags[r], expected[r], false);
+  EXPECT_NE(read_text(dir_ / "eval-annotated" / "results.md").find(" annotated in " + annotations.string()),
+            std::string::npos);
+  EXPECT_NE(read_text(dir_ / "eval-bags" / "results.md").find("No offline baseline: the training recording has no "
+                                                              "ground truth"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(dir_ / "eval-bags" / "pr_offline.csv"));
+  EXPECT_TRUE(fs::exists(dir_ / "eval-bags" / "train-recording" / "mounts.yaml"));
+
+  // A test bag needs its annotations.
+  EXPECT_NE(run({MOTL_TOOL_PATH, "eval", "--train", (dir_ / "rec").string(), "--test-bag",
+                 (dir_ / "test-eval.bag").string(), "--out", (dir_ / "eval-none").string()},
+                "eval-none"),
+            0);
+  EXPECT_NE(read_text(dir_ / "eval-none.err").find("give its --test-annotations"), std::string::npos)
+      << read_text(dir_ / "eval-none.err");
 }
 
 // Uncompressed and with the chunk compressions ROS writes (bz2, lz4).
@@ -341,6 +455,28 @@ TEST_P(RosbagCompressionTest, ABagWrittenByPythonsRosbagIsImported) {
     }
     ASSERT_TRUE(d.contains("images"));
     EXPECT_EQ(d["images"].size(), 3u);
+  }
+  // Mounts from tf_static: the VLP-16 through a chain of two transforms, the camera's body from
+  // its optical frame.
+  {
+    std::ifstream in(out / "mounts.yaml");
+    std::map<std::string, std::vector<double>> mounts;
+    for (std::string line; std::getline(in, line);) {
+      char name[16] = {};
+      double v[6];
+      if (std::sscanf(line.c_str(), "%15[a-z0-9]: {x_m: %lf, y_m: %lf, z_m: %lf, roll_rad: %lf, pitch_rad: %lf, yaw_rad: %lf}",
+                      name, &v[0], &v[1], &v[2], &v[3], &v[4], &v[5]) == 7)
+        mounts[name] = std::vector<double>(v, v + 6);
+    }
+    ASSERT_EQ(mounts.count("vlp16"), 1u) << read_text(out / "mounts.yaml");
+    ASSERT_EQ(mounts.count("xtion"), 1u) << read_text(out / "mounts.yaml");
+    EXPECT_EQ(mounts.count("hokuyo"), 0u);  // the bag has no transform for "laser"
+    const std::vector<double> vlp16 = {0.1, 0.0, 0.85, 0.0, 0.0, M_PI / 2};
+    const std::vector<double> xtion = {0.2, 0.0, 1.5, 0.0, 0.2, 0.0};
+    for (std::size_t i = 0; i < 6; ++i) {
+      EXPECT_NEAR(mounts["vlp16"][i], vlp16[i], 1e-9) << i;
+      EXPECT_NEAR(mounts["xtion"][i], xtion[i], 1e-9) << i;
+    }
   }
   // Odometry: stamps, positions, the yaw from the quaternion, the twist as robot-frame velocities.
   std::ifstream csv(out / "odom.csv");

@@ -243,6 +243,16 @@ int cmd_eval(int argc, char** argv) {
   run.stop_after_iterations = iterations;
   run.progress = !quiet;
 
+  // The test set first: a bad annotation file is refused before the long work.
+  if (!quiet)
+    std::fprintf(stderr, "motl eval: test set from %s%s%s\n", test_dir.c_str(),
+                 annotations_path.empty() ? "" : ", frames annotated in ", annotations_path.c_str());
+  const TestSet test =
+      annotations_path.empty()
+          ? build_test_set(test_dir, run.perception.detection, test_options)
+          : build_annotated_test_set(test_dir, read_annotations(annotations_path), run.perception.detection, test_options);
+  if (test.frames == 0) throw std::runtime_error(test_dir + ": no test frames");
+
   // One online run per mode, each from scratch on the same recording.
   std::vector<ModeRun> runs;
   for (LabelMode mode : modes) {
@@ -264,14 +274,7 @@ int cmd_eval(int argc, char** argv) {
   } else if (!quiet) {
     std::fprintf(stderr, "motl eval: %s has no ground truth (vlp16_hits.bin): no offline baseline\n", train.c_str());
   }
-  if (!quiet)
-    std::fprintf(stderr, "motl eval: test set from %s%s%s\n", test_dir.c_str(),
-                 annotations_path.empty() ? "" : ", frames annotated in ", annotations_path.c_str());
-  const TestSet test =
-      annotations_path.empty()
-          ? build_test_set(test_dir, run.perception.detection, test_options)
-          : build_annotated_test_set(test_dir, read_annotations(annotations_path), run.perception.detection, test_options);
-  if (test.frames == 0) throw std::runtime_error(test_dir + ": no test frames");
+
 
   // results.csv keeps its first nine columns; the surviving-box scores and the segmentation's
   // ceiling come after them.
@@ -363,6 +366,7 @@ int cmd_eval(int argc, char** argv) {
                 static_cast<unsigned long long>(runs.front().result.revolutions), 100.0 * test.human_sized_share(),
                 run.perception.detection.detection.height.z_min_m, run.perception.detection.detection.height.z_max_m);
   md += line;
+  if (!baselines) md += "No offline baseline: the training recording has no ground truth (a bag or a real capture).\n";
 
   // Clustering recall by posture, group and range band (recall.csv, and results.md).
   std::string recall_csv =
