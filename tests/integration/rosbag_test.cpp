@@ -273,6 +273,7 @@ TEST_F(RosbagTest, ARecordingWithTheCameraAndItsBagGiveTheSameDetections) {
     const std::size_t wall = text.find(" s wall");
     ASSERT_NE(wall, std::string::npos) << text;
     text.erase(text.rfind(',', wall), wall - text.rfind(',', wall));  // the wall-clock time
+    text = text.substr(0, text.find("iteration,samples,training_s"));  // and the training times
     outputs[name] = text;
   }
   const std::size_t frames_at = outputs["capture-all"].find(" Xtion depth frames, ");

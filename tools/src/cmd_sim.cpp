@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <utility>
@@ -13,9 +14,13 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <time.h>
 
+#include <CLI/CLI.hpp>
+
+#include "bag_recording.hpp"
 #include "commands.hpp"
 #include "motl/drivers/odometry_codec.hpp"
 #include "motl/sim/odometry_sim.hpp"
@@ -35,40 +40,12 @@
 namespace motl::tools {
 namespace {
 
-constexpr const char* kUsage = R"(usage: motl sim --scene FILE [--out DIR] [--live HOST:PORT] [options]
-
-Renders a scene (config/scenes/*.yaml) as a VLP-16 would see it from the robot, and writes a
-recording directory (vlp16.pcap, vlp16_hits.bin, truth.jsonl, odom.csv, manifest.yaml, scene.yaml,
-hokuyo.scip, hokuyo_hits.bin when the scene's Hokuyo UTM-30LX is enabled, and xtion.oni,
-xtion_frames.csv with --xtion) and/or sends the datagrams live (VLP-16 data and position packets,
-and 50 Hz odometry datagrams). The same scene, seed and options give the same bytes.
-
-  --scene FILE          scene file (required)
-  --seed N              seed for people, bodies and sensor noise (default 1)
-  --duration SECONDS    simulated time to render (default 60)
-  --out DIR             write a recording directory
-  --live HOST:PORT      send data packets to HOST:PORT at real-time pace
-  --position-port PORT  position packets' port in live mode (default 8308)
-  --odom-port PORT      odometry datagrams' port in live mode (default 2370; 0 = none)
-  --hokuyo ADDRESS      also serve the scene's Hokuyo UTM-30LX over SCIP 2.0 while rendering
-                        live: tcp:HOST:PORT (as a UTM-30LX-EW) or pty:PATH (a pseudo-terminal
-                        whose slave is linked at PATH, as the UTM-30LX's /dev/ttyACM0)
-  --hokuyo-fault F=N    inject a sensor fault (repeatable): garble=N or bad-sum=N (every Nth
-                        scan), stall=N (after N scans, 2 s without data), disconnect=N,
-                        malfunction=N (after N scans)
-  --xtion               also render the scene's ASUS Xtion PRO LIVE (depth 640x480 at 30 Hz):
-                        recorded into xtion.oni with OpenNI2's recorder (through MOTL's
-                        OpenNI2 driver plugin) and, live, served to that plugin (--xtion-socket)
-  --xtion-socket PATH   live: serve the depth frames on this socket; OpenNI2 lists the camera as
-                        motl-sim://xtionPATH (motld: xtion.uri)
-  --xtion-fault F=N     live camera fault (repeatable): unplug=N (after N frames the camera is
-                        gone for 2 s), malformed=N (every Nth frame one the driver must refuse)
-  --speed X             live pace: X times real time (default 1; 0 = as fast as possible)
-  --start UTC           sensor time at the start, e.g. 2026-01-01T12:00:00Z (the default)
-  --rpm RPM             override the scene's rotation speed (300..1200)
-  --quiet               no progress on stderr
-  -h, --help            this text
-)";
+constexpr const char* kDescription =
+    "Renders a scene (config/scenes/*.yaml) as a VLP-16 would see it from the robot, and writes a recording\n"
+    "directory (vlp16.pcap, vlp16_hits.bin, truth.jsonl, odom.csv, manifest.yaml, scene.yaml, hokuyo.scip and\n"
+    "hokuyo_hits.bin when the scene's Hokuyo UTM-30LX is enabled, xtion.oni and xtion_frames.csv with --xtion),\n"
+    "and/or the same world as a ROS1 bag (--bag), and/or sends the datagrams live (VLP-16 data and position\n"
+    "packets, and 50 Hz odometry datagrams). The same scene, seed and options give the same bytes.";
 
 constexpr const char* kDefaultStart = sim::kDefaultStartUtc;
 
@@ -77,22 +54,13 @@ constexpr const char* kDefaultStart = sim::kDefaultStartUtc;
   std::exit(2);
 }
 
-double parse_number(const std::string& flag, const std::string& text, double lo, double hi) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi) {
-    std::ostringstream os;
-    os << flag << ": expected a number in [" << lo << ", " << hi << "], got '" << text << "'";
-    usage_error(os.str());
-  }
-  return v;
-}
-
 struct Args {
   std::string scene;
   std::uint64_t seed = 1;
   double duration_s = 60.0;
   std::string out;
+  std::string bag;
+  std::string bag_compression = "none";
   std::string live_host;
   std::uint16_t live_port = 0;
   std::uint16_t position_port = vlp16::kDefaultPositionPort;
@@ -109,93 +77,114 @@ struct Args {
   bool quiet = false;
 };
 
-// "garble=40" and the like (--hokuyo-fault).
-void parse_fault(const std::string& text, sim::ScipFaults& f) {
+// "garble=40" and the like (--hokuyo-fault); an error message, or empty.
+std::string parse_fault(const std::string& text, sim::ScipFaults& f) {
   const std::size_t eq = text.find('=');
-  if (eq == std::string::npos) usage_error("--hokuyo-fault: expected NAME=N, got '" + text + "'");
+  if (eq == std::string::npos) return "expected NAME=N, got '" + text + "'";
   const std::string name = text.substr(0, eq);
-  const auto n = static_cast<std::uint32_t>(parse_number("--hokuyo-fault " + name, text.substr(eq + 1), 1, 1e9));
+  char* end = nullptr;
+  const unsigned long long n = std::strtoull(text.c_str() + eq + 1, &end, 10);
+  if (eq + 1 == text.size() || *end != '\0' || n < 1 || n > 1000000000ULL) return "expected NAME=N with N >= 1, got '" + text + "'";
+  const auto v = static_cast<std::uint32_t>(n);
   if (name == "garble") {
-    f.garble_every_scans = n;
+    f.garble_every_scans = v;
   } else if (name == "bad-sum") {
-    f.bad_sum_every_scans = n;
+    f.bad_sum_every_scans = v;
   } else if (name == "stall") {
-    f.stall_after_scans = n;
+    f.stall_after_scans = v;
     f.stall_ns = 2 * kNsPerS;
   } else if (name == "disconnect") {
-    f.disconnect_after_scans = n;
+    f.disconnect_after_scans = v;
   } else if (name == "malfunction") {
-    f.malfunction_after_scans = n;
+    f.malfunction_after_scans = v;
   } else {
-    usage_error("--hokuyo-fault: unknown fault '" + name + "' (garble, bad-sum, stall, disconnect, malfunction)");
+    return "unknown fault '" + name + "' (garble, bad-sum, stall, disconnect, malfunction)";
   }
+  return {};
 }
 
+// Exits with the usage error (2) or --help (0) as the tool always has.
 Args parse_args(int argc, char** argv) {
   Args a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string flag = argv[i];
-    if (flag == "-h" || flag == "--help") {
-      std::fputs(kUsage, stdout);
-      std::exit(0);
-    }
-    if (flag == "--quiet") {
-      a.quiet = true;
-      continue;
-    }
-    if (flag == "--xtion") {
-      a.xtion = true;
-      continue;
-    }
-    if (i + 1 >= argc) usage_error(flag + ": missing value");
-    const std::string value = argv[++i];
-    if (flag == "--scene") {
-      a.scene = value;
-    } else if (flag == "--seed") {
-      char* end = nullptr;
-      a.seed = std::strtoull(value.c_str(), &end, 10);
-      if (value.empty() || *end != '\0' || value[0] == '-') usage_error("--seed: expected a non-negative integer");
-    } else if (flag == "--duration") {
-      a.duration_s = parse_number(flag, value, 0.001, 1e6);
-    } else if (flag == "--out") {
-      a.out = value;
-    } else if (flag == "--live") {
-      const std::size_t colon = value.rfind(':');
-      if (colon == std::string::npos || colon == 0) usage_error("--live: expected HOST:PORT");
-      a.live_host = value.substr(0, colon);
-      a.live_port = static_cast<std::uint16_t>(parse_number(flag, value.substr(colon + 1), 1, 65535));
-    } else if (flag == "--position-port") {
-      a.position_port = static_cast<std::uint16_t>(parse_number(flag, value, 1, 65535));
-    } else if (flag == "--odom-port") {
-      a.odom_port = static_cast<std::uint16_t>(parse_number(flag, value, 0, 65535));
-    } else if (flag == "--speed") {
-      a.speed = parse_number(flag, value, 0.0, 1000.0);
-    } else if (flag == "--start") {
-      a.start = value;
-    } else if (flag == "--rpm") {
-      a.rpm = parse_number(flag, value, 300.0, 1200.0);
-    } else if (flag == "--hokuyo") {
-      if (value.rfind("tcp:", 0) != 0 && value.rfind("pty:", 0) != 0)
-        usage_error("--hokuyo: expected tcp:HOST:PORT or pty:PATH, got '" + value + "'");
-      a.hokuyo = value;
-    } else if (flag == "--hokuyo-fault") {
-      parse_fault(value, a.hokuyo_faults);
-    } else if (flag == "--xtion-socket") {
-      a.xtion_socket = value;
-      a.xtion = true;
-    } else if (flag == "--xtion-fault") {
-      const std::size_t eq = value.find('=');
-      const std::string name = value.substr(0, eq);
-      if (eq == std::string::npos || (name != "unplug" && name != "malformed"))
-        usage_error("--xtion-fault: expected unplug=N or malformed=N, got '" + value + "'");
-      const auto n = static_cast<std::uint64_t>(parse_number("--xtion-fault " + name, value.substr(eq + 1), 1, 1e9));
-      (name == "unplug" ? a.xtion_unplug_after : a.xtion_malformed_every) = n;
-    } else {
-      usage_error("unknown option '" + flag + "'");
-    }
+  CLI::App app(kDescription, "motl sim");
+  std::string live;
+  std::vector<std::string> hokuyo_faults, xtion_faults;
+  app.add_option("--scene", a.scene, "scene file")->required();
+  app.add_option("--seed", a.seed, "seed for people, bodies and sensor noise")->capture_default_str();
+  app.add_option("--duration", a.duration_s, "simulated time to render (s)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.001, 1e6));
+  app.add_option("--out", a.out, "write a recording directory");
+  app.add_option("--bag", a.bag, "write the same world as a ROS1 bag (the topics of `motl bag export`; through a "
+                                 "recording in a temporary directory when there is no --out)");
+  app.add_option("--bag-compression", a.bag_compression, "the bag's chunks: none, lz4, bz2")
+      ->check(CLI::IsMember({"none", "lz4", "bz2"}))
+      ->capture_default_str();
+  app.add_option("--live", live, "send data packets to HOST:PORT at real-time pace")->type_name("HOST:PORT");
+  app.add_option("--position-port", a.position_port, "position packets' port in live mode")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 65535));
+  app.add_option("--odom-port", a.odom_port, "odometry datagrams' port in live mode (0 = none)")->capture_default_str();
+  app.add_option("--hokuyo", a.hokuyo,
+                 "also serve the scene's Hokuyo UTM-30LX over SCIP 2.0 while rendering live: tcp:HOST:PORT (as a "
+                 "UTM-30LX-EW) or pty:PATH (a pseudo-terminal whose slave is linked at PATH, as the UTM-30LX's "
+                 "/dev/ttyACM0)")
+      ->type_name("ADDRESS");
+  app.add_option("--hokuyo-fault", hokuyo_faults,
+                 "inject a sensor fault (repeatable): garble=N or bad-sum=N (every Nth scan), stall=N (after N "
+                 "scans, 2 s without data), disconnect=N, malfunction=N (after N scans)")
+      ->type_name("F=N");
+  app.add_flag("--xtion", a.xtion,
+               "also render the scene's ASUS Xtion PRO LIVE (depth 640x480 at 30 Hz): recorded into xtion.oni with "
+               "OpenNI2's recorder (through MOTL's OpenNI2 driver plugin) and, live, served to that plugin "
+               "(--xtion-socket)");
+  app.add_option("--xtion-socket", a.xtion_socket,
+                 "live: serve the depth frames on this socket; OpenNI2 lists the camera as motl-sim://xtionPATH "
+                 "(motld: xtion.uri)");
+  app.add_option("--xtion-fault", xtion_faults,
+                 "live camera fault (repeatable): unplug=N (after N frames the camera is gone for 2 s), malformed=N "
+                 "(every Nth frame one the driver must refuse)")
+      ->type_name("F=N");
+  app.add_option("--speed", a.speed, "live pace: X times real time (0 = as fast as possible)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1000.0));
+  app.add_option("--start", a.start, "sensor time at the start (UTC)")->capture_default_str();
+  app.add_option("--rpm", a.rpm, "override the scene's rotation speed (300..1200)")->check(CLI::Range(300.0, 1200.0));
+  app.add_flag("--quiet", a.quiet, "no progress on stderr");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    std::exit(app.exit(e));
+  } catch (const CLI::ParseError& e) {
+    usage_error(e.what());
   }
-  if (a.scene.empty()) usage_error("--scene is required");
-  if (a.out.empty() && a.live_host.empty()) usage_error("nothing to do: give --out DIR and/or --live HOST:PORT");
+  if (!live.empty()) {
+    const std::size_t colon = live.rfind(':');
+    char* end = nullptr;
+    const unsigned long port = colon == std::string::npos ? 0 : std::strtoul(live.c_str() + colon + 1, &end, 10);
+    if (colon == std::string::npos || colon == 0 || *end != '\0' || port < 1 || port > 65535)
+      usage_error("--live: expected HOST:PORT, got '" + live + "'");
+    a.live_host = live.substr(0, colon);
+    a.live_port = static_cast<std::uint16_t>(port);
+  }
+  for (const std::string& f : hokuyo_faults) {
+    const std::string error = parse_fault(f, a.hokuyo_faults);
+    if (!error.empty()) usage_error("--hokuyo-fault: " + error);
+  }
+  for (const std::string& value : xtion_faults) {
+    const std::size_t eq = value.find('=');
+    const std::string name = value.substr(0, eq);
+    char* end = nullptr;
+    const unsigned long long n = eq == std::string::npos ? 0 : std::strtoull(value.c_str() + eq + 1, &end, 10);
+    if (eq == std::string::npos || (name != "unplug" && name != "malformed") || *end != '\0' || n < 1)
+      usage_error("--xtion-fault: expected unplug=N or malformed=N, got '" + value + "'");
+    (name == "unplug" ? a.xtion_unplug_after : a.xtion_malformed_every) = n;
+  }
+  if (!a.xtion_socket.empty()) a.xtion = true;
+  if (!a.hokuyo.empty() && a.hokuyo.rfind("tcp:", 0) != 0 && a.hokuyo.rfind("pty:", 0) != 0)
+    usage_error("--hokuyo: expected tcp:HOST:PORT or pty:PATH, got '" + a.hokuyo + "'");
+  if (a.out.empty() && a.bag.empty() && a.live_host.empty())
+    usage_error("nothing to do: give --out DIR, --bag FILE and/or --live HOST:PORT");
   if (!a.hokuyo.empty() && a.live_host.empty()) usage_error("--hokuyo serves scans live: it needs --live HOST:PORT");
   if (!a.hokuyo.empty() && a.speed == 0.0) usage_error("--hokuyo needs a live pace (--speed > 0)");
   if (!a.xtion_socket.empty() && a.live_host.empty()) usage_error("--xtion-socket serves frames live: it needs --live HOST:PORT");
@@ -252,10 +241,27 @@ int cmd_sim(int argc, char** argv) {
   // People are planned a minute beyond the end so that nobody vanishes at the last packet.
   const sim::World world(scene, args.seed, args.duration_s + 60.0);
   sim::Vlp16Renderer renderer(world, scene.vlp16, start_ns, args.seed);
+  // --bag without --out: the recording goes to a temporary directory, exported, then removed.
+  struct TemporaryDir {
+    std::string path;
+    ~TemporaryDir() {
+      std::error_code ec;
+      if (!path.empty()) std::filesystem::remove_all(path, ec);
+    }
+  } temporary;
+  std::string out_dir = args.out;
+  if (out_dir.empty() && !args.bag.empty()) {
+    std::string pattern = (std::filesystem::temp_directory_path() / "motl-sim-bag-XXXXXX").string();
+    if (::mkdtemp(pattern.data()) == nullptr) {
+      std::fprintf(stderr, "motl sim: cannot create a temporary directory for --bag\n");
+      return 1;
+    }
+    out_dir = temporary.path = pattern;
+  }
   std::unique_ptr<sim::RecordingWriter> writer;
-  if (!args.out.empty()) {
+  if (!out_dir.empty()) {
     writer = std::make_unique<sim::RecordingWriter>(
-        args.out, world, renderer,
+        out_dir, world, renderer,
         sim::RecordingInfo{args.scene, text.str(), args.seed, args.duration_s, start_ns},
         [](const std::string& path, const sim::XtionSpec& spec) { return std::make_unique<OniSink>(path, spec); });
   }
@@ -406,6 +412,12 @@ int cmd_sim(int argc, char** argv) {
       std::fprintf(stderr, "motl sim: %llu Hokuyo scans recorded\n",
                    static_cast<unsigned long long>(writer->hokuyo_scans()));
     }
+  }
+  if (!args.bag.empty()) {
+    const BagTopics topics;
+    const BagExport exported = export_recording(out_dir, args.bag, topics, compression_from_name(args.bag_compression),
+                                                args.quiet);
+    if (!args.quiet) std::fprintf(stderr, "motl sim: %s\n", describe(exported, out_dir, topics, args.bag).c_str());
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   if (!args.quiet) {
