@@ -34,6 +34,7 @@ add_library(motl_core STATIC
   src/upper_body_template.cpp
   src/laser_scan_codec.cpp
   src/depth_frame_codec.cpp
+  src/revolution_codec.cpp
   src/upper_body_rois.cpp
   src/upper_body_detector.cpp
 )

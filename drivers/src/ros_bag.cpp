@@ -5,6 +5,9 @@
 // is packaged and used as it is.
 #include "motl/drivers/ros_bag.hpp"
 
+#include "motl/core/revolution_codec.hpp"
+
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -107,6 +110,34 @@ constexpr const char* kCameraInfoDefinition =
     "uint32 height\n"
     "uint32 width\n"
     "bool do_rectify\n";
+
+constexpr const char* kPointCloud2Definition =
+    "Header header\n"
+    "uint32 height\n"
+    "uint32 width\n"
+    "PointField[] fields\n"
+    "bool is_bigendian\n"
+    "uint32 point_step\n"
+    "uint32 row_step\n"
+    "uint8[] data\n"
+    "bool is_dense\n"
+    "\n" MOTL_ROS_HEADER_DEFINITION
+    "\n"
+    "================================================================================\n"
+    "MSG: sensor_msgs/PointField\n"
+    "uint8 INT8    = 1\n"
+    "uint8 UINT8   = 2\n"
+    "uint8 INT16   = 3\n"
+    "uint8 UINT16  = 4\n"
+    "uint8 INT32   = 5\n"
+    "uint8 UINT32  = 6\n"
+    "uint8 FLOAT32 = 7\n"
+    "uint8 FLOAT64 = 8\n"
+    "\n"
+    "string name\n"
+    "uint32 offset\n"
+    "uint8  datatype\n"
+    "uint32 count\n";
 
 constexpr const char* kTfDefinition =
     "geometry_msgs/TransformStamped[] transforms\n"
@@ -241,6 +272,29 @@ void put_header(std::vector<std::uint8_t>& out, std::uint32_t seq, TimeNs stamp_
   put_u32(out, seq);
   put_time(out, stamp_ns);
   put_string(out, frame_id);
+}
+
+// sensor_msgs/PointField datatypes: their sizes (0: not a type).
+std::size_t field_size(std::uint8_t datatype) {
+  static constexpr std::size_t kSizes[] = {0, 1, 1, 2, 2, 4, 4, 4, 8};
+  return datatype < 9 ? kSizes[datatype] : 0;
+}
+
+// One field value as a double.
+double field_value(const std::uint8_t* p, std::uint8_t datatype, bool big_endian) {
+  std::uint8_t b[8];
+  const std::size_t n = field_size(datatype);
+  for (std::size_t i = 0; i < n; ++i) b[i] = big_endian ? p[n - 1 - i] : p[i];
+  switch (datatype) {
+    case 1: return static_cast<std::int8_t>(b[0]);
+    case 2: return b[0];
+    case 3: { std::int16_t v; std::memcpy(&v, b, 2); return v; }
+    case 4: { std::uint16_t v; std::memcpy(&v, b, 2); return v; }
+    case 5: { std::int32_t v; std::memcpy(&v, b, 4); return v; }
+    case 6: { std::uint32_t v; std::memcpy(&v, b, 4); return v; }
+    case 7: { float v; std::memcpy(&v, b, 4); return v; }
+    default: { double v; std::memcpy(&v, b, 8); return v; }
+  }
 }
 
 struct CameraInfo {
@@ -567,6 +621,111 @@ std::uint64_t BagReader::read_depth_images(const std::string& image_topic, const
       });
 }
 
+std::uint64_t BagReader::read_point_clouds(const std::string& topic,
+                                           const std::function<void(const Revolution&)>& sink) const {
+  std::vector<std::uint8_t> buffer;
+  Revolution rev;
+  std::uint64_t index = 0;
+  return for_each_message(impl_->path, impl_->bag, topic, kPointCloud2Type, kPointCloud2Md5,
+                          [&](const rosbag::MessageInstance& m) {
+    serialized(m, buffer);
+    Cursor c(buffer);
+    c.u32();
+    const TimeNs stamp_ns = c.time();
+    c.skip(c.u32());  // frame_id
+    const std::uint32_t height = c.u32();
+    const std::uint32_t width = c.u32();
+    struct Field {
+      std::uint32_t offset = 0;
+      std::uint8_t datatype = 0;
+      bool present = false;
+    };
+    Field x, y, z, intensity, ring, time;
+    const std::uint32_t fields = c.u32();
+    if (fields > 1024) throw BagError("a cloud of " + std::to_string(fields) + " fields");
+    for (std::uint32_t f = 0; f < fields; ++f) {
+      const std::string name = c.string();
+      Field field;
+      field.offset = c.u32();
+      field.datatype = c.u8();
+      c.u32();  // count
+      field.present = true;
+      if (field_size(field.datatype) == 0)
+        throw BagError("field " + name + " has datatype " + std::to_string(field.datatype));
+      Field* slot = name == "x" ? &x : name == "y" ? &y : name == "z" ? &z : name == "intensity" ? &intensity
+                  : name == "ring" ? &ring : name == "time" ? &time : nullptr;
+      if (slot != nullptr) *slot = field;
+    }
+    if (!x.present || !y.present || !z.present) throw BagError("a cloud without x, y and z fields");
+    for (const Field* f : {&x, &y, &z})
+      if (f->datatype != 7 && f->datatype != 8) throw BagError("x, y and z must be FLOAT32 or FLOAT64");
+    const bool big_endian = c.u8() != 0;
+    const std::uint32_t point_step = c.u32();
+    const std::uint32_t row_step = c.u32();
+    const std::uint32_t size = c.u32();
+    std::uint32_t end_of_fields = 0;
+    for (const Field* f : {&x, &y, &z, &intensity, &ring, &time})
+      if (f->present) end_of_fields = std::max<std::uint32_t>(end_of_fields, f->offset + static_cast<std::uint32_t>(field_size(f->datatype)));
+    if (point_step < end_of_fields || static_cast<std::uint64_t>(point_step) * width > row_step ||
+        static_cast<std::uint64_t>(row_step) * height > size || size > c.left())
+      throw BagError("a " + std::to_string(width) + "x" + std::to_string(height) + " cloud with point_step " +
+                     std::to_string(point_step) + ", row_step " + std::to_string(row_step) + " and " +
+                     std::to_string(size) + " bytes of data");
+    const std::uint8_t* data = c.take(size);
+    c.u8();  // is_dense
+    rev.index = index++;
+    rev.packets = 0;
+    rev.lost_packets = 0;
+    rev.points.clear();
+    rev.points.reserve(static_cast<std::size_t>(width) * height);
+    std::vector<bool> bins(360, false);
+    for (std::uint32_t row = 0; row < height; ++row) {
+      for (std::uint32_t col = 0; col < width; ++col) {
+        const std::uint8_t* p = data + static_cast<std::size_t>(row) * row_step + static_cast<std::size_t>(col) * point_step;
+        LidarPoint q;
+        const double px = field_value(p + x.offset, x.datatype, big_endian);
+        const double py = field_value(p + y.offset, y.datatype, big_endian);
+        const double pz = field_value(p + z.offset, z.datatype, big_endian);
+        if (!std::isfinite(px) || !std::isfinite(py) || !std::isfinite(pz) || px * px + py * py + pz * pz < 1e-6) continue;
+        q.x_m = static_cast<float>(px);
+        q.y_m = static_cast<float>(py);
+        q.z_m = static_cast<float>(pz);
+        if (intensity.present) {
+          const double v = field_value(p + intensity.offset, intensity.datatype, big_endian);
+          q.intensity = static_cast<std::uint8_t>(std::isfinite(v) ? std::clamp(std::lround(v), 0L, 255L) : 0);
+        }
+        if (ring.present) {
+          const double v = field_value(p + ring.offset, ring.datatype, big_endian);
+          if (!(v >= 0.0 && v <= 15.0)) throw BagError("a point of ring " + std::to_string(v) + " (a VLP-16 has 0..15)");
+          q.ring = static_cast<std::uint8_t>(v);
+        } else {
+          const double elevation = std::atan2(pz, std::hypot(px, py)) * 180.0 / M_PI;
+          q.ring = static_cast<std::uint8_t>(std::clamp(std::lround((elevation + 15.0) / 2.0), 0L, 15L));
+        }
+        q.stamp_ns = stamp_ns;
+        if (time.present) {
+          const double t = field_value(p + time.offset, time.datatype, big_endian);
+          if (!std::isfinite(t) || std::abs(t) > 1.0) throw BagError("a point time of " + std::to_string(t) + " s");
+          q.stamp_ns += static_cast<TimeNs>(std::llround(t * 1e9));
+        }
+        complete_point(q);
+        bins[std::min<std::size_t>(359, static_cast<std::size_t>(q.azimuth_deg))] = true;
+        rev.points.push_back(q);
+      }
+    }
+    rev.start_ns = rev.end_ns = stamp_ns;
+    if (!rev.points.empty()) {
+      rev.start_ns = rev.end_ns = rev.points.front().stamp_ns;
+      for (const LidarPoint& q : rev.points) {
+        rev.start_ns = std::min(rev.start_ns, q.stamp_ns);
+        rev.end_ns = std::max(rev.end_ns, q.stamp_ns);
+      }
+    }
+    rev.completeness = static_cast<double>(std::count(bins.begin(), bins.end(), true)) / 360.0;
+    sink(rev);
+  });
+}
+
 std::string BagReader::first_frame_id(const std::string& topic) const {
   try {
     rosbag::View view(impl_->bag, rosbag::TopicQuery(topic));
@@ -743,6 +902,41 @@ void BagWriter::write_depth_image(const std::string& image_topic, const std::str
     image.bytes.push_back(static_cast<std::uint8_t>(v >> 8));
   }
   impl_->write(image_topic, f.stamp_ns, image);
+}
+
+void BagWriter::write_point_cloud(const std::string& topic, const Revolution& r, const std::string& frame_id) {
+  RawMessage m;
+  m.type = kPointCloud2Type;
+  m.md5 = kPointCloud2Md5;
+  m.definition = kPointCloud2Definition;
+  put_header(m.bytes, static_cast<std::uint32_t>(r.index), r.start_ns, frame_id);
+  put_u32(m.bytes, 1);
+  put_u32(m.bytes, static_cast<std::uint32_t>(r.points.size()));
+  const std::pair<const char*, std::pair<std::uint32_t, std::uint8_t>> fields[] = {
+      {"x", {0, 7}}, {"y", {4, 7}}, {"z", {8, 7}}, {"intensity", {12, 7}}, {"ring", {16, 4}}, {"time", {18, 7}}};
+  put_u32(m.bytes, 6);
+  for (const auto& [name, where] : fields) {
+    put_string(m.bytes, name);
+    put_u32(m.bytes, where.first);
+    m.bytes.push_back(where.second);
+    put_u32(m.bytes, 1);
+  }
+  constexpr std::uint32_t kStep = 22;
+  m.bytes.push_back(0);  // little-endian
+  put_u32(m.bytes, kStep);
+  put_u32(m.bytes, kStep * static_cast<std::uint32_t>(r.points.size()));
+  put_u32(m.bytes, kStep * static_cast<std::uint32_t>(r.points.size()));
+  for (const LidarPoint& p : r.points) {
+    put_f32(m.bytes, p.x_m);
+    put_f32(m.bytes, p.y_m);
+    put_f32(m.bytes, p.z_m);
+    put_f32(m.bytes, static_cast<float>(p.intensity));
+    m.bytes.push_back(p.ring);
+    m.bytes.push_back(0);
+    put_f32(m.bytes, static_cast<float>(static_cast<double>(p.stamp_ns - r.start_ns) * 1e-9));
+  }
+  m.bytes.push_back(1);  // is_dense
+  impl_->write(topic, r.start_ns, m);
 }
 
 void BagWriter::write_transforms(const std::string& topic, const std::vector<Transform>& transforms, TimeNs stamp_ns) {

@@ -30,6 +30,7 @@
 #include "motl/core/leg_classifier.hpp"
 #include "motl/core/depth_frame_codec.hpp"
 #include "motl/core/laser_scan_codec.hpp"
+#include "motl/core/revolution_codec.hpp"
 #include "motl/core/upper_body_template.hpp"
 #include "motl/core/model_codec.hpp"
 #include "motl/core/svm_training.hpp"
@@ -471,6 +472,28 @@ void depth_frame_seeds(const fs::path& out) {
   }
 }
 
+// The revolution records: a few points of every ring, one of them a last return.
+void revolution_seeds(const fs::path& out) {
+  motl::Revolution r;
+  r.start_ns = 1'700'000'000'000'000'000LL;
+  r.end_ns = r.start_ns + 99'000'000;
+  r.completeness = 1.0;
+  for (int i = 0; i < 16; ++i) {
+    motl::LidarPoint p;
+    p.x_m = 1.0f + static_cast<float>(i);
+    p.y_m = -0.5f * static_cast<float>(i);
+    p.z_m = 0.1f * static_cast<float>(i) - 0.8f;
+    p.ring = static_cast<std::uint8_t>(i);
+    p.intensity = static_cast<std::uint8_t>(i * 15);
+    p.return_kind = i == 3 ? motl::ReturnKind::kLast : motl::ReturnKind::kStrongest;
+    p.stamp_ns = r.start_ns + i * 6'000'000LL;
+    r.points.push_back(p);
+  }
+  std::vector<std::uint8_t> record;
+  motl::append_revolution_record(r, record);
+  write_file(out / "revolutions" / "rings.bin", Bytes(record.begin() + 4, record.end() - 4));
+}
+
 void config_seeds(const fs::path& source, const fs::path& out) {
   const fs::path dir = out / "config";
   fs::copy_file(source / "config" / "motld.yaml", dir / "motld.yaml", fs::copy_options::overwrite_existing);
@@ -523,7 +546,7 @@ int main(int argc, char** argv) {
     const fs::path source = argv[1], out = argv[2];
     for (const char* target : {"vlp16_stream", "pcap_frame", "pcap_file", "odometry", "model", "sample_store",
                                "config", "http_request", "hokuyo_stream", "leg_model", "upper_body", "laser_scans",
-                               "depth_frames"}) {
+                               "depth_frames", "revolutions"}) {
       fs::create_directories(out / target);
     }
     packet_seeds(source / "tests" / "data", out);
@@ -533,6 +556,7 @@ int main(int argc, char** argv) {
     upper_body_seeds(out);
     laser_scan_seeds(out);
     depth_frame_seeds(out);
+    revolution_seeds(out);
     config_seeds(source, out);
     for (const auto& entry : fs::directory_iterator(out)) {
       if (entry.is_directory()) {

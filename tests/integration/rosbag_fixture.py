@@ -14,6 +14,10 @@ reference implementation): MOTL's C++ never touches this.
                                         topics, tf_static with the VLP-16 (through a mast frame)
                                         and the camera's optical frame, its chunks compressed as
                                         ROS writes them
+  rosbag_fixture.py write-points BAG     the VLP-16 as sensor_msgs/PointCloud2 only: a cloud with
+                                        x y z intensity (FLOAT32) ring (UINT16) time (FLOAT32)
+                                        and a NaN and an origin point, and a big-endian FLOAT64
+                                        x y z cloud without the other fields
   rosbag_fixture.py write-wrong-type BAG  /velodyne_packets as std_msgs/String
   rosbag_fixture.py write-bad-depth BAG rgb8|no-info|size
                                         the VLP-16 scans and one depth image that MOTL refuses:
@@ -30,7 +34,7 @@ import rosbag
 from nav_msgs.msg import Odometry
 import struct
 
-from sensor_msgs.msg import CameraInfo, Image, LaserScan
+from sensor_msgs.msg import CameraInfo, Image, LaserScan, PointCloud2, PointField
 from std_msgs.msg import String
 
 VELODYNE_SCAN = """Header           header
@@ -251,11 +255,44 @@ def write_bad_depth(path, kind):
         bag.write("/camera/depth/image_raw", image, genpy.Time(nsecs=stamp))
 
 
+def write_points(path):
+    with rosbag.Bag(path, "w") as bag:
+        first = PointCloud2()
+        first.header.seq = 0
+        first.header.stamp = genpy.Time(nsecs=T0)
+        first.header.frame_id = "velodyne"
+        first.fields = [PointField("x", 0, PointField.FLOAT32, 1), PointField("y", 4, PointField.FLOAT32, 1),
+                        PointField("z", 8, PointField.FLOAT32, 1), PointField("intensity", 12, PointField.FLOAT32, 1),
+                        PointField("ring", 16, PointField.UINT16, 1), PointField("time", 20, PointField.FLOAT32, 1)]
+        first.point_step = 24
+        points = [(1.0, 2.0, -0.5, 17.0, 3, 0.0), (float("nan"), 0.0, 0.0, 1.0, 0, 0.01), (0.0, 0.0, 0.0, 5.0, 0, 0.02),
+                  (-3.0, 0.5, 1.25, 300.0, 15, 0.05)]
+        first.data = b"".join(struct.pack("<ffffHxxf", *p) for p in points)
+        first.width, first.height = len(points), 1
+        first.row_step = first.point_step * first.width
+        first.is_dense = False
+        bag.write("/velodyne_points", first, first.header.stamp)
+        second = PointCloud2()
+        second.header.seq = 1
+        second.header.stamp = genpy.Time(nsecs=T0 + 100_000_000)
+        second.header.frame_id = "velodyne"
+        second.fields = [PointField("x", 0, PointField.FLOAT64, 1), PointField("y", 8, PointField.FLOAT64, 1),
+                         PointField("z", 16, PointField.FLOAT64, 1)]
+        second.is_bigendian = True
+        second.point_step = 28  # 4 bytes of padding
+        # A point 1 degree up (ring 8) and one 15 degrees down (ring 0).
+        points = [(10.0, 0.0, 10.0 * math.tan(math.radians(1.0))), (0.0, -4.0, -4.0 * math.tan(math.radians(15.0)))]
+        second.data = b"".join(struct.pack(">ddd", *p) + b"\0" * 4 for p in points)
+        second.width, second.height = len(points), 1
+        second.row_step = second.point_step * second.width
+        bag.write("/velodyne_points", second, second.header.stamp)
+
+
 def write_wrong_type(path):
     with rosbag.Bag(path, "w") as bag:
         bag.write("/velodyne_packets", String(data="not a scan"), genpy.Time(secs=1_700_000_000))
 
 
 if __name__ == "__main__":
-    {"describe": describe, "write": write, "write-wrong-type": write_wrong_type,
+    {"describe": describe, "write": write, "write-wrong-type": write_wrong_type, "write-points": write_points,
      "write-bad-depth": write_bad_depth}[sys.argv[1]](*sys.argv[2:])

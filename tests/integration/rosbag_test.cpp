@@ -26,7 +26,9 @@
 
 #include "motl/core/depth_frame_codec.hpp"
 #include "motl/core/laser_scan_codec.hpp"
+#include "motl/core/revolution_codec.hpp"
 #include "motl/drivers/pcap_source.hpp"
+#include "motl/drivers/vlp16_stream.hpp"
 #include "process_util.hpp"
 
 namespace {
@@ -99,6 +101,9 @@ class RosbagTest : public ::testing::Test {
   }
   static std::vector<motl::LaserScan> read_laser_scans(const fs::path& path) {
     return read_records(path, motl::check_laser_scan_file_header, motl::decode_laser_scan, motl::laser_scan_record_crc);
+  }
+  static std::vector<motl::Revolution> read_revolutions(const fs::path& path) {
+    return read_records(path, motl::check_revolution_file_header, motl::decode_revolution, motl::revolution_record_crc);
   }
   static std::vector<motl::DepthImage> read_depth_frames(const fs::path& path) {
     return read_records(path, motl::check_depth_frame_file_header, motl::decode_depth_frame, motl::depth_frame_record_crc);
@@ -293,6 +298,109 @@ TEST_F(RosbagTest, ARecordingWithTheCameraAndItsBagGiveTheSameDetections) {
             std::string::npos);
   // 640x480 frames at a fraction of their 600 KB (runs of holes coded once).
   EXPECT_LT(fs::file_size(dir_ / "run-bag-all" / "bag-recording" / "depth_frames.bin"), 300u * 200'000u);
+}
+
+// Bags that hold only points (sensor_msgs/PointCloud2), the documented path that skips the
+// codec: every field read as the bag has it, and a recording exported as points learns as the
+// packets do.
+TEST_F(RosbagTest, ABagOfPointCloudsIsReadWithoutTheCodec) {
+  const fs::path bag = dir_ / "points.bag";
+  ASSERT_EQ(run({kPython, fixture(), "write-points", bag.string()}, "write-points"), 0)
+      << read_text(dir_ / "write-points.err");
+  const fs::path out = dir_ / "from-points";
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "bag", "import", bag.string(), "--out", out.string(), "--quiet"}, "import-points"), 0)
+      << read_text(dir_ / "import-points.err");
+  EXPECT_NE(read_text(dir_ / "import-points.out").find("4 VLP-16 points in 2 revolutions (PointCloud2) from /velodyne_points"),
+            std::string::npos)
+      << read_text(dir_ / "import-points.out");
+  EXPECT_FALSE(fs::exists(out / "vlp16.pcap"));
+  const std::vector<motl::Revolution> revs = read_revolutions(out / "revolutions.bin");
+  ASSERT_EQ(revs.size(), 2u);
+  // The first: the NaN and the origin point skipped; intensity, ring and time as given.
+  ASSERT_EQ(revs[0].points.size(), 2u);
+  const motl::LidarPoint& a = revs[0].points[0];
+  EXPECT_EQ(a.x_m, 1.0f);
+  EXPECT_EQ(a.y_m, 2.0f);
+  EXPECT_EQ(a.z_m, -0.5f);
+  EXPECT_EQ(a.intensity, 17);
+  EXPECT_EQ(a.ring, 3);
+  EXPECT_EQ(a.laser, 6);
+  EXPECT_NEAR(a.distance_m, std::sqrt(5.25), 1e-6);
+  EXPECT_NEAR(a.azimuth_deg, 360.0 - std::atan2(2.0, 1.0) * 180.0 / M_PI, 1e-4);  // clockwise from x
+  const motl::LidarPoint& b = revs[0].points[1];
+  EXPECT_EQ(b.intensity, 255);  // 300 clamped
+  EXPECT_EQ(b.ring, 15);
+  EXPECT_EQ(b.laser, 15);
+  EXPECT_EQ(revs[0].start_ns, 1'700'000'000'000'000'000LL);
+  EXPECT_NEAR(static_cast<double>(revs[0].end_ns - revs[0].start_ns), 50e6, 10.0);  // time 0.05 s
+  // The second: big-endian FLOAT64 with padding; rings from the elevations; the header's stamp.
+  ASSERT_EQ(revs[1].points.size(), 2u);
+  EXPECT_EQ(revs[1].points[0].x_m, 10.0f);
+  EXPECT_EQ(revs[1].points[0].ring, 8);
+  EXPECT_EQ(revs[1].points[1].y_m, -4.0f);
+  EXPECT_EQ(revs[1].points[1].ring, 0);
+  EXPECT_EQ(revs[1].start_ns, 1'700'000'000'100'000'000LL);
+  EXPECT_EQ(revs[1].end_ns, revs[1].start_ns);
+
+  // A simulated recording exported as points (as velodyne_pointcloud publishes them) and read
+  // back: the same revolutions as the packets give, point for point, and the same learning.
+  const fs::path rec = dir_ / "rec-points";
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "sim", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/atrium.yaml", "--seed",
+                 "45", "--duration", "12", "--out", rec.string(), "--quiet"},
+                "sim-points"),
+            0);
+  const fs::path points_bag = dir_ / "rec-points.bag";
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "bag", "export", rec.string(), "--as-points", "--compression", "lz4", "--out",
+                 points_bag.string(), "--quiet"},
+                "export-points"),
+            0)
+      << read_text(dir_ / "export-points.err");
+  const json d = describe(points_bag, "describe-points");
+  EXPECT_EQ(d["topics"]["/velodyne_points"]["type"], "sensor_msgs/PointCloud2");
+  EXPECT_EQ(d["topics"]["/velodyne_points"]["md5"], "1158d486dd51d683ce2f1be655c3c181");
+  EXPECT_TRUE(d["topics"]["/velodyne_points"]["definition_gives_md5"].get<bool>());
+  EXPECT_FALSE(d["topics"].contains("/velodyne_packets"));
+  std::map<std::string, std::string> firsts;
+  for (const auto& [name, input] : std::vector<std::pair<std::string, std::vector<std::string>>>{
+           {"packets", {"--recording", rec.string()}}, {"points", {"--bag", points_bag.string()}}}) {
+    std::vector<std::string> args = {MOTL_TOOL_PATH, "run"};
+    args.insert(args.end(), input.begin(), input.end());
+    for (const char* arg : {"--deterministic", "--quiet", "--set", "learner.batch_positives=30", "--set",
+                            "learner.batch_negatives=30", "--out"})
+      args.emplace_back(arg);
+    args.push_back((dir_ / ("run-" + name)).string());
+    ASSERT_EQ(run(args, "run-" + name), 0) << read_text(dir_ / ("run-" + name + ".err"));
+    const std::string text = read_text(dir_ / ("run-" + name + ".out"));
+    firsts[name] = text.substr(0, text.find(" iterations,"));  // revolutions, trajectories, samples
+  }
+  EXPECT_EQ(firsts["packets"], firsts["points"]);
+  EXPECT_NE(firsts["points"].find("120 revolutions"), std::string::npos) << firsts["points"];
+  // Point for point against the codec's revolutions of the same packets (distances recomputed
+  // from x, y, z; stamps through float32 seconds).
+  const std::vector<motl::Revolution> imported = read_revolutions(dir_ / "run-points" / "bag-recording" / "revolutions.bin");
+  ASSERT_EQ(imported.size(), 120u);
+  motl::Revolution decoded;
+  {
+    motl::PcapSource source(motl::PcapSourceOptions{(rec / "vlp16.pcap").string(), {2368}});
+    motl::vlp16::Stream stream;
+    std::vector<motl::Revolution> completed;
+    motl::Datagram dgram;
+    while (completed.size() < 60 && source.read(dgram, std::chrono::milliseconds(0)) == motl::ReadResult::kDatagram)
+      stream.add(dgram, completed);
+    ASSERT_GE(completed.size(), 60u);
+    decoded = completed[59];
+  }
+  const motl::Revolution& mine = imported[59];
+  ASSERT_EQ(mine.points.size(), decoded.points.size());
+  EXPECT_EQ(mine.start_ns, decoded.start_ns);
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < mine.points.size(); ++i) {
+    const motl::LidarPoint &p = mine.points[i], &q = decoded.points[i];
+    differ += p.x_m != q.x_m || p.y_m != q.y_m || p.z_m != q.z_m || p.intensity != q.intensity || p.ring != q.ring ||
+              p.laser != q.laser || std::abs(p.distance_m - q.distance_m) > 1e-4f ||
+              std::abs(static_cast<double>(p.stamp_ns - q.stamp_ns)) > 20.0;
+  }
+  EXPECT_EQ(differ, 0u);
 }
 
 // results.csv as rows of fields.

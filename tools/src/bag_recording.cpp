@@ -14,10 +14,12 @@
 #include "motl/core/depth_frame_codec.hpp"
 #include "motl/core/depth_image.hpp"
 #include "motl/core/laser_scan_codec.hpp"
+#include "motl/core/revolution_codec.hpp"
 #include "motl/drivers/pcap_source.hpp"
 #include "motl/drivers/vlp16_wire.hpp"
 #include "motl/sim/odometry_csv.hpp"
 #include "motl/sim/recording.hpp"
+#include "labelled_revolutions.hpp"
 #include "offline_run.hpp"
 #include "recorded_depth.hpp"
 #include "recorded_scans.hpp"
@@ -75,8 +77,15 @@ BagImport import_files(const std::string& bag, const std::string& dir, const Bag
                        bool& writing) {
   rosbag_io::BagReader reader(bag);
   BagImport r;
-  // Every topic is checked (present, of its type and md5 sum) before anything is written.
-  reader.check_topic(topics.vlp16, rosbag_io::kVelodyneScanType, rosbag_io::kVelodyneScanMd5);
+  // Every topic is checked (present, of its type and md5 sum) before anything is written. The
+  // VLP-16 as packets, or as points when the bag has only those (or the user asks for them).
+  r.from_points = topics.points_required || (!topics.vlp16_required && !reader.has_topic(topics.vlp16) &&
+                                             reader.has_topic(topics.points));
+  if (r.from_points) {
+    reader.check_topic(topics.points, rosbag_io::kPointCloud2Type, rosbag_io::kPointCloud2Md5);
+  } else {
+    reader.check_topic(topics.vlp16, rosbag_io::kVelodyneScanType, rosbag_io::kVelodyneScanMd5);
+  }
   r.with_odometry = topics.odometry_required || reader.has_topic(topics.odometry);
   if (r.with_odometry) reader.check_topic(topics.odometry, rosbag_io::kOdometryType, rosbag_io::kOdometryMd5);
   r.with_laser_scans = topics.laser_scan_required || reader.has_topic(topics.laser_scan);
@@ -88,8 +97,9 @@ BagImport import_files(const std::string& bag, const std::string& dir, const Bag
   }
   fs::create_directories(dir);
   writing = true;
-  {
-    PcapWriter pcap((fs::path(dir) / "vlp16.pcap").string());
+  const fs::path pcap_path = fs::path(dir) / "vlp16.pcap";
+  if (!r.from_points) {
+    PcapWriter pcap(pcap_path.string());
     r.scans = reader.read_vlp16(topics.vlp16, [&](const rosbag_io::Vlp16Packet& p) {
       pcap.write(p.stamp_ns, sim::kSensorIp, vlp16::kDefaultDataPort, sim::kHostIp, vlp16::kDefaultDataPort,
                  p.bytes.data(), p.bytes.size());
@@ -97,7 +107,20 @@ BagImport import_files(const std::string& bag, const std::string& dir, const Bag
         std::fprintf(stderr, "\r%s: %llu VLP-16 packets", bag.c_str(), static_cast<unsigned long long>(r.packets));
     });
     pcap.close();
+  } else {
+    std::error_code ec;
+    fs::remove(pcap_path, ec);  // revolutions.bin is read only where there is no vlp16.pcap
   }
+  r.scans += write_records(fs::path(dir) / "revolutions.bin", r.from_points, encode_revolution_file_header(),
+                           [&](const std::function<void(std::vector<std::uint8_t>&)>& emit) {
+                             std::vector<std::uint8_t> bytes;
+                             return reader.read_point_clouds(topics.points, [&](const Revolution& rev) {
+                               bytes.clear();
+                               append_revolution_record(rev, bytes);
+                               emit(bytes);
+                               r.packets += rev.points.size();
+                             });
+                           });
   const fs::path csv_path = fs::path(dir) / "odom.csv";
   if (r.with_odometry) {
     std::ofstream csv(csv_path, std::ios::binary | std::ios::trunc);
@@ -151,7 +174,7 @@ BagImport import_files(const std::string& bag, const std::string& dir, const Bag
     }
     return std::nullopt;
   };
-  if (const auto t = to_base(reader.first_frame_id(topics.vlp16))) {
+  if (const auto t = to_base(reader.first_frame_id(r.from_points ? topics.points : topics.vlp16))) {
     mounts.vlp16 = mount_pose(*t);
     r.mounts.push_back("vlp16");
   }
@@ -183,7 +206,7 @@ BagImport import_bag(const std::string& bag, const std::string& dir, const BagTo
     // A bag that fails half way leaves no half recording behind.
     if (!writing) throw;
     std::error_code ec;
-    for (const char* file : {"vlp16.pcap", "odom.csv", "laser_scans.bin", "depth_frames.bin"})
+    for (const char* file : {"vlp16.pcap", "revolutions.bin", "odom.csv", "laser_scans.bin", "depth_frames.bin", "mounts.yaml"})
       fs::remove(fs::path(dir) / file, ec);
     throw;
   }
@@ -195,7 +218,10 @@ void BagTopicOptions::add(CLI::App& app, CLI::Option* bag_option) {
     if (bag_option != nullptr) o->needs(bag_option);
     return o;
   };
-  option("--vlp16-topic", topics_.vlp16, "the bag's VLP-16 packets (velodyne_msgs/VelodyneScan)");
+  vlp16_ = option("--vlp16-topic", topics_.vlp16, "the bag's VLP-16 packets (velodyne_msgs/VelodyneScan)");
+  points_ = option("--points-topic", topics_.points, "the bag's VLP-16 points (sensor_msgs/PointCloud2: fields x, y, z; "
+                                                     "intensity, ring, time when present), used when the bag has no "
+                                                     "packets or when named");
   odometry_ = option("--odom-topic", topics_.odometry, "the bag's odometry (nav_msgs/Odometry; default: used when the "
                                                        "bag has it)");
   laser_scan_ = option("--scan-topic", topics_.laser_scan, "the bag's 2D LiDAR (sensor_msgs/LaserScan, for --mode "
@@ -207,6 +233,8 @@ void BagTopicOptions::add(CLI::App& app, CLI::Option* bag_option) {
 
 BagTopics BagTopicOptions::topics() const {
   BagTopics t = topics_;
+  t.vlp16_required = vlp16_ != nullptr && vlp16_->count() > 0;
+  t.points_required = points_ != nullptr && points_->count() > 0;
   t.odometry_required = odometry_ != nullptr && odometry_->count() > 0;
   t.laser_scan_required = laser_scan_ != nullptr && laser_scan_->count() > 0;
   t.depth_required = depth_ != nullptr && depth_->count() > 0;
@@ -217,11 +245,19 @@ std::string describe(const BagImport& r, const std::string& bag, const BagTopics
   std::string mounts;
   for (const std::string& m : r.mounts) mounts += (mounts.empty() ? "" : ", ") + m;
   char line[1024];
+  char vlp16[256];
+  if (r.from_points)
+    std::snprintf(vlp16, sizeof vlp16, "%llu VLP-16 points in %llu revolutions (PointCloud2) from %s",
+                  static_cast<unsigned long long>(r.packets), static_cast<unsigned long long>(r.scans),
+                  topics.points.c_str());
+  else
+    std::snprintf(vlp16, sizeof vlp16, "%llu VLP-16 packets in %llu scans from %s",
+                  static_cast<unsigned long long>(r.packets), static_cast<unsigned long long>(r.scans),
+                  topics.vlp16.c_str());
   std::snprintf(line, sizeof line,
-                "%s: %llu VLP-16 packets in %llu scans from %s, %llu odometry messages from %s, %llu laser scans "
+                "%s: %s, %llu odometry messages from %s, %llu laser scans "
                 "from %s, %llu depth images from %s, mounts from tf: %s -> %s",
-                bag.c_str(), static_cast<unsigned long long>(r.packets), static_cast<unsigned long long>(r.scans),
-                topics.vlp16.c_str(), static_cast<unsigned long long>(r.odometry),
+                bag.c_str(), vlp16, static_cast<unsigned long long>(r.odometry),
                 r.with_odometry ? topics.odometry.c_str() : "(none)", static_cast<unsigned long long>(r.laser_scans),
                 r.with_laser_scans ? topics.laser_scan.c_str() : "(none)",
                 static_cast<unsigned long long>(r.depth_frames), r.with_depth ? topics.depth.c_str() : "(none)",
@@ -237,13 +273,14 @@ rosbag_io::Compression compression_from_name(const std::string& name) {
 }
 
 BagExport export_recording(const std::string& dir, const std::string& out, const BagTopics& topics,
-                           rosbag_io::Compression compression, bool quiet) {
+                           rosbag_io::Compression compression, bool quiet, bool as_points) {
   const fs::path pcap_path = fs::path(dir) / "vlp16.pcap";
   if (!fs::exists(pcap_path)) throw std::runtime_error(pcap_path.string() + ": missing (not a recording directory?)");
   const fs::path odom_path = fs::path(dir) / "odom.csv";
   const std::vector<Odometry> odometry = fs::exists(odom_path) ? read_odometry_csv(odom_path) : std::vector<Odometry>{};
   const std::string tmp = out + ".tmp";
   BagExport r;
+  r.as_points = as_points;
   TimeNs first_stamp_ns = 0;
   {
     rosbag_io::BagWriter bag(tmp, compression);
@@ -258,8 +295,21 @@ BagExport export_recording(const std::string& dir, const std::string& out, const
       ++r.scans;
       scan.clear();
     };
+    if (as_points) {
+      // Each revolution as MOTL decodes it, as velodyne_pointcloud would publish it.
+      auto revolutions = open_recording(dir, false);
+      LabelledRevolution rev;
+      while (revolutions->next(rev)) {
+        if (r.scans == 0) first_stamp_ns = rev.revolution.start_ns;
+        while (next_odometry < odometry.size() && odometry[next_odometry].stamp_ns <= rev.revolution.start_ns)
+          bag.write_odometry(topics.odometry, odometry[next_odometry++], "odom", "base_link");
+        bag.write_point_cloud(topics.points, rev.revolution, "velodyne");
+        ++r.scans;
+        r.packets += rev.revolution.points.size();
+      }
+    }
     Datagram d;
-    while (source.read(d, std::chrono::milliseconds(0)) == ReadResult::kDatagram) {
+    while (!as_points && source.read(d, std::chrono::milliseconds(0)) == ReadResult::kDatagram) {
       if (d.size != rosbag_io::kVlp16PacketBytes) continue;  // position packets: not in VelodyneScan
       rosbag_io::Vlp16Packet p;
       p.stamp_ns = d.host_stamp_ns;
@@ -316,10 +366,12 @@ BagExport export_recording(const std::string& dir, const std::string& out, const
 std::string describe(const BagExport& r, const std::string& dir, const BagTopics& topics, const std::string& out) {
   char line[1024];
   std::snprintf(line, sizeof line,
-                "%s: %llu VLP-16 packets in %llu scans on %s, %llu odometry messages on %s, %llu laser scans on %s, "
+                "%s: %llu VLP-16 %s in %llu %s on %s, %llu odometry messages on %s, %llu laser scans on %s, "
                 "%llu depth images on %s, %llu sensor mounts on %s -> %s",
-                dir.c_str(), static_cast<unsigned long long>(r.packets), static_cast<unsigned long long>(r.scans),
-                topics.vlp16.c_str(), static_cast<unsigned long long>(r.odometry), topics.odometry.c_str(),
+                dir.c_str(), static_cast<unsigned long long>(r.packets), r.as_points ? "points" : "packets",
+                static_cast<unsigned long long>(r.scans), r.as_points ? "PointCloud2s" : "scans",
+                r.as_points ? topics.points.c_str() : topics.vlp16.c_str(), static_cast<unsigned long long>(r.odometry),
+                topics.odometry.c_str(),
                 static_cast<unsigned long long>(r.laser_scans), topics.laser_scan.c_str(),
                 static_cast<unsigned long long>(r.depth_frames), topics.depth.c_str(),
                 static_cast<unsigned long long>(r.transforms), topics.tf_static.c_str(), out.c_str());

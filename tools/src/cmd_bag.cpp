@@ -46,7 +46,7 @@ int cmd_bag(int argc, char** argv) {
   std::string bag, out, dir;
   BagTopics export_topics;
   std::string compression = "none";
-  bool quiet = false;
+  bool quiet = false, as_points = false;
 
   CLI::App* info_cmd = app.add_subcommand("info", "list a bag's topics, types, md5 sums and message counts");
   info_cmd->add_option("bag", bag, "the bag")->required()->check(CLI::ExistingFile);
@@ -70,6 +70,10 @@ int cmd_bag(int argc, char** argv) {
   export_cmd->add_option("dir", dir, "recording directory")->required()->check(CLI::ExistingDirectory);
   export_cmd->add_option("--out", out, "bag to write (through FILE.tmp and a rename)")->required();
   export_cmd->add_flag("--quiet", quiet, "no progress on stderr");
+  export_cmd->add_flag("--as-points", as_points,
+                       "the VLP-16 as sensor_msgs/PointCloud2 (one a revolution, fields x y z intensity ring time, as "
+                       "velodyne_pointcloud publishes them) instead of raw packets");
+  export_cmd->add_option("--points-topic", export_topics.points, "PointCloud2 topic (--as-points)")->capture_default_str();
   export_cmd->add_option("--vlp16-topic", export_topics.vlp16, "VelodyneScan topic")->capture_default_str();
   export_cmd->add_option("--odom-topic", export_topics.odometry, "Odometry topic")->capture_default_str();
   export_cmd->add_option("--scan-topic", export_topics.laser_scan, "LaserScan topic (when the recording has the 2D LiDAR)")
@@ -92,7 +96,7 @@ int cmd_bag(int argc, char** argv) {
     std::printf("%s\n", describe(import_bag(bag, out, topics, quiet), bag, topics, out).c_str());
     return 0;
   }
-  const BagExport r = export_recording(dir, out, export_topics, compression_from_name(compression), quiet);
+  const BagExport r = export_recording(dir, out, export_topics, compression_from_name(compression), quiet, as_points);
   std::printf("%s\n", describe(r, dir, export_topics, out).c_str());
   return 0;
 }

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "motl/core/revolution_codec.hpp"
 #include "motl/drivers/pcap_source.hpp"
 #include "motl/drivers/vlp16_stream.hpp"
 #include "motl/sim/hits_file.hpp"
@@ -13,6 +14,7 @@
 #include "motl/sim/scene.hpp"
 #include "motl/sim/vlp16_renderer.hpp"
 #include "motl/sim/world.hpp"
+#include "record_file.hpp"
 
 namespace motl::tools {
 
@@ -173,7 +175,35 @@ class RenderedSource final : public LabelledRevolutionSource {
 
 }  // namespace
 
+// DIR/revolutions.bin: revolutions imported from a bag's PointCloud2 (no packets, no truth).
+class PointsFileSource final : public LabelledRevolutionSource {
+ public:
+  explicit PointsFileSource(const std::string& path)
+      : file_(path, kMaxRevolutionRecordBytes, check_revolution_file_header, revolution_record_crc) {}
+  bool next(LabelledRevolution& out) override {
+    if (!file_.next(record_)) return false;
+    out.object_id.clear();
+    out.object_class.clear();
+    try {
+      out.revolution = decode_revolution(record_.data(), record_.size());
+    } catch (const RevolutionFormatError& e) {
+      file_.fail(e.what());
+    }
+    return true;
+  }
+
+ private:
+  RecordFileReader file_;
+  std::vector<std::uint8_t> record_;
+};
+
 std::unique_ptr<LabelledRevolutionSource> open_recording(const std::string& dir, bool require_hits) {
+  const std::filesystem::path points = std::filesystem::path(dir) / "revolutions.bin";
+  std::error_code ec;
+  if (!std::filesystem::exists(std::filesystem::path(dir) / "vlp16.pcap", ec) && std::filesystem::exists(points, ec)) {
+    if (require_hits) throw std::runtime_error(dir + ": revolutions.bin (points from a bag) has no ground truth");
+    return std::make_unique<PointsFileSource>(points.string());
+  }
   return std::make_unique<RecordingSource>(dir, require_hits);
 }
 

@@ -32,7 +32,9 @@ class LabelledRevolutionSource {
 
 // Reads DIR/vlp16.pcap and DIR/vlp16_hits.bin. Throws std::runtime_error naming the file when
 // either is malformed, or when the two disagree (laser ids must match point by point). Without
-// a hits file (a real capture) the revolutions come unlabelled, unless `require_hits`.
+// a hits file (a real capture) the revolutions come unlabelled, unless `require_hits`. A
+// directory with no vlp16.pcap but a revolutions.bin (points imported from a bag) is read from
+// that, unlabelled.
 std::unique_ptr<LabelledRevolutionSource> open_recording(const std::string& dir, bool require_hits = true);
 
 // Renders `seconds` of a scene in memory (no files).

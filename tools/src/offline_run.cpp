@@ -92,6 +92,7 @@ OfflineRunResult run_recording(const std::string& recording_dir, const OfflineRu
   {
     std::error_code ec;
     pcap_bytes = fs::file_size(fs::path(recording_dir) / "vlp16.pcap", ec);
+    if (ec) pcap_bytes = fs::file_size(fs::path(recording_dir) / "revolutions.bin", ec) / 6;  // ~19 B a point
   }
   // Each data packet is ~1.26 kB on disk and a revolution ~75 packets: enough for a progress bar.
   const double expected_revolutions = std::max(1.0, static_cast<double>(pcap_bytes) / (1264.0 * 75.4));

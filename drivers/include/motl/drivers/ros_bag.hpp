@@ -20,6 +20,7 @@
 
 #include "motl/core/depth_image.hpp"
 #include "motl/core/laser_scan.hpp"
+#include "motl/core/lidar_point.hpp"
 #include "motl/core/odometry.hpp"
 #include "motl/core/time.hpp"
 
@@ -38,12 +39,15 @@ inline constexpr const char* kLaserScanMd5 = "90c7ef2dc6895d81024acba2ac42f369";
 // openni2_launch with camera_namespace /camera (the paper's launch files): the raw depth image.
 inline constexpr const char* kDefaultDepthTopic = "/camera/depth/image_raw";
 inline constexpr const char* kDefaultCameraInfoTopic = "/camera/depth/camera_info";
+inline constexpr const char* kDefaultPointsTopic = "/velodyne_points";  // velodyne_pointcloud's
 inline constexpr const char* kDefaultTfTopic = "/tf";
 inline constexpr const char* kDefaultTfStaticTopic = "/tf_static";
 inline constexpr const char* kImageType = "sensor_msgs/Image";
 inline constexpr const char* kImageMd5 = "060021388200f6f0f447d0fcd9c64743";
 inline constexpr const char* kCameraInfoType = "sensor_msgs/CameraInfo";
 inline constexpr const char* kCameraInfoMd5 = "c9a58c1b0b154e0e6da7578cb991d214";
+inline constexpr const char* kPointCloud2Type = "sensor_msgs/PointCloud2";
+inline constexpr const char* kPointCloud2Md5 = "1158d486dd51d683ce2f1be655c3c181";
 inline constexpr const char* kTfType = "tf2_msgs/TFMessage";
 inline constexpr const char* kTfMd5 = "94810edda583a504dfda3829e70d7eec";
 inline constexpr std::size_t kVlp16PacketBytes = 1206;
@@ -101,6 +105,14 @@ class BagReader {
   // another size or with unusable K, or no CameraInfo at all.
   std::uint64_t read_depth_images(const std::string& image_topic, const std::string& info_topic,
                                   const std::function<void(const DepthImage&)>& sink) const;
+  // Every PointCloud2 on `topic` as one revolution (velodyne_pointcloud publishes one a turn), for
+  // bags that hold points and no packets. Fields: x, y, z (FLOAT32 or FLOAT64) are needed;
+  // intensity (any numeric type, clamped to 0..255), ring (0..15; without it, the ring of the
+  // point's elevation on the VLP-16's 2-degree fan) and time (seconds after the header stamp, as
+  // velodyne_pointcloud writes it; without it every point has the header stamp) are used when
+  // present. Points that are not finite or at the origin (no return) are skipped. Throws BagError
+  // for a cloud without x, y or z, or whose sizes do not fit its data.
+  std::uint64_t read_point_clouds(const std::string& topic, const std::function<void(const Revolution&)>& sink) const;
   // The header frame_id of the first message on `topic` (a message type that starts with a
   // std_msgs/Header); empty when the topic has no message.
   std::string first_frame_id(const std::string& topic) const;
@@ -132,6 +144,9 @@ class BagWriter {
   // P from the intrinsics, no distortion), both stamped with the frame's stamp.
   void write_depth_image(const std::string& image_topic, const std::string& info_topic, const DepthImage& frame,
                          const std::string& frame_id);
+  // A revolution as velodyne_pointcloud publishes it: fields x, y, z, intensity (FLOAT32), ring
+  // (UINT16), time (FLOAT32 seconds after the header stamp, which is the revolution's start).
+  void write_point_cloud(const std::string& topic, const Revolution& revolution, const std::string& frame_id);
   // One TFMessage with `transforms`, at bag time `stamp_ns`.
   void write_transforms(const std::string& topic, const std::vector<Transform>& transforms, TimeNs stamp_ns);
   void close();
