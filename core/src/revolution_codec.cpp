@@ -22,7 +22,9 @@ void complete_point(LidarPoint& p) {
   p.distance_m = static_cast<float>(std::sqrt(x * x + y * y + z * z));
   double azimuth = std::atan2(-y, x) * 180.0 / M_PI;
   if (azimuth < 0.0) azimuth += 360.0;
-  p.azimuth_deg = static_cast<float>(azimuth >= 360.0 ? 0.0 : azimuth);
+  // In float: just under 360 degrees rounds to 360, which is 0.
+  const auto degrees = static_cast<float>(azimuth);
+  p.azimuth_deg = degrees >= 360.0f ? 0.0f : degrees;
   p.laser = static_cast<std::uint8_t>(p.ring < 8 ? 2 * p.ring : 2 * (p.ring - 8) + 1);
 }
 

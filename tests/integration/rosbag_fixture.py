@@ -14,6 +14,8 @@ reference implementation): MOTL's C++ never touches this.
                                         topics, tf_static with the VLP-16 (through a mast frame)
                                         and the camera's optical frame, its chunks compressed as
                                         ROS writes them
+  rosbag_fixture.py write-tf-odometry BAG  the VLP-16 scans and laser scans of write, the base's
+                                        pose as 5 odom -> base_link transforms on /tf, no /odom
   rosbag_fixture.py write-points BAG     the VLP-16 as sensor_msgs/PointCloud2 only: a cloud with
                                         x y z intensity (FLOAT32) ring (UINT16) time (FLOAT32)
                                         and a NaN and an origin point, and a big-endian FLOAT64
@@ -148,7 +150,7 @@ def describe(path):
     print(json.dumps(out))
 
 
-def write(path, compression="none", depth=True):
+def write(path, compression="none", depth=True, odometry="odom"):
     Scan = velodyne_scan_class()
     Packet = genpy.dynamic.generate_dynamic("velodyne_msgs/VelodyneScan", VELODYNE_SCAN)["velodyne_msgs/VelodynePacket"]
     t0 = 1_700_000_000_000_000_000
@@ -165,7 +167,20 @@ def write(path, compression="none", depth=True):
                 scan.packets.append(p)
             scan.header.stamp = scan.packets[-1].stamp
             bag.write("/velodyne_packets", scan, scan.header.stamp)
-        for k in range(5):
+        Tf = genpy.dynamic.generate_dynamic("tf2_msgs/TFMessage", TF_MESSAGE)
+        for k in range(5 if odometry == "tf" else 0):
+            # The base's pose as tf: odom -> base_link, 2 ms apart.
+            msg = Tf["tf2_msgs/TFMessage"]()
+            t = Tf["geometry_msgs/TransformStamped"]()
+            t.header.stamp = genpy.Time(nsecs=t0 + k * 2_000_000)
+            t.header.frame_id = "odom"
+            t.child_frame_id = "base_link"
+            t.transform.translation.x = 0.002 * k
+            t.transform.rotation.z = math.sin(0.001 * k / 2)
+            t.transform.rotation.w = math.cos(0.001 * k / 2)
+            msg.transforms.append(t)
+            bag.write("/tf", msg, t.header.stamp)
+        for k in range(5 if odometry == "odom" else 0):
             o = Odometry()
             o.header.stamp = genpy.Time(nsecs=t0 + k * 2_000_000)  # within the packets' 15 ms
             o.header.frame_id = "odom"
@@ -242,6 +257,10 @@ def write_depth(bag):
         bag.write("/camera/depth/image_raw", depth_image(stamp, k, encoding, big_endian, pad), genpy.Time(nsecs=stamp))
 
 
+def write_tf_odometry(path):
+    write(path, "none", depth=False, odometry="tf")
+
+
 def write_bad_depth(path, kind):
     write(path, "none", depth=False)
     with rosbag.Bag(path, "a") as bag:
@@ -295,4 +314,5 @@ def write_wrong_type(path):
 
 if __name__ == "__main__":
     {"describe": describe, "write": write, "write-wrong-type": write_wrong_type, "write-points": write_points,
+     "write-tf-odometry": write_tf_odometry,
      "write-bad-depth": write_bad_depth}[sys.argv[1]](*sys.argv[2:])

@@ -634,6 +634,35 @@ struct Receiver {
   }
 };
 
+// A bag without nav_msgs/Odometry: the base's odom -> base_link on /tf, velocities from the
+// poses.
+TEST_F(RosbagTest, OdometryComesFromTfWhenTheBagHasNoOdometryTopic) {
+  const fs::path bag = dir_ / "tf-odometry.bag";
+  ASSERT_EQ(run({kPython, fixture(), "write-tf-odometry", bag.string()}, "write-tf-odometry"), 0)
+      << read_text(dir_ / "write-tf-odometry.err");
+  const fs::path out = dir_ / "from-tf-odometry";
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "bag", "import", bag.string(), "--out", out.string(), "--quiet"}, "import-tf"), 0)
+      << read_text(dir_ / "import-tf.err");
+  EXPECT_NE(read_text(dir_ / "import-tf.out").find("5 odometry messages from /tf (odom -> base_link)"), std::string::npos)
+      << read_text(dir_ / "import-tf.out");
+  std::ifstream csv(out / "odom.csv");
+  std::string line;
+  std::getline(csv, line);
+  for (int k = 0; k < 5; ++k) {
+    ASSERT_TRUE(std::getline(csv, line)) << k;
+    long long stamp = 0;
+    double x = 0, y = 0, yaw = 0, forward = 0, left = 0, yaw_rate = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lld,%lf,%lf,%lf,%lf,%lf,%lf", &stamp, &x, &y, &yaw, &forward, &left, &yaw_rate), 7);
+    EXPECT_EQ(stamp, 1'700'000'000'000'000'000LL + k * 2'000'000LL);
+    EXPECT_NEAR(x, 0.002 * k, 1e-9);
+    EXPECT_NEAR(yaw, 0.001 * k, 1e-7);
+    if (k > 0) {
+      EXPECT_NEAR(forward, 1.0, 1e-3) << k;  // 2 mm in 2 ms
+      EXPECT_NEAR(yaw_rate, 0.5, 1e-3) << k;
+    }
+  }
+}
+
 // `motl replay --bag`: the bag's packets as live UDP, its odometry as MOTL's odometry datagrams.
 TEST_F(RosbagTest, ABagIsReplayedAsLiveUdp) {
   const fs::path bag = dir_ / "replay.bag";

@@ -62,6 +62,12 @@ TEST(RevolutionCodecTest, CompletePointFollowsTheVlp16Conventions) {
   complete_point(p);
   EXPECT_NEAR(p.azimuth_deg, 270.0f, 1e-4);
   EXPECT_EQ(p.laser, 4);
+  // Just clockwise of x: under 360 degrees in double, 360 in float, so 0 (found by fuzzing).
+  p.x_m = 1e6f;
+  p.y_m = 1e-3f;
+  complete_point(p);
+  EXPECT_GE(p.azimuth_deg, 0.0f);
+  EXPECT_LT(p.azimuth_deg, 360.0f);
 }
 
 TEST(RevolutionCodecTest, RoundTripsEveryStoredField) {

@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -122,11 +123,40 @@ BagImport import_files(const std::string& bag, const std::string& dir, const Bag
                              });
                            });
   const fs::path csv_path = fs::path(dir) / "odom.csv";
-  if (r.with_odometry) {
+  // Without an Odometry topic, the base's odom -> base_link transforms on /tf (velocities from
+  // successive poses, in the robot frame).
+  std::vector<Odometry> from_tf;
+  if (!r.with_odometry && reader.has_topic(topics.tf)) {
+    reader.read_transforms(topics.tf, [&](const rosbag_io::Transform& t) {
+      if (t.parent != "odom" || t.child != "base_link") return;
+      Odometry o;
+      o.stamp_ns = t.stamp_ns;
+      o.x_m = t.x;
+      o.y_m = t.y;
+      o.yaw_rad = std::atan2(2.0 * (t.qw * t.qz + t.qx * t.qy), 1.0 - 2.0 * (t.qy * t.qy + t.qz * t.qz));
+      if (!from_tf.empty() && o.stamp_ns <= from_tf.back().stamp_ns) return;  // repeated or out of order
+      from_tf.push_back(o);
+    });
+    for (std::size_t i = 1; i < from_tf.size(); ++i) {
+      Odometry& o = from_tf[i];
+      const Odometry& prev = from_tf[i - 1];
+      const double dt = static_cast<double>(o.stamp_ns - prev.stamp_ns) * 1e-9;
+      const double dx = o.x_m - prev.x_m, dy = o.y_m - prev.y_m;
+      o.has_velocity = true;
+      o.forward_mps = (std::cos(prev.yaw_rad) * dx + std::sin(prev.yaw_rad) * dy) / dt;
+      o.left_mps = (-std::sin(prev.yaw_rad) * dx + std::cos(prev.yaw_rad) * dy) / dt;
+      o.yaw_rate_radps = std::remainder(o.yaw_rad - prev.yaw_rad, 2.0 * M_PI) / dt;
+    }
+    r.odometry_from_tf = !from_tf.empty();
+  }
+  if (r.with_odometry || r.odometry_from_tf) {
     std::ofstream csv(csv_path, std::ios::binary | std::ios::trunc);
     if (!csv) throw std::runtime_error(csv_path.string() + ": cannot create");
     csv << sim::kOdometryCsvHeader;
-    r.odometry = reader.read_odometry(topics.odometry, [&](const Odometry& o) { csv << sim::odometry_csv_line(o); });
+    if (r.with_odometry)
+      r.odometry = reader.read_odometry(topics.odometry, [&](const Odometry& o) { csv << sim::odometry_csv_line(o); });
+    for (const Odometry& o : from_tf) csv << sim::odometry_csv_line(o);
+    if (r.odometry_from_tf) r.odometry = from_tf.size();
     csv.close();
     if (!csv) throw std::runtime_error(csv_path.string() + ": write failed");
   } else {
@@ -258,7 +288,8 @@ std::string describe(const BagImport& r, const std::string& bag, const BagTopics
                 "%s: %s, %llu odometry messages from %s, %llu laser scans "
                 "from %s, %llu depth images from %s, mounts from tf: %s -> %s",
                 bag.c_str(), vlp16, static_cast<unsigned long long>(r.odometry),
-                r.with_odometry ? topics.odometry.c_str() : "(none)", static_cast<unsigned long long>(r.laser_scans),
+                r.with_odometry ? topics.odometry.c_str() : r.odometry_from_tf ? (topics.tf + " (odom -> base_link)").c_str() : "(none)",
+                static_cast<unsigned long long>(r.laser_scans),
                 r.with_laser_scans ? topics.laser_scan.c_str() : "(none)",
                 static_cast<unsigned long long>(r.depth_frames), r.with_depth ? topics.depth.c_str() : "(none)",
                 mounts.empty() ? "(none)" : mounts.c_str(), dir.c_str());

@@ -53,6 +53,7 @@ struct BagImport {
   std::uint64_t packets = 0, scans = 0, odometry = 0, laser_scans = 0, depth_frames = 0;
   bool from_points = false;  // the VLP-16 from PointCloud2 (revolutions.bin; `scans` revolutions), not packets
   bool with_odometry = false, with_laser_scans = false, with_depth = false;
+  bool odometry_from_tf = false;    // no Odometry topic: odom -> base_link on /tf
   std::vector<std::string> mounts;  // the sensors whose mounts came from the bag's tf (mounts.yaml)
 };
 
