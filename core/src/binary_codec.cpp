@@ -1,6 +1,7 @@
 #include "binary_codec.hpp"
 
 #include <array>
+#include <cstring>
 #include <string>
 
 #include "motl/core/detection.hpp"
@@ -76,6 +77,32 @@ Envelope unwrap(const std::vector<std::uint8_t>& bytes, const char (&magic)[8], 
   e.payload_size = static_cast<std::size_t>(length);
   if (crc32(e.payload, e.payload_size) != payload_crc) fail("payload checksum mismatch (corrupted)");
   return e;
+}
+
+std::vector<std::uint8_t> record_file_header(const char (&magic)[8], std::uint32_t version) {
+  ByteWriter w;
+  w.raw(magic, 8);
+  w.u32(version);
+  return w.bytes();
+}
+
+void check_record_file_header(const std::uint8_t* data, std::size_t size, const char (&magic)[8],
+                              std::uint32_t version, const char* kind) {
+  if (size < 12 || std::memcmp(data, magic, 8) != 0)
+    throw FormatError(std::string("not a ") + kind + " file (no " + std::string(magic, 8) + " magic)");
+  std::uint32_t found = 0;
+  std::memcpy(&found, data + 8, sizeof found);
+  if (found != version)
+    throw FormatError(std::string(kind) + " file version " + std::to_string(found) + ", this build reads " +
+                      std::to_string(version));
+}
+
+void append_record(const std::vector<std::uint8_t>& body, std::vector<std::uint8_t>& out) {
+  ByteWriter record;
+  record.u32(static_cast<std::uint32_t>(body.size()));
+  record.raw(body.data(), body.size());
+  record.u32(crc32(body.data(), body.size()));
+  out.insert(out.end(), record.bytes().begin(), record.bytes().end());
 }
 
 }  // namespace motl::detail

@@ -101,4 +101,13 @@ std::vector<std::uint8_t> wrap(const char (&magic)[8], std::uint32_t version, st
 Envelope unwrap(const std::vector<std::uint8_t>& bytes, const char (&magic)[8], std::uint32_t version,
                 const char* what);
 
+// MOTL's record files (laser_scans.bin, depth_frames.bin, revolutions.bin): a 12-byte header of
+// magic and version, then records of u32 size, the body, u32 CRC-32 of the body.
+std::vector<std::uint8_t> record_file_header(const char (&magic)[8], std::uint32_t version);
+// Throws FormatError: "not a KIND file (no MAGIC magic)" or "KIND file version V, this build reads W".
+void check_record_file_header(const std::uint8_t* data, std::size_t size, const char (&magic)[8],
+                              std::uint32_t version, const char* kind);
+// One record of `body` appended to `out`.
+void append_record(const std::vector<std::uint8_t>& body, std::vector<std::uint8_t>& out);
+
 }  // namespace motl::detail

@@ -14,20 +14,15 @@ using detail::crc32;
 using detail::FormatError;
 
 std::vector<std::uint8_t> encode_depth_frame_file_header() {
-  ByteWriter w;
-  w.raw(kDepthFrameFileMagic, sizeof kDepthFrameFileMagic);
-  w.u32(kDepthFrameFileVersion);
-  return w.bytes();
+  return detail::record_file_header(kDepthFrameFileMagic, kDepthFrameFileVersion);
 }
 
 void check_depth_frame_file_header(const std::uint8_t* data, std::size_t size) {
-  if (size < 12 || std::memcmp(data, kDepthFrameFileMagic, sizeof kDepthFrameFileMagic) != 0)
-    throw DepthFrameFormatError("not a depth frame file (no MOTLDEP1 magic)");
-  std::uint32_t version = 0;
-  std::memcpy(&version, data + 8, sizeof version);
-  if (version != kDepthFrameFileVersion)
-    throw DepthFrameFormatError("depth frame file version " + std::to_string(version) + ", this build reads " +
-                                std::to_string(kDepthFrameFileVersion));
+  try {
+    detail::check_record_file_header(data, size, kDepthFrameFileMagic, kDepthFrameFileVersion, "depth frame");
+  } catch (const FormatError& e) {
+    throw DepthFrameFormatError(e.what());
+  }
 }
 
 void append_depth_frame_record(const DepthImage& f, std::vector<std::uint8_t>& out) {
@@ -58,12 +53,7 @@ void append_depth_frame_record(const DepthImage& f, std::vector<std::uint8_t>& o
   w.f64(f.intrinsics.cy);
   w.u32(static_cast<std::uint32_t>(codes.size()));
   w.raw(codes.data(), codes.size() * sizeof(std::uint16_t));
-  const std::vector<std::uint8_t>& body = w.bytes();
-  ByteWriter record;
-  record.u32(static_cast<std::uint32_t>(body.size()));
-  record.raw(body.data(), body.size());
-  record.u32(crc32(body.data(), body.size()));
-  out.insert(out.end(), record.bytes().begin(), record.bytes().end());
+  detail::append_record(w.bytes(), out);
 }
 
 std::uint32_t depth_frame_record_crc(const std::uint8_t* data, std::size_t size) { return crc32(data, size); }

@@ -14,20 +14,15 @@ using detail::crc32;
 using detail::FormatError;
 
 std::vector<std::uint8_t> encode_laser_scan_file_header() {
-  ByteWriter w;
-  w.raw(kLaserScanFileMagic, sizeof kLaserScanFileMagic);
-  w.u32(kLaserScanFileVersion);
-  return w.bytes();
+  return detail::record_file_header(kLaserScanFileMagic, kLaserScanFileVersion);
 }
 
 void check_laser_scan_file_header(const std::uint8_t* data, std::size_t size) {
-  if (size < 12 || std::memcmp(data, kLaserScanFileMagic, sizeof kLaserScanFileMagic) != 0)
-    throw LaserScanFormatError("not a laser scan file (no MOTLLSC1 magic)");
-  std::uint32_t version = 0;
-  std::memcpy(&version, data + 8, sizeof version);
-  if (version != kLaserScanFileVersion)
-    throw LaserScanFormatError("laser scan file version " + std::to_string(version) + ", this build reads " +
-                               std::to_string(kLaserScanFileVersion));
+  try {
+    detail::check_record_file_header(data, size, kLaserScanFileMagic, kLaserScanFileVersion, "laser scan");
+  } catch (const FormatError& e) {
+    throw LaserScanFormatError(e.what());
+  }
 }
 
 void append_laser_scan_record(const LaserScan& scan, std::vector<std::uint8_t>& out) {
@@ -43,12 +38,7 @@ void append_laser_scan_record(const LaserScan& scan, std::vector<std::uint8_t>& 
   for (const float r : scan.range_m) w.f32(r);
   w.u32(static_cast<std::uint32_t>(scan.intensity.size()));
   for (const float v : scan.intensity) w.f32(v);
-  const std::vector<std::uint8_t>& body = w.bytes();
-  ByteWriter record;
-  record.u32(static_cast<std::uint32_t>(body.size()));
-  record.raw(body.data(), body.size());
-  record.u32(crc32(body.data(), body.size()));
-  out.insert(out.end(), record.bytes().begin(), record.bytes().end());
+  detail::append_record(w.bytes(), out);
 }
 
 std::uint32_t laser_scan_record_crc(const std::uint8_t* data, std::size_t size) { return crc32(data, size); }

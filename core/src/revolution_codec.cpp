@@ -29,20 +29,15 @@ void complete_point(LidarPoint& p) {
 }
 
 std::vector<std::uint8_t> encode_revolution_file_header() {
-  ByteWriter w;
-  w.raw(kRevolutionFileMagic, sizeof kRevolutionFileMagic);
-  w.u32(kRevolutionFileVersion);
-  return w.bytes();
+  return detail::record_file_header(kRevolutionFileMagic, kRevolutionFileVersion);
 }
 
 void check_revolution_file_header(const std::uint8_t* data, std::size_t size) {
-  if (size < 12 || std::memcmp(data, kRevolutionFileMagic, sizeof kRevolutionFileMagic) != 0)
-    throw RevolutionFormatError("not a revolution file (no MOTLREV1 magic)");
-  std::uint32_t version = 0;
-  std::memcpy(&version, data + 8, sizeof version);
-  if (version != kRevolutionFileVersion)
-    throw RevolutionFormatError("revolution file version " + std::to_string(version) + ", this build reads " +
-                                std::to_string(kRevolutionFileVersion));
+  try {
+    detail::check_record_file_header(data, size, kRevolutionFileMagic, kRevolutionFileVersion, "revolution");
+  } catch (const FormatError& e) {
+    throw RevolutionFormatError(e.what());
+  }
 }
 
 void append_revolution_record(const Revolution& r, std::vector<std::uint8_t>& out) {
@@ -66,12 +61,7 @@ void append_revolution_record(const Revolution& r, std::vector<std::uint8_t>& ou
     w.u8(static_cast<std::uint8_t>(p.return_kind));
     w.u32(static_cast<std::uint32_t>(offset));
   }
-  const std::vector<std::uint8_t>& body = w.bytes();
-  ByteWriter record;
-  record.u32(static_cast<std::uint32_t>(body.size()));
-  record.raw(body.data(), body.size());
-  record.u32(crc32(body.data(), body.size()));
-  out.insert(out.end(), record.bytes().begin(), record.bytes().end());
+  detail::append_record(w.bytes(), out);
 }
 
 std::uint32_t revolution_record_crc(const std::uint8_t* data, std::size_t size) { return crc32(data, size); }
