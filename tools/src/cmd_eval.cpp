@@ -92,7 +92,7 @@ std::string observations(const std::vector<ModeRun>& runs, const Score* offline)
   char line[400];
   auto holds = [](bool b) { return b ? "holds" : "does not hold"; };
   for (LabelMode mode : {LabelMode::k3dOnly, LabelMode::k3dPlus2d}) {
-    if (const ModeRun* r = find(mode)) {
+    if (const ModeRun* r = find(mode); r != nullptr && !r->result.iterations.empty()) {
       std::snprintf(line, sizeof line, "- \"%s\" rises with the iterations: %s (AP %.3f at iteration 1, %.3f at the last).\n",
                     to_string(mode), holds(r->last_ap > r->first_ap), r->first_ap, r->last_ap);
       md += line;
@@ -103,6 +103,12 @@ std::string observations(const std::vector<ModeRun>& runs, const Score* offline)
     std::string others;
     for (const ModeRun& r : runs) {
       if (r.mode == LabelMode::kAll) continue;
+      if (r.result.iterations.empty()) {
+        // A mode that never trained has no classifier to compare (too few labels in the recording).
+        std::snprintf(line, sizeof line, "%s%s no iteration", others.empty() ? "" : ", ", to_string(r.mode));
+        others += line;
+        continue;
+      }
       above = above && all->last_ap > r.last_ap;
       std::snprintf(line, sizeof line, "%s%s %.3f", others.empty() ? "" : ", ", to_string(r.mode), r.last_ap);
       others += line;
