@@ -1,5 +1,6 @@
 # motl_daemon: wiring, threads, queues, configuration (yaml-cpp), logging (spdlog), status, outputs.
 add_library(motl_daemon STATIC
+  src/log_format.cpp
   src/config.cpp
   src/daemon.cpp
   src/sd_notify.cpp

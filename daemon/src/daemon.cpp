@@ -22,6 +22,7 @@
 #include "motl/daemon/metrics.hpp"
 #include "motl/daemon/perception_pipeline.hpp"
 #include "motl/daemon/sd_notify.hpp"
+#include "motl/daemon/log_format.hpp"
 #include "motl/daemon/status_report.hpp"
 #include "motl/daemon/status_server.hpp"
 #include "motl/daemon/vlp16_pipeline.hpp"
@@ -39,8 +40,8 @@ constexpr auto kStageDeadline = std::chrono::seconds(2);
 
 void configure_logging(const LogConfig& config) {
   auto logger = spdlog::stderr_color_mt("motld");
-  // journald stamps every line itself; a terminal gets the time.
-  logger->set_pattern(std::getenv("JOURNAL_STREAM") != nullptr ? "[%l] %v" : "%Y-%m-%d %H:%M:%S.%e [%^%l%$] %v");
+  // journald stamps every line itself and takes its priority from the line; a terminal gets the time.
+  logger->set_formatter(log_formatter(std::getenv("JOURNAL_STREAM") != nullptr));
   logger->set_level(spdlog::level::from_str(config.level));
   logger->flush_on(spdlog::level::info);
   spdlog::set_default_logger(logger);
