@@ -113,6 +113,10 @@ if(TARGET motl)
             LIBS motl_drivers nlohmann_json::nlohmann_json)
   target_compile_definitions(rosbag_test PRIVATE MOTL_TOOL_PATH="$<TARGET_FILE:motl>")
   add_dependencies(rosbag_test motl)
+  motl_test(NAME output_schema_test LABELS integration TIMEOUT 600 SOURCES integration/output_schema_test.cpp
+            LIBS nlohmann_json::nlohmann_json)
+  target_compile_definitions(output_schema_test PRIVATE MOTL_TOOL_PATH="$<TARGET_FILE:motl>")
+  add_dependencies(output_schema_test motl)
   motl_test(NAME annotations_test LABELS integration TIMEOUT 600 SOURCES integration/annotations_test.cpp
             LIBS nlohmann_json::nlohmann_json)
   target_compile_definitions(annotations_test PRIVATE MOTL_TOOL_PATH="$<TARGET_FILE:motl>")

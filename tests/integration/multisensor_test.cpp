@@ -222,11 +222,27 @@ TEST_F(MultisensorTest, LearnsFromAllThreeSensorsWhileTheCameraComesAndGoes) {
   const std::string tty = (dir_ / "ttyACM1").string();
   const std::string socket = (dir_ / "xtion.sock").string();
   const ReplayRun run = replay("all", 1.0, "pty:" + tty, "serial:" + tty,
-                               {"labels.mode=all", "xtion.enabled=true", "xtion.uri=motl-sim://xtion" + socket,
+                               {"labels.mode=all", "output.detections=true", "xtion.enabled=true",
+                                "xtion.uri=motl-sim://xtion" + socket,
                                 "xtion.reconnect_min_s=0.1", "xtion.reconnect_max_s=0.5", "xtion.frame_timeout_s=0.5",
                                 "learner.batch_positives=50", "learner.batch_negatives=50"},
                                {"--xtion-socket", socket, "--xtion-fault", "unplug=300"}, "rec-xtion");
   ASSERT_FALSE(run.status.is_discarded());
+  // Every datagram motld sent (the tracks and every detector's frames) is valid under the
+  // documented schema, checked by Debian's python3-jsonschema.
+  {
+    const fs::path log = dir_ / "all" / "output.jsonl";
+    const pid_t check = spawn({"/usr/bin/python3", std::string(MOTL_SOURCE_DIR) + "/tests/integration/validate_json_lines.py",
+                               std::string(MOTL_SOURCE_DIR) + "/config/schema/motld-output.schema.json", log.string()},
+                              dir_ / "schema.out", dir_ / "schema.err");
+    const int status = wait_for(check, std::chrono::seconds(120));
+    EXPECT_TRUE(status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0)
+        << read_text(dir_ / "schema.out") << read_text(dir_ / "schema.err");
+    EXPECT_GT(std::atoi(read_text(dir_ / "schema.out").c_str()), 1000) << read_text(dir_ / "schema.out");
+    const std::string text = read_text(log);
+    for (const char* detector : {"\"detector\":\"lidar3d\"", "\"detector\":\"legs2d\"", "\"detector\":\"upper_body_rgbd\""})
+      EXPECT_NE(text.find(detector), std::string::npos) << detector;
+  }
   const json& p = run.status["perception"];
   // The camera streamed, went away at frame 300 and came back: two connections, a disconnect.
   EXPECT_NE(run.replay_out.find("served "), std::string::npos) << run.replay_out;

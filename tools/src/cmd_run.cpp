@@ -58,6 +58,15 @@ int cmd_run(int argc, char** argv) {
   app.add_option("--config", config_file, "motld configuration (the same keys; README)")->check(CLI::ExistingFile);
   app.add_option("--set", overrides, "override one key, e.g. --set learner.max_iterations=7 (repeatable)");
   app.add_flag("--quiet", quiet, "no progress bar");
+  std::string tracks_file;
+  bool with_detections = false;
+  CLI::Option* tracks_option =
+      app.add_option("--tracks", tracks_file,
+                     "write motld's output messages as JSON Lines (README \"Output\", schema "
+                     "config/schema/motld-output.schema.json): the tracks after every tracked frame, for pandas "
+                     "and the like");
+  app.add_flag("--detections", with_detections, "also every detection frame (3D, legs, upper bodies) in --tracks")
+      ->needs(tracks_option);
   try {
     app.parse(argc, argv);
     if (recording.empty() && bag.empty()) throw CLI::RequiredError("--recording or --bag");
@@ -90,8 +99,21 @@ int cmd_run(int argc, char** argv) {
   options.out_dir = out;
   options.progress = !quiet;
   std::filesystem::create_directories(out);
+  // The messages go to FILE.tmp, renamed when the run is complete.
+  std::ofstream tracks;
+  if (!tracks_file.empty()) {
+    tracks.open(tracks_file + ".tmp", std::ios::binary | std::ios::trunc);
+    if (!tracks) throw std::runtime_error(tracks_file + ".tmp: cannot create");
+    options.output = [&tracks](const std::string& json) { tracks << json << '\n'; };
+    options.output_detections = with_detections;
+  }
   const auto started = std::chrono::steady_clock::now();
   const OfflineRunResult result = run_recording(recording, options);
+  if (!tracks_file.empty()) {
+    tracks.close();
+    if (!tracks) throw std::runtime_error(tracks_file + ".tmp: write failed");
+    std::filesystem::rename(tracks_file + ".tmp", tracks_file);
+  }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   {
     std::ofstream csv(std::filesystem::path(out) / "iterations.csv");

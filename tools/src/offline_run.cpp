@@ -126,6 +126,7 @@ OfflineRunResult run_recording(const std::string& recording_dir, const OfflineRu
   }
   LaserScan scan;
   DepthImage image;
+  std::int64_t model_iteration = -1;  // of the model the last 3D frame was classified with
   // Each static detector's frames up to `stamp_ns` and the first one after it (so the merger can
   // release the 3D frame of that stamp at once) go to the tracking stage.
   auto add_static_frames_until = [&](TimeNs stamp_ns) {
@@ -137,6 +138,7 @@ OfflineRunResult run_recording(const std::string& recording_dir, const OfflineRu
       DetectionFrame frame = legs->detect(scan);
       ++result.leg_scans;
       result.leg_detections += frame.detections.size();
+      if (options.output && options.output_detections) options.output(daemon::detections_json(frame, model_iteration));
       tracking.add(std::move(frame));
     }
     passed = false;
@@ -146,6 +148,7 @@ OfflineRunResult run_recording(const std::string& recording_dir, const OfflineRu
       DetectionFrame frame = bodies->detect(image);
       ++result.depth_frames;
       result.upper_body_detections += frame.detections.size();
+      if (options.output && options.output_detections) options.output(daemon::detections_json(frame, model_iteration));
       tracking.add(std::move(frame));
     }
   };
@@ -214,9 +217,13 @@ OfflineRunResult run_recording(const std::string& recording_dir, const OfflineRu
       }
     }
     daemon::TrackingOutput tracked;
+    model_iteration = detected.model_iteration;
     add_static_frames_until(detected.frame.stamp_ns);
+    if (options.output && options.output_detections)
+      options.output(daemon::detections_json(detected.frame, detected.model_iteration));
     tracking.add(detected.frame);
-    tracking.process_ready(tracked);
+    if (tracking.process_ready(tracked) > 0 && options.output)
+      options.output(daemon::tracks_json(tracking.tracker(), model_iteration));
     ++result.revolutions;
     result.clusters += detected.clusters;
     result.detections += detected.frame.detections.size();

@@ -31,6 +31,11 @@ struct OfflineRunOptions {
   std::filesystem::path out_dir;       // models and the sample store; empty = keep nothing on disk
   std::uint32_t stop_after_iterations = 0;  // 0 = run to the end of the recording
   bool progress = true;                // progress bar on stderr
+  // motld's output messages (README "Output"), one JSON document per call, in the order motld
+  // sends them: the tracks after each tracked frame, and with `output_detections` every detection
+  // frame (3D revolution, leg scan, depth frame) as it enters the tracker.
+  std::function<void(const std::string&)> output;
+  bool output_detections = false;
 };
 
 struct IterationRecord {

@@ -1,0 +1,109 @@
+// motld's output messages (README "Output") against their documented JSON Schema
+// (config/schema/motld-output.schema.json), checked by Debian's python3-jsonschema: `motl run
+// --tracks --detections` writes them for analysis with every detector; a message that breaks the
+// schema is caught, so the check can fail. (multisensor_test checks a live motld's datagrams.)
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "process_util.hpp"
+
+namespace {
+
+using namespace motl::test;
+using nlohmann::json;
+
+class OutputSchemaTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = make_temp_dir("motl-output-schema");
+    ASSERT_FALSE(dir_.empty());
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+    else std::fprintf(stderr, "kept %s for inspection\n", dir_.c_str());
+  }
+  int run(const std::vector<std::string>& args, const std::string& log) {
+    const pid_t pid = spawn(args, dir_ / (log + ".out"), dir_ / (log + ".err"));
+    const int status = wait_for(pid, std::chrono::seconds(300));
+    return status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  int validate(const fs::path& file, const std::string& log) {
+    return run({"/usr/bin/python3", std::string(MOTL_SOURCE_DIR) + "/tests/integration/validate_json_lines.py",
+                std::string(MOTL_SOURCE_DIR) + "/config/schema/motld-output.schema.json", file.string()},
+               log);
+  }
+  fs::path dir_;
+};
+
+TEST_F(OutputSchemaTest, RunWritesTracksAndDetectionsThatFollowTheSchema) {
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "sim", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/atrium.yaml", "--seed",
+                 "61", "--duration", "8", "--xtion", "--out", (dir_ / "rec").string(), "--quiet"},
+                "sim"),
+            0)
+      << read_text(dir_ / "sim.err");
+  const fs::path tracks = dir_ / "tracks.jsonl";
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "run", "--recording", (dir_ / "rec").string(), "--mode", "all", "--deterministic",
+                 "--quiet", "--tracks", tracks.string(), "--detections", "--out", (dir_ / "run").string()},
+                "run"),
+            0)
+      << read_text(dir_ / "run.err");
+  EXPECT_FALSE(fs::exists(tracks.string() + ".tmp"));
+  ASSERT_EQ(validate(tracks, "validate"), 0) << read_text(dir_ / "validate.out") << read_text(dir_ / "validate.err");
+
+  // What the lines hold: one tracks message per tracked revolution, every detector's frames, and
+  // tracks that more than one sensor fed.
+  std::map<std::string, std::size_t> count;
+  std::size_t lines = 0, fused = 0;
+  std::int64_t last_stamp = 0;
+  bool in_order = true;
+  std::ifstream in(tracks);
+  for (std::string line; std::getline(in, line); ++lines) {
+    const json doc = json::parse(line);
+    const std::string kind = doc["type"] == "tracks" ? "tracks" : doc["detector"].get<std::string>();
+    ++count[kind];
+    if (doc["type"] != "tracks") continue;
+    in_order = in_order && doc["stamp_ns"].get<std::int64_t>() >= last_stamp;
+    last_stamp = doc["stamp_ns"].get<std::int64_t>();
+    for (const json& t : doc["tracks"]) fused += t["seen_by"].size() > 1;
+  }
+  EXPECT_EQ(read_text(dir_ / "validate.out"), std::to_string(lines) + " valid\n");
+  EXPECT_EQ(count["lidar3d"], 80u);  // 8 s at 10 Hz
+  EXPECT_GT(count["legs2d"], 300u);  // 40 Hz
+  EXPECT_GT(count["upper_body_rgbd"], 200u);  // 30 Hz
+  EXPECT_GE(count["tracks"], 80u);
+  EXPECT_TRUE(in_order);
+  EXPECT_GT(fused, 0u);
+
+  // Without --detections: the tracks alone.
+  const fs::path only = dir_ / "only-tracks.jsonl";
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "run", "--recording", (dir_ / "rec").string(), "--mode", "all", "--deterministic",
+                 "--quiet", "--tracks", only.string(), "--out", (dir_ / "run2").string()},
+                "run2"),
+            0);
+  EXPECT_EQ(read_text(only).find("\"type\":\"detections\""), std::string::npos);
+  EXPECT_NE(read_text(only).find("\"type\":\"tracks\""), std::string::npos);
+}
+
+TEST_F(OutputSchemaTest, AMessageThatBreaksTheSchemaIsCaught) {
+  const fs::path file = dir_ / "bad.jsonl";
+  std::ofstream(file)
+      << R"({"type":"tracks","stamp_ns":1,"frame":"odom","model_iteration":-1,"tracks":[]})" "\n"
+      << R"({"type":"tracks","stamp_ns":2,"frame":"map","model_iteration":-1,"tracks":[]})" "\n";
+  EXPECT_EQ(validate(file, "bad"), 1);
+  EXPECT_NE(read_text(dir_ / "bad.out").find(file.string() + ":2: frame: 'map' is not one of ['odom', 'robot']"),
+            std::string::npos)
+      << read_text(dir_ / "bad.out");
+  std::ofstream(file, std::ios::trunc)
+      << R"({"type":"detections","stamp_ns":2,"detector":"lidar3d","model_iteration":0,"detections":[{"x":1,"y":2,"p":0.5,"cluster_id":3,"size":[1,1]}]})" "\n";
+  EXPECT_EQ(validate(file, "bad2"), 1);
+  EXPECT_NE(read_text(dir_ / "bad2.out").find(":1: detections/0/size: "), std::string::npos) << read_text(dir_ / "bad2.out");
+}
+
+}  // namespace
