@@ -139,6 +139,83 @@ constexpr const char* kPointCloud2Definition =
     "uint8  datatype\n"
     "uint32 count\n";
 
+#define MOTL_ROS_POSE_DEFINITION                                                     \
+  "================================================================================\n" \
+  "MSG: geometry_msgs/Pose\n"                                                         \
+  "Point position\n"                                                                  \
+  "Quaternion orientation\n"                                                          \
+  "\n"                                                                                \
+  "================================================================================\n" \
+  "MSG: geometry_msgs/Point\n"                                                        \
+  "float64 x\n"                                                                       \
+  "float64 y\n"                                                                       \
+  "float64 z\n"                                                                       \
+  "\n"                                                                                \
+  "================================================================================\n" \
+  "MSG: geometry_msgs/Quaternion\n"                                                   \
+  "float64 x\n"                                                                       \
+  "float64 y\n"                                                                       \
+  "float64 z\n"                                                                       \
+  "float64 w\n"
+
+constexpr const char* kPoseArrayDefinition =
+    "Header header\n"
+    "geometry_msgs/Pose[] poses\n"
+    "\n" MOTL_ROS_HEADER_DEFINITION "\n" MOTL_ROS_POSE_DEFINITION;
+
+constexpr const char* kMarkerArrayDefinition =
+    "visualization_msgs/Marker[] markers\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: visualization_msgs/Marker\n"
+    "uint8 ARROW=0\n"
+    "uint8 CUBE=1\n"
+    "uint8 SPHERE=2\n"
+    "uint8 CYLINDER=3\n"
+    "uint8 LINE_STRIP=4\n"
+    "uint8 LINE_LIST=5\n"
+    "uint8 CUBE_LIST=6\n"
+    "uint8 SPHERE_LIST=7\n"
+    "uint8 POINTS=8\n"
+    "uint8 TEXT_VIEW_FACING=9\n"
+    "uint8 MESH_RESOURCE=10\n"
+    "uint8 TRIANGLE_LIST=11\n"
+    "uint8 ADD=0\n"
+    "uint8 MODIFY=0\n"
+    "uint8 DELETE=2\n"
+    "uint8 DELETEALL=3\n"
+    "Header header\n"
+    "string ns\n"
+    "int32 id\n"
+    "int32 type\n"
+    "int32 action\n"
+    "geometry_msgs/Pose pose\n"
+    "geometry_msgs/Vector3 scale\n"
+    "std_msgs/ColorRGBA color\n"
+    "duration lifetime\n"
+    "bool frame_locked\n"
+    "geometry_msgs/Point[] points\n"
+    "std_msgs/ColorRGBA[] colors\n"
+    "string text\n"
+    "string mesh_resource\n"
+    "bool mesh_use_embedded_materials\n"
+    "\n" MOTL_ROS_HEADER_DEFINITION "\n" MOTL_ROS_POSE_DEFINITION
+    "\n"
+    "================================================================================\n"
+    "MSG: geometry_msgs/Vector3\n"
+    "float64 x\n"
+    "float64 y\n"
+    "float64 z\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: std_msgs/ColorRGBA\n"
+    "float32 r\n"
+    "float32 g\n"
+    "float32 b\n"
+    "float32 a\n";
+
+#undef MOTL_ROS_POSE_DEFINITION
+
 constexpr const char* kTfDefinition =
     "geometry_msgs/TransformStamped[] transforms\n"
     "\n"
@@ -777,7 +854,7 @@ std::uint64_t BagReader::read_transforms(const std::string& topic, const std::fu
 struct BagWriter::Impl {
   std::string path;
   rosbag::Bag bag;
-  std::uint32_t scan_seq = 0, odometry_seq = 0, depth_seq = 0, tf_seq = 0;
+  std::uint32_t scan_seq = 0, odometry_seq = 0, depth_seq = 0, tf_seq = 0, pose_seq = 0, marker_seq = 0;
 
   void write(const std::string& topic, TimeNs stamp_ns, const RawMessage& m) {
     try {
@@ -937,6 +1014,67 @@ void BagWriter::write_point_cloud(const std::string& topic, const Revolution& r,
   }
   m.bytes.push_back(1);  // is_dense
   impl_->write(topic, r.start_ns, m);
+}
+
+namespace {
+
+void put_pose(std::vector<std::uint8_t>& out, double x, double y, double z, double yaw) {
+  for (const double v : {x, y, z, 0.0, 0.0, std::sin(yaw / 2.0), std::cos(yaw / 2.0)}) put_f64(out, v);
+}
+
+}  // namespace
+
+void BagWriter::write_pose_array(const std::string& topic, TimeNs stamp_ns, const std::string& frame_id,
+                                 const std::vector<std::pair<double, double>>& positions,
+                                 const std::vector<double>& yaw_rad) {
+  RawMessage m;
+  m.type = kPoseArrayType;
+  m.md5 = kPoseArrayMd5;
+  m.definition = kPoseArrayDefinition;
+  put_header(m.bytes, impl_->pose_seq++, stamp_ns, frame_id);
+  put_u32(m.bytes, static_cast<std::uint32_t>(positions.size()));
+  for (std::size_t i = 0; i < positions.size(); ++i)
+    put_pose(m.bytes, positions[i].first, positions[i].second, 0.0, i < yaw_rad.size() ? yaw_rad[i] : 0.0);
+  impl_->write(topic, stamp_ns, m);
+}
+
+void BagWriter::write_track_markers(const std::string& topic, TimeNs stamp_ns, const std::string& frame_id,
+                                    const std::vector<TrackMarker>& tracks) {
+  RawMessage m;
+  m.type = kMarkerArrayType;
+  m.md5 = kMarkerArrayMd5;
+  m.definition = kMarkerArrayDefinition;
+  const std::uint32_t seq = impl_->marker_seq++;
+  enum : std::int32_t { kArrow = 0, kCylinder = 3, kText = 9, kAdd = 0, kDeleteAll = 3 };
+  const auto marker = [&](const char* ns, std::int32_t id, std::int32_t type, std::int32_t action, double x, double y,
+                          double z, double yaw, double sx, double sy, double sz, const TrackMarker* t, float alpha,
+                          const std::string& text) {
+    put_header(m.bytes, seq, stamp_ns, frame_id);
+    put_string(m.bytes, ns);
+    for (const std::int32_t v : {id, type, action}) put_u32(m.bytes, static_cast<std::uint32_t>(v));
+    put_pose(m.bytes, x, y, z, yaw);
+    for (const double v : {sx, sy, sz}) put_f64(m.bytes, v);
+    for (const float v : {t ? t->r : 0.0f, t ? t->g : 0.0f, t ? t->b : 0.0f, alpha}) put_f32(m.bytes, v);
+    put_u32(m.bytes, 0);              // lifetime: 0.5 s
+    put_u32(m.bytes, 500'000'000u);
+    m.bytes.push_back(0);             // frame_locked
+    put_u32(m.bytes, 0);              // points
+    put_u32(m.bytes, 0);              // colors
+    put_string(m.bytes, text);
+    put_string(m.bytes, "");          // mesh_resource
+    m.bytes.push_back(0);             // mesh_use_embedded_materials
+  };
+  put_u32(m.bytes, static_cast<std::uint32_t>(1 + 3 * tracks.size()));
+  marker("", 0, kCylinder, kDeleteAll, 0, 0, 0, 0, 0, 0, 0, nullptr, 0.0f, "");
+  for (const TrackMarker& t : tracks) {
+    const auto id = static_cast<std::int32_t>(t.id & 0x7FFFFFFF);
+    const double speed = std::hypot(t.vx_mps, t.vy_mps);
+    marker("tracks", id, kCylinder, kAdd, t.x_m, t.y_m, 0.85, 0.0, 0.5, 0.5, 1.7, &t, 0.6f, "");
+    marker("velocities", id, kArrow, kAdd, t.x_m, t.y_m, 1.0, std::atan2(t.vy_mps, t.vx_mps), std::max(speed, 0.01), 0.08,
+           0.08, &t, 1.0f, "");
+    marker("labels", id, kText, kAdd, t.x_m, t.y_m, 2.0, 0.0, 0.0, 0.0, 0.3, &t, 1.0f, t.text);
+  }
+  impl_->write(topic, stamp_ns, m);
 }
 
 void BagWriter::write_transforms(const std::string& topic, const std::vector<Transform>& transforms, TimeNs stamp_ns) {

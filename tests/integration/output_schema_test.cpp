@@ -91,6 +91,61 @@ TEST_F(OutputSchemaTest, RunWritesTracksAndDetectionsThatFollowTheSchema) {
   EXPECT_NE(read_text(only).find("\"type\":\"tracks\""), std::string::npos);
 }
 
+// The same tracks as ROS messages (motl run --tracks-bag), as bayes_people_tracker publishes them:
+// Debian's Python rosbag and genpy read them back, position for position the JSON's tracks.
+TEST_F(OutputSchemaTest, RunWritesTheTracksAsRosMessagesToo) {
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "sim", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/atrium.yaml", "--seed",
+                 "62", "--duration", "6", "--out", (dir_ / "rec").string(), "--quiet"},
+                "sim"),
+            0);
+  const fs::path jsonl = dir_ / "tracks.jsonl", bag = dir_ / "tracks.bag";
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "run", "--recording", (dir_ / "rec").string(), "--mode", "3d+2d", "--deterministic",
+                 "--quiet", "--tracks", jsonl.string(), "--tracks-bag", bag.string(), "--detections", "--out",
+                 (dir_ / "run").string()},
+                "run"),
+            0)
+      << read_text(dir_ / "run.err");
+  ASSERT_EQ(run({"/usr/bin/python3", std::string(MOTL_SOURCE_DIR) + "/tests/integration/rosbag_fixture.py", "tracks",
+                 bag.string()},
+                "read"),
+            0)
+      << read_text(dir_ / "read.err");
+  const json ros = json::parse(read_text(dir_ / "read.out"));
+  std::vector<json> messages;
+  std::ifstream in(jsonl);
+  for (std::string line; std::getline(in, line);) {
+    json doc = json::parse(line);
+    if (doc["type"] == "tracks") messages.push_back(std::move(doc));
+  }
+  ASSERT_EQ(ros["poses"].size(), messages.size());
+  ASSERT_EQ(ros["markers"].size(), messages.size());
+  ASSERT_GE(messages.size(), 60u);
+  std::size_t tracks = 0;
+  for (std::size_t i = 0; i < messages.size(); ++i) {
+    const json& poses = ros["poses"][i];
+    const json& markers = ros["markers"][i];
+    const json& want = messages[i]["tracks"];
+    EXPECT_EQ(poses[0].get<std::int64_t>(), messages[i]["stamp_ns"].get<std::int64_t>()) << i;
+    EXPECT_EQ(poses[1], messages[i]["frame"]) << i;
+    ASSERT_EQ(poses[2].size(), want.size()) << i;
+    ASSERT_EQ(markers.size(), 1 + 3 * want.size()) << i;
+    EXPECT_EQ(markers[0][3].get<int>(), 3);  // DELETEALL first
+    for (std::size_t k = 0; k < want.size(); ++k, ++tracks) {
+      EXPECT_NEAR(poses[2][k][0].get<double>(), want[k]["x"].get<double>(), 6e-4);
+      EXPECT_NEAR(poses[2][k][1].get<double>(), want[k]["y"].get<double>(), 6e-4);
+      const json& cylinder = markers[1 + 3 * k];
+      EXPECT_EQ(cylinder[0], "tracks");
+      EXPECT_EQ(cylinder[1].get<std::uint64_t>(), want[k]["id"].get<std::uint64_t>());
+      EXPECT_EQ(cylinder[2].get<int>(), 3);  // CYLINDER
+      const std::string label = markers[3 + 3 * k][6];
+      EXPECT_EQ(label.rfind(std::to_string(want[k]["id"].get<std::uint64_t>()) + " ", 0), 0u) << label;
+    }
+  }
+  EXPECT_GT(tracks, 100u);
+  EXPECT_EQ(ros["detections"]["/motl/detections/lidar3d"].get<int>(), 60);
+  EXPECT_GT(ros["detections"]["/motl/detections/legs2d"].get<int>(), 200);
+}
+
 TEST_F(OutputSchemaTest, AMessageThatBreaksTheSchemaIsCaught) {
   const fs::path file = dir_ / "bad.jsonl";
   std::ofstream(file)

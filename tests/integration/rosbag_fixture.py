@@ -20,6 +20,9 @@ reference implementation): MOTL's C++ never touches this.
                                         x y z intensity (FLOAT32) ring (UINT16) time (FLOAT32)
                                         and a NaN and an origin point, and a big-endian FLOAT64
                                         x y z cloud without the other fields
+  rosbag_fixture.py tracks BAG          JSON: per /people_tracker/pose_array message its stamp and
+                                        positions, per marker_array message its markers (ns, id,
+                                        type, action, x, y, text), both deserialized by genpy
   rosbag_fixture.py write-wrong-type BAG  /velodyne_packets as std_msgs/String
   rosbag_fixture.py write-bad-depth BAG rgb8|no-info|size
                                         the VLP-16 scans and one depth image that MOTL refuses:
@@ -307,6 +310,21 @@ def write_points(path):
         bag.write("/velodyne_points", second, second.header.stamp)
 
 
+def tracks(path):
+    out = {"poses": [], "markers": [], "detections": {}}
+    with rosbag.Bag(path) as bag:
+        for topic, msg, t in bag.read_messages():
+            if topic == "/people_tracker/pose_array":
+                out["poses"].append([msg.header.stamp.to_nsec(), msg.header.frame_id,
+                                     [[p.position.x, p.position.y] for p in msg.poses]])
+            elif topic == "/people_tracker/marker_array":
+                out["markers"].append([[m.ns, m.id, m.type, m.action, m.pose.position.x, m.pose.position.y, m.text]
+                                       for m in msg.markers])
+            elif topic.startswith("/motl/detections/"):
+                out["detections"][topic] = out["detections"].get(topic, 0) + 1
+    print(json.dumps(out))
+
+
 def write_wrong_type(path):
     with rosbag.Bag(path, "w") as bag:
         bag.write("/velodyne_packets", String(data="not a scan"), genpy.Time(secs=1_700_000_000))
@@ -314,5 +332,6 @@ def write_wrong_type(path):
 
 if __name__ == "__main__":
     {"describe": describe, "write": write, "write-wrong-type": write_wrong_type, "write-points": write_points,
+     "tracks": tracks,
      "write-tf-odometry": write_tf_odometry,
      "write-bad-depth": write_bad_depth}[sys.argv[1]](*sys.argv[2:])

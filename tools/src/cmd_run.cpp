@@ -4,6 +4,8 @@
 #include <CLI/CLI.hpp>
 
 #include <chrono>
+#include <cmath>
+#include <memory>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +15,8 @@
 #include <vector>
 
 #include "bag_recording.hpp"
+#include "motl/daemon/perception_stages.hpp"
+#include "motl/drivers/ros_bag.hpp"
 #include "commands.hpp"
 #include "motl/core/svm_model.hpp"
 #include "motl/daemon/config.hpp"
@@ -31,6 +35,37 @@ constexpr const char* kDescription =
     "model.bin (the last), samples.bin (the learner's state) and iterations.csv (training-set size,\n"
     "wrong labels against the ground truth when the recording has it, stability) and timing.csv\n"
     "(training time per iteration).";
+
+// The tracker's tracks as bayes_people_tracker publishes them (PoseArray and MarkerArray, odom
+// frame), each coloured by the sensor that last saw it.
+void write_tracks(rosbag_io::BagWriter& bag, const Tracker& tracker) {
+  std::vector<std::pair<double, double>> positions;
+  std::vector<double> headings;
+  std::vector<rosbag_io::TrackMarker> markers;
+  for (const TrackState& t : tracker.track_states()) {
+    positions.emplace_back(t.position_odom_m.x(), t.position_odom_m.y());
+    headings.push_back(std::atan2(t.velocity_odom_mps.y(), t.velocity_odom_mps.x()));
+    rosbag_io::TrackMarker m;
+    m.id = t.id;
+    m.x_m = t.position_odom_m.x();
+    m.y_m = t.position_odom_m.y();
+    m.vx_mps = t.velocity_odom_mps.x();
+    m.vy_mps = t.velocity_odom_mps.y();
+    switch (t.last_detector) {
+      case DetectorId::kLidar3d: m.r = 0.2f, m.g = 0.8f, m.b = 0.2f; break;
+      case DetectorId::kLegs2d: m.r = 0.2f, m.g = 0.4f, m.b = 1.0f; break;
+      default: m.r = 1.0f, m.g = 0.6f, m.b = 0.1f; break;
+    }
+    std::string seen_by;  // "17 lidar3d,legs2d"
+    for (std::size_t d = 0; d < kDetectorCount; ++d)
+      if (t.updates_by_detector[d] > 0) seen_by += (seen_by.empty() ? "" : ",") + std::string(to_string(static_cast<DetectorId>(d)));
+    m.text = std::to_string(t.id) + " " + seen_by;
+    markers.push_back(std::move(m));
+  }
+  const char* frame = tracker.uses_odometry() ? "odom" : "base_link";
+  bag.write_pose_array(rosbag_io::kDefaultTrackPosesTopic, tracker.time_ns(), frame, positions, headings);
+  bag.write_track_markers(rosbag_io::kDefaultTrackMarkersTopic, tracker.time_ns(), frame, markers);
+}
 
 }  // namespace
 
@@ -65,11 +100,20 @@ int cmd_run(int argc, char** argv) {
                      "write motld's output messages as JSON Lines (README \"Output\", schema "
                      "config/schema/motld-output.schema.json): the tracks after every tracked frame, for pandas "
                      "and the like");
-  app.add_flag("--detections", with_detections, "also every detection frame (3D, legs, upper bodies) in --tracks")
-      ->needs(tracks_option);
+  std::string tracks_bag;
+  CLI::Option* tracks_bag_option = app.add_option(
+      "--tracks-bag", tracks_bag,
+      "write the tracks as a ROS1 bag, as bayes_people_tracker publishes them: geometry_msgs/PoseArray on "
+      "/people_tracker/pose_array and visualization_msgs/MarkerArray on /people_tracker/marker_array (odom frame), "
+      "for rosbag play, rqt_bag and RViz");
+  app.add_flag("--detections", with_detections,
+               "also every detection frame (3D, legs, upper bodies): in --tracks as detection messages, in --tracks-bag "
+               "as a PoseArray per detector on /motl/detections/DETECTOR (base_link)");
   try {
     app.parse(argc, argv);
     if (recording.empty() && bag.empty()) throw CLI::RequiredError("--recording or --bag");
+    if (with_detections && tracks_option->count() == 0 && tracks_bag_option->count() == 0)
+      throw CLI::RequiresError("--detections", "--tracks or --tracks-bag");
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
@@ -101,11 +145,27 @@ int cmd_run(int argc, char** argv) {
   std::filesystem::create_directories(out);
   // The messages go to FILE.tmp, renamed when the run is complete.
   std::ofstream tracks;
+  std::unique_ptr<rosbag_io::BagWriter> bag_out;
   if (!tracks_file.empty()) {
     tracks.open(tracks_file + ".tmp", std::ios::binary | std::ios::trunc);
     if (!tracks) throw std::runtime_error(tracks_file + ".tmp: cannot create");
-    options.output = [&tracks](const std::string& json) { tracks << json << '\n'; };
-    options.output_detections = with_detections;
+  }
+  if (!tracks_bag.empty()) bag_out = std::make_unique<rosbag_io::BagWriter>(tracks_bag + ".tmp");
+  if (tracks || bag_out) {
+    options.on_tracks = [&](const Tracker& tracker, std::int64_t model_iteration) {
+      if (tracks) tracks << daemon::tracks_json(tracker, model_iteration) << '\n';
+      if (bag_out) write_tracks(*bag_out, tracker);
+    };
+  }
+  if (with_detections) {
+    options.on_detections = [&](const DetectionFrame& frame, std::int64_t model_iteration) {
+      if (tracks) tracks << daemon::detections_json(frame, model_iteration) << '\n';
+      if (!bag_out) return;
+      std::vector<std::pair<double, double>> positions;
+      for (const Detection& d : frame.detections) positions.emplace_back(d.position_m.x(), d.position_m.y());
+      bag_out->write_pose_array(std::string("/motl/detections/") + to_string(frame.detector), frame.stamp_ns,
+                                "base_link", positions);
+    };
   }
   const auto started = std::chrono::steady_clock::now();
   const OfflineRunResult result = run_recording(recording, options);
@@ -113,6 +173,10 @@ int cmd_run(int argc, char** argv) {
     tracks.close();
     if (!tracks) throw std::runtime_error(tracks_file + ".tmp: write failed");
     std::filesystem::rename(tracks_file + ".tmp", tracks_file);
+  }
+  if (bag_out) {
+    bag_out->close();
+    std::filesystem::rename(tracks_bag + ".tmp", tracks_bag);
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   {

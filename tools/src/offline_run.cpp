@@ -138,7 +138,7 @@ OfflineRunResult run_recording(const std::string& recording_dir, const OfflineRu
       DetectionFrame frame = legs->detect(scan);
       ++result.leg_scans;
       result.leg_detections += frame.detections.size();
-      if (options.output && options.output_detections) options.output(daemon::detections_json(frame, model_iteration));
+      if (options.on_detections) options.on_detections(frame, model_iteration);
       tracking.add(std::move(frame));
     }
     passed = false;
@@ -148,7 +148,7 @@ OfflineRunResult run_recording(const std::string& recording_dir, const OfflineRu
       DetectionFrame frame = bodies->detect(image);
       ++result.depth_frames;
       result.upper_body_detections += frame.detections.size();
-      if (options.output && options.output_detections) options.output(daemon::detections_json(frame, model_iteration));
+      if (options.on_detections) options.on_detections(frame, model_iteration);
       tracking.add(std::move(frame));
     }
   };
@@ -219,11 +219,9 @@ OfflineRunResult run_recording(const std::string& recording_dir, const OfflineRu
     daemon::TrackingOutput tracked;
     model_iteration = detected.model_iteration;
     add_static_frames_until(detected.frame.stamp_ns);
-    if (options.output && options.output_detections)
-      options.output(daemon::detections_json(detected.frame, detected.model_iteration));
+    if (options.on_detections) options.on_detections(detected.frame, detected.model_iteration);
     tracking.add(detected.frame);
-    if (tracking.process_ready(tracked) > 0 && options.output)
-      options.output(daemon::tracks_json(tracking.tracker(), model_iteration));
+    if (tracking.process_ready(tracked) > 0 && options.on_tracks) options.on_tracks(tracking.tracker(), model_iteration);
     ++result.revolutions;
     result.clusters += detected.clusters;
     result.detections += detected.frame.detections.size();

@@ -20,6 +20,7 @@
 #include "labelled_revolutions.hpp"
 #include "motl/core/detector3d.hpp"
 #include "motl/core/svm_model.hpp"
+#include "motl/core/tracker.hpp"
 #include "motl/daemon/perception_config.hpp"
 
 namespace motl::tools {
@@ -31,11 +32,11 @@ struct OfflineRunOptions {
   std::filesystem::path out_dir;       // models and the sample store; empty = keep nothing on disk
   std::uint32_t stop_after_iterations = 0;  // 0 = run to the end of the recording
   bool progress = true;                // progress bar on stderr
-  // motld's output messages (README "Output"), one JSON document per call, in the order motld
-  // sends them: the tracks after each tracked frame, and with `output_detections` every detection
-  // frame (3D revolution, leg scan, depth frame) as it enters the tracker.
-  std::function<void(const std::string&)> output;
-  bool output_detections = false;
+  // What motld sends as its output (README "Output"), in the order it sends it: the tracker after
+  // each tracked frame, and every detection frame (3D revolution, leg scan, depth frame) as it
+  // enters the tracker, each with the iteration of the 3D model in use (-1: none).
+  std::function<void(const Tracker&, std::int64_t model_iteration)> on_tracks;
+  std::function<void(const DetectionFrame&, std::int64_t model_iteration)> on_detections;
 };
 
 struct IterationRecord {

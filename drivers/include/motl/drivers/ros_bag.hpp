@@ -48,6 +48,13 @@ inline constexpr const char* kCameraInfoType = "sensor_msgs/CameraInfo";
 inline constexpr const char* kCameraInfoMd5 = "c9a58c1b0b154e0e6da7578cb991d214";
 inline constexpr const char* kPointCloud2Type = "sensor_msgs/PointCloud2";
 inline constexpr const char* kPointCloud2Md5 = "1158d486dd51d683ce2f1be655c3c181";
+inline constexpr const char* kPoseArrayType = "geometry_msgs/PoseArray";
+inline constexpr const char* kPoseArrayMd5 = "916c28c5764443f268b296bb671b9d97";
+inline constexpr const char* kMarkerArrayType = "visualization_msgs/MarkerArray";
+inline constexpr const char* kMarkerArrayMd5 = "d155b9ce5188fbaf89745847fd5882d7";
+// bayes_people_tracker's topics (the paper's tracker), for MOTL's tracks written as ROS messages.
+inline constexpr const char* kDefaultTrackPosesTopic = "/people_tracker/pose_array";
+inline constexpr const char* kDefaultTrackMarkersTopic = "/people_tracker/marker_array";
 inline constexpr const char* kTfType = "tf2_msgs/TFMessage";
 inline constexpr const char* kTfMd5 = "94810edda583a504dfda3829e70d7eec";
 inline constexpr std::size_t kVlp16PacketBytes = 1206;
@@ -70,6 +77,15 @@ struct Transform {
   std::string parent, child;
   double x = 0.0, y = 0.0, z = 0.0;
   double qx = 0.0, qy = 0.0, qz = 0.0, qw = 1.0;
+};
+
+// A track to draw (motl run --tracks-bag): where it is and where it goes, its colour and label.
+struct TrackMarker {
+  std::uint64_t id = 0;
+  double x_m = 0.0, y_m = 0.0;
+  double vx_mps = 0.0, vy_mps = 0.0;
+  float r = 1.0f, g = 1.0f, b = 1.0f;
+  std::string text;
 };
 
 struct TopicInfo {
@@ -147,6 +163,15 @@ class BagWriter {
   // A revolution as velodyne_pointcloud publishes it: fields x, y, z, intensity (FLOAT32), ring
   // (UINT16), time (FLOAT32 seconds after the header stamp, which is the revolution's start).
   void write_point_cloud(const std::string& topic, const Revolution& revolution, const std::string& frame_id);
+  // Positions as a geometry_msgs/PoseArray (z = 0, heading `yaw_rad[i]` when given, else none).
+  void write_pose_array(const std::string& topic, TimeNs stamp_ns, const std::string& frame_id,
+                        const std::vector<std::pair<double, double>>& positions,
+                        const std::vector<double>& yaw_rad = {});
+  // Tracks as RViz draws them, a visualization_msgs/MarkerArray: a DELETEALL (the last frame's
+  // markers go), then per track a cylinder (0.5 m wide, 1.7 m high, its colour, lifetime 0.5 s),
+  // an arrow of its velocity and its text above it.
+  void write_track_markers(const std::string& topic, TimeNs stamp_ns, const std::string& frame_id,
+                           const std::vector<TrackMarker>& tracks);
   // One TFMessage with `transforms`, at bag time `stamp_ns`.
   void write_transforms(const std::string& topic, const std::vector<Transform>& transforms, TimeNs stamp_ns);
   void close();
