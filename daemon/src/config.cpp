@@ -640,6 +640,30 @@ class KeyLister {
   std::vector<std::string> prefix_;
 };
 
+// Every key with its value, "a.b.c=value", as to_yaml prints the value.
+class ValueLister {
+ public:
+  template <typename Body>
+  void section(const char* key, Body&& body) {
+    prefix_.push_back(std::string(key) + ".");
+    body();
+    prefix_.pop_back();
+  }
+  template <typename T>
+  void field(const char* key, T& value, Check<T> = nullptr) {
+    std::string path;
+    for (const std::string& p : prefix_) path += p;
+    YAML::Emitter out;
+    out.SetDoublePrecision(15);
+    out << value;
+    values.emplace_back(path + key, out.c_str());
+  }
+  std::vector<std::pair<std::string, std::string>> values;
+
+ private:
+  std::vector<std::string> prefix_;
+};
+
 // Puts "a.b.c=value" onto the tree, creating mappings on the way. Records which paths the
 // override created, so errors about them say they came from --set.
 void apply_override(YAML::Node& root, const std::string& text, std::map<std::string, std::string>& from_set) {
@@ -786,6 +810,18 @@ std::vector<std::string> config_keys() {
   KeyLister lister;
   visit_config(lister, config);
   return lister.keys;
+}
+
+std::vector<std::string> changed_keys(const DaemonConfig& before, const DaemonConfig& after) {
+  DaemonConfig a = before, b = after;
+  ValueLister la, lb;
+  visit_config(la, a);
+  visit_config(lb, b);
+  std::vector<std::string> changed;
+  for (std::size_t i = 0; i < la.values.size() && i < lb.values.size(); ++i) {
+    if (la.values[i].second != lb.values[i].second) changed.push_back(la.values[i].first);
+  }
+  return changed;
 }
 
 }  // namespace motl::daemon

@@ -77,6 +77,25 @@ double seconds_between(Clock::time_point a, Clock::time_point b) {
 
 }  // namespace
 
+ReloadPlan plan_reload(const DaemonConfig& running, const DaemonConfig& loaded) {
+  ReloadPlan plan;
+  for (const std::string& key : changed_keys(running, loaded)) {
+    if (key == "log.level" || key == "status.log_interval_s") plan.applied.push_back(key);
+    else plan.need_restart.push_back(key);
+  }
+  return plan;
+}
+
+namespace {
+
+std::string joined(const std::vector<std::string>& keys) {
+  std::string out;
+  for (const std::string& k : keys) out += (out.empty() ? "" : ", ") + k;
+  return out;
+}
+
+}  // namespace
+
 int run_daemon(const DaemonConfig& config, const RunOptions& options) {
   configure_logging(config.log);
   const Clock::time_point started = Clock::now();
@@ -211,7 +230,8 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
   const auto ping_interval = watchdog ? std::chrono::duration_cast<Clock::duration>(*watchdog / 2) : Clock::duration{};
   if (watchdog) tick = std::min(tick, std::chrono::duration_cast<std::chrono::nanoseconds>(ping_interval));
   Clock::time_point last_ping{};
-  const auto log_interval = std::chrono::duration_cast<Clock::duration>(
+  DaemonConfig running = config;  // what SIGHUP compares a reloaded file with
+  auto log_interval = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(config.status.log_interval_s));
   Vlp16Snapshot previous = vlp16->snapshot();
   Clock::time_point previous_at = started;
@@ -228,7 +248,31 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
     if (received == SIGINT || received == SIGTERM) {
       stop_signal = received;
     } else if (received == SIGHUP) {
-      spdlog::warn("SIGHUP: reloading the configuration is not supported; restart motld to apply changes");
+      // Reload: an invalid file changes nothing; a valid one applies what can change live and
+      // names what needs a restart. systemd is told (sd_notify(3): RELOADING=1, then READY=1).
+      sd_notify("RELOADING=1");
+      try {
+        const DaemonConfig loaded = load_config(options.config_file, options.overrides);
+        const ReloadPlan plan = plan_reload(running, loaded);
+        if (plan.applied.empty() && plan.need_restart.empty()) {
+          spdlog::info("SIGHUP: configuration reloaded, nothing changed");
+        } else {
+          if (!plan.applied.empty()) {
+            running.log = loaded.log;
+            running.status.log_interval_s = loaded.status.log_interval_s;
+            spdlog::default_logger()->set_level(spdlog::level::from_str(running.log.level));
+            log_interval = std::chrono::duration_cast<Clock::duration>(
+                std::chrono::duration<double>(running.status.log_interval_s));
+            spdlog::info("SIGHUP: applied {}", joined(plan.applied));
+          }
+          if (!plan.need_restart.empty())
+            spdlog::warn("SIGHUP: {} changed but need a restart; running with the old values", joined(plan.need_restart));
+        }
+        sd_notify("READY=1");
+      } catch (const ConfigError& e) {
+        spdlog::error("SIGHUP: configuration refused, running one kept: {}", e.what());
+        sd_notify("READY=1");
+      }
     }
 
     const Clock::time_point now = Clock::now();

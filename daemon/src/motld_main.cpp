@@ -122,7 +122,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   try {
-    return motl::daemon::run_daemon(config, {MOTL_VERSION, args.ready_file});
+    return motl::daemon::run_daemon(config, {MOTL_VERSION, args.ready_file, args.config, args.overrides});
   } catch (const std::exception& e) {
     std::fprintf(stderr, "motld: fatal: %s\n", e.what());
     return 1;

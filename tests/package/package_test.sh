@@ -39,6 +39,8 @@ grep -q '^RestartPreventExitStatus=2$' "$unit" || fail "a configuration error (e
 # verify resolves the targets and mounts the unit depends on inside --root: give it the host's.
 mkdir -p "$root/usr/lib/systemd/system"
 cp -an /lib/systemd/system/. "$root/usr/lib/systemd/system/" 2>/dev/null || true
+# ... and the host's kill, which the unit's ExecReload runs.
+mkdir -p "$root/bin" && cp -L /bin/kill "$root/bin/kill"
 systemd-analyze verify --root="$root" "$prefix/lib/systemd/system/motld.service" >"$work/verify.log" 2>&1 ||
   { cat "$work/verify.log" >&2; fail "systemd-analyze verify"; }
 echo "package_test: $(basename "$deb"): $(wc -l <"$work/files") paths, unit verified"

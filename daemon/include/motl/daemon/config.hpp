@@ -244,4 +244,7 @@ std::string to_yaml(const DaemonConfig& config);
 // Every key path, e.g. "vlp16.port", in schema order.
 std::vector<std::string> config_keys();
 
+// The keys whose values differ, in schema order.
+std::vector<std::string> changed_keys(const DaemonConfig& before, const DaemonConfig& after);
+
 }  // namespace motl::daemon

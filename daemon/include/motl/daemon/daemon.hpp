@@ -6,6 +6,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "motl/daemon/config.hpp"
 
@@ -17,9 +18,20 @@ struct RunOptions {
   // vlp16_position_port) once motld is ready, and removed at stop. For tests and scripts that
   // ask for port 0.
   std::optional<std::string> ready_file;
+  // Where the configuration came from, read again on SIGHUP (README "Reload").
+  std::optional<std::string> config_file;
+  std::vector<std::string> overrides;
 };
 
-// Runs until SIGINT or SIGTERM. Returns the process exit code: 0 after a clean stop, 1 when a
+// What a SIGHUP does with a new configuration: the keys applied while running (log.level,
+// status.log_interval_s) and those that need a restart (kept at their running values).
+struct ReloadPlan {
+  std::vector<std::string> applied;
+  std::vector<std::string> need_restart;
+};
+ReloadPlan plan_reload(const DaemonConfig& running, const DaemonConfig& loaded);
+
+// Runs until SIGINT or SIGTERM; SIGHUP reloads the configuration (plan_reload). Returns the process exit code: 0 after a clean stop, 1 when a
 // module cannot start (the reason is logged). Call from the main thread before any other thread
 // exists (it blocks the stop signals for the threads it creates).
 int run_daemon(const DaemonConfig& config, const RunOptions& options);
