@@ -620,25 +620,6 @@ class Emitter {
   YAML::Emitter& out_;
 };
 
-class KeyLister {
- public:
-  template <typename Body>
-  void section(const char* key, Body&& body) {
-    prefix_.push_back(std::string(key) + ".");
-    body();
-    prefix_.pop_back();
-  }
-  template <typename T>
-  void field(const char* key, T&, Check<T> = nullptr) {
-    std::string path;
-    for (const std::string& p : prefix_) path += p;
-    keys.push_back(path + key);
-  }
-  std::vector<std::string> keys;
-
- private:
-  std::vector<std::string> prefix_;
-};
 
 // Every key with its value, "a.b.c=value", as to_yaml prints the value.
 class ValueLister {
@@ -807,9 +788,11 @@ std::string to_yaml(const DaemonConfig& config) {
 
 std::vector<std::string> config_keys() {
   DaemonConfig config;
-  KeyLister lister;
+  ValueLister lister;
   visit_config(lister, config);
-  return lister.keys;
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : lister.values) keys.push_back(key);
+  return keys;
 }
 
 std::vector<std::string> changed_keys(const DaemonConfig& before, const DaemonConfig& after) {
