@@ -230,6 +230,10 @@ void check_sample_count_or_zero(const std::uint32_t& v) { check_count_in(v, 0, 1
 void check_non_empty(const std::string& s) {
   if (s.empty()) throw std::invalid_argument("expected a non-empty path");
 }
+void check_topic(const std::string& s) {
+  if (s.empty() || s.front() != '/' || s.find_first_of(" \t\n") != std::string::npos)
+    throw std::invalid_argument("expected a ROS topic name such as /velodyne_packets");
+}
 
 // The schema. Visitors provide section(key, body) and field(key, value, check).
 template <typename V>
@@ -435,6 +439,16 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("address", c.output.address, &check_optional_ipv4_output);
     v.field("port", c.output.port);
     v.field("detections", c.output.detections);
+  });
+  v.section("bag", [&] {
+    v.field("vlp16_topic", c.bag.vlp16_topic, &check_topic);
+    v.field("points_topic", c.bag.points_topic, &check_topic);
+    v.field("odometry_topic", c.bag.odometry_topic, &check_topic);
+    v.field("scan_topic", c.bag.scan_topic, &check_topic);
+    v.field("depth_topic", c.bag.depth_topic, &check_topic);
+    v.field("camera_info_topic", c.bag.camera_info_topic, &check_topic);
+    v.field("tf_topic", c.bag.tf_topic, &check_topic);
+    v.field("tf_static_topic", c.bag.tf_static_topic, &check_topic);
   });
   v.field("state_dir", c.state_dir, &check_non_empty);
 }

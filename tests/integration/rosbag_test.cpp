@@ -663,6 +663,52 @@ TEST_F(RosbagTest, OdometryComesFromTfWhenTheBagHasNoOdometryTopic) {
   }
 }
 
+// Topic names from the configuration (bag.*_topic, --config or --set), the command line winning.
+TEST_F(RosbagTest, TopicsComeFromTheConfiguration) {
+  const fs::path bag = dir_ / "base-scan.bag";
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "bag", "export", (dir_ / "rec").string(), "--out", bag.string(), "--scan-topic",
+                 "/base_scan", "--quiet"},
+                "export-base-scan"),
+            0)
+      << read_text(dir_ / "export-base-scan.err");
+  // The default /scan is not in this bag: no laser scans, no error.
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "bag", "import", bag.string(), "--out", (dir_ / "default-topics").string(), "--quiet"},
+                "import-default"),
+            0);
+  EXPECT_FALSE(fs::exists(dir_ / "default-topics" / "laser_scans.bin"));
+  // Configured: imported.
+  const fs::path config = dir_ / "topics.yaml";
+  std::ofstream(config) << "bag:\n  scan_topic: /base_scan\n";
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "bag", "import", bag.string(), "--config", config.string(), "--out",
+                 (dir_ / "configured").string(), "--quiet"},
+                "import-configured"),
+            0)
+      << read_text(dir_ / "import-configured.err");
+  EXPECT_NE(read_text(dir_ / "import-configured.out").find("laser scans from /base_scan"), std::string::npos)
+      << read_text(dir_ / "import-configured.out");
+  EXPECT_GT(read_laser_scans(dir_ / "configured" / "laser_scans.bin").size(), 700u);
+  // Configured but absent: an error, as when named on the command line.
+  EXPECT_EQ(run({MOTL_TOOL_PATH, "bag", "import", bag.string(), "--set", "bag.depth_topic=/camera/depth/image",
+                 "--out", (dir_ / "configured-absent").string()},
+                "import-absent"),
+            1);
+  EXPECT_NE(read_text(dir_ / "import-absent.err").find("no topic /camera/depth/image"), std::string::npos)
+      << read_text(dir_ / "import-absent.err");
+  // The command line wins over the configuration.
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "bag", "import", bag.string(), "--config", config.string(), "--scan-topic", "/base_scan",
+                 "--set", "bag.scan_topic=/nowhere", "--out", (dir_ / "cli-wins").string(), "--quiet"},
+                "import-cli"),
+            0)
+      << read_text(dir_ / "import-cli.err");
+  // A topic that is not one: refused as a configuration error.
+  EXPECT_EQ(run({MOTL_TOOL_PATH, "bag", "import", bag.string(), "--set", "bag.scan_topic=scan", "--out",
+                 (dir_ / "bad-topic").string()},
+                "import-bad-topic"),
+            2);
+  EXPECT_NE(read_text(dir_ / "import-bad-topic.err").find("bag.scan_topic"), std::string::npos)
+      << read_text(dir_ / "import-bad-topic.err");
+}
+
 // `motl replay --bag`: the bag's packets as live UDP, its odometry as MOTL's odometry datagrams.
 TEST_F(RosbagTest, ABagIsReplayedAsLiveUdp) {
   const fs::path bag = dir_ / "replay.bag";

@@ -243,31 +243,57 @@ BagImport import_bag(const std::string& bag, const std::string& dir, const BagTo
 }
 
 void BagTopicOptions::add(CLI::App& app, CLI::Option* bag_option) {
-  const auto option = [&](const char* name, std::string& value, const char* what) {
-    CLI::Option* o = app.add_option(name, value, what)->capture_default_str();
+  const auto option = [&](const char* name, std::string& value, const std::string& what) {
+    CLI::Option* o = app.add_option(name, value, what);
     if (bag_option != nullptr) o->needs(bag_option);
     return o;
   };
-  vlp16_ = option("--vlp16-topic", topics_.vlp16, "the bag's VLP-16 packets (velodyne_msgs/VelodyneScan)");
-  points_ = option("--points-topic", topics_.points, "the bag's VLP-16 points (sensor_msgs/PointCloud2: fields x, y, z; "
-                                                     "intensity, ring, time when present), used when the bag has no "
-                                                     "packets or when named");
-  odometry_ = option("--odom-topic", topics_.odometry, "the bag's odometry (nav_msgs/Odometry; default: used when the "
-                                                       "bag has it)");
-  laser_scan_ = option("--scan-topic", topics_.laser_scan, "the bag's 2D LiDAR (sensor_msgs/LaserScan, for --mode "
-                                                           "3d+2d and all; default: used when the bag has it)");
-  depth_ = option("--depth-topic", topics_.depth, "the bag's depth images (sensor_msgs/Image 16UC1 or 32FC1, for "
-                                                  "--mode 3d+rgbd and all; default: used when the bag has it)");
-  option("--camera-info-topic", topics_.camera_info, "the depth images' sensor_msgs/CameraInfo");
+  const auto fallback = [](const char* key, const char* builtin) {
+    return std::string("; default: the configuration's ") + key + ", " + builtin;
+  };
+  vlp16_ = option("--vlp16-topic", topics_.vlp16,
+                  "the bag's VLP-16 packets (velodyne_msgs/VelodyneScan" +
+                      fallback("bag.vlp16_topic", rosbag_io::kDefaultVlp16Topic) + ")");
+  points_ = option("--points-topic", topics_.points,
+                   "the bag's VLP-16 points (sensor_msgs/PointCloud2: fields x, y, z; intensity, ring, time when "
+                   "present), used when the bag has no packets or when named" +
+                       fallback("bag.points_topic", rosbag_io::kDefaultPointsTopic));
+  odometry_ = option("--odom-topic", topics_.odometry,
+                     "the bag's odometry (nav_msgs/Odometry, used when the bag has it" +
+                         fallback("bag.odometry_topic", rosbag_io::kDefaultOdometryTopic) + ")");
+  laser_scan_ = option("--scan-topic", topics_.laser_scan,
+                       "the bag's 2D LiDAR (sensor_msgs/LaserScan, for --mode 3d+2d and all, used when the bag has it" +
+                           fallback("bag.scan_topic", rosbag_io::kDefaultLaserScanTopic) + ")");
+  depth_ = option("--depth-topic", topics_.depth,
+                  "the bag's depth images (sensor_msgs/Image 16UC1 or 32FC1, for --mode 3d+rgbd and all, used when "
+                  "the bag has them" +
+                      fallback("bag.depth_topic", rosbag_io::kDefaultDepthTopic) + ")");
+  camera_info_ = option("--camera-info-topic", topics_.camera_info,
+                        "the depth images' sensor_msgs/CameraInfo" +
+                            fallback("bag.camera_info_topic", rosbag_io::kDefaultCameraInfoTopic));
 }
 
-BagTopics BagTopicOptions::topics() const {
-  BagTopics t = topics_;
-  t.vlp16_required = vlp16_ != nullptr && vlp16_->count() > 0;
-  t.points_required = points_ != nullptr && points_->count() > 0;
-  t.odometry_required = odometry_ != nullptr && odometry_->count() > 0;
-  t.laser_scan_required = laser_scan_ != nullptr && laser_scan_->count() > 0;
-  t.depth_required = depth_ != nullptr && depth_->count() > 0;
+BagTopics BagTopicOptions::topics(const daemon::BagConfig& config) const {
+  // The command line's, else the configuration's; named in either (not the built-in default):
+  // required.
+  const auto pick = [](const CLI::Option* o, const std::string& cli, const std::string& configured,
+                       const char* builtin, bool* required) {
+    const bool named = o != nullptr && o->count() > 0;
+    if (required != nullptr) *required = named || configured != builtin;
+    return named ? cli : configured;
+  };
+  BagTopics t;
+  t.vlp16 = pick(vlp16_, topics_.vlp16, config.vlp16_topic, rosbag_io::kDefaultVlp16Topic, &t.vlp16_required);
+  t.points = pick(points_, topics_.points, config.points_topic, rosbag_io::kDefaultPointsTopic, &t.points_required);
+  t.odometry = pick(odometry_, topics_.odometry, config.odometry_topic, rosbag_io::kDefaultOdometryTopic,
+                    &t.odometry_required);
+  t.laser_scan = pick(laser_scan_, topics_.laser_scan, config.scan_topic, rosbag_io::kDefaultLaserScanTopic,
+                      &t.laser_scan_required);
+  t.depth = pick(depth_, topics_.depth, config.depth_topic, rosbag_io::kDefaultDepthTopic, &t.depth_required);
+  t.camera_info = pick(camera_info_, topics_.camera_info, config.camera_info_topic, rosbag_io::kDefaultCameraInfoTopic,
+                       nullptr);
+  t.tf = config.tf_topic;
+  t.tf_static = config.tf_static_topic;
   return t;
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "motl/daemon/config.hpp"
 #include "motl/drivers/ros_bag.hpp"
 
 namespace CLI {
@@ -33,15 +34,17 @@ struct BagTopics {
 };
 
 // The --*-topic options of a command that reads bags (motl run, eval, replay, bag import), each
-// needing `bag_option` when given; topics() after parsing: a topic named on the command line must
-// be in the bag.
+// needing `bag_option` when given; topics() after parsing: the topic named on the command line,
+// else the configuration's (bag.*_topic), else the paper's; a topic named on the command line or
+// in the configuration must be in the bag.
 class BagTopicOptions {
  public:
   void add(CLI::App& app, CLI::Option* bag_option);
-  BagTopics topics() const;
+  BagTopics topics(const daemon::BagConfig& config = {}) const;
 
  private:
   BagTopics topics_;
+  CLI::Option* camera_info_ = nullptr;
   CLI::Option* vlp16_ = nullptr;
   CLI::Option* points_ = nullptr;
   CLI::Option* odometry_ = nullptr;

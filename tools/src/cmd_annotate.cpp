@@ -115,7 +115,7 @@ int cmd_annotate(int argc, char** argv) {
   }
   fs::create_directories(fs::path(out) / "frames");
   if (!bag.empty()) {
-    const BagTopics topics = topic_options.topics();
+    const BagTopics topics = topic_options.topics(config.bag);
     recording = (fs::path(out) / "recording").string();
     const BagImport imported = import_bag(bag, recording, topics, quiet);
     if (!quiet) std::fprintf(stderr, "motl annotate: %s\n", describe(imported, bag, topics, recording).c_str());

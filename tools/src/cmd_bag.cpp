@@ -7,11 +7,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "bag_recording.hpp"
 #include "commands.hpp"
+#include "motl/daemon/config.hpp"
 #include "offline_run.hpp"
 #include "recorded_scans.hpp"
 #include "motl/drivers/pcap_source.hpp"
@@ -61,6 +63,10 @@ int cmd_bag(int argc, char** argv) {
       ->required();
   BagTopicOptions import_topics;
   import_topics.add(*import_cmd, nullptr);
+  std::optional<std::string> config_file;
+  std::vector<std::string> overrides;
+  import_cmd->add_option("--config", config_file, "motld configuration, for its bag.*_topic keys")->check(CLI::ExistingFile);
+  import_cmd->add_option("--set", overrides, "override one key, e.g. --set bag.scan_topic=/base_scan (repeatable)");
   import_cmd->add_flag("--quiet", quiet, "no progress on stderr");
 
   CLI::App* export_cmd = app.add_subcommand(
@@ -92,7 +98,14 @@ int cmd_bag(int argc, char** argv) {
   }
   if (info_cmd->parsed()) return info(bag);
   if (import_cmd->parsed()) {
-    const BagTopics topics = import_topics.topics();
+    daemon::DaemonConfig config;
+    try {
+      config = daemon::load_config(config_file, overrides);
+    } catch (const daemon::ConfigError& e) {
+      std::fprintf(stderr, "motl bag: configuration error: %s\n", e.what());
+      return 2;
+    }
+    const BagTopics topics = import_topics.topics(config.bag);
     std::printf("%s\n", describe(import_bag(bag, out, topics, quiet), bag, topics, out).c_str());
     return 0;
   }

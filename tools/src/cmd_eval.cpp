@@ -230,7 +230,7 @@ int cmd_eval(int argc, char** argv) {
     return 2;
   }
   std::filesystem::create_directories(out);
-  const BagTopics topics = topic_options.topics();
+  const BagTopics topics = topic_options.topics(config.bag);
   for (auto [bag, dir, name] : {std::tuple<const std::string&, std::string&, const char*>{train_bag, train, "train"},
                                 std::tuple<const std::string&, std::string&, const char*>{test_bag, test_dir, "test"}}) {
     if (bag.empty()) continue;

@@ -126,7 +126,7 @@ int cmd_run(int argc, char** argv) {
     return 2;
   }
   if (!bag.empty()) {
-    const BagTopics topics = topic_options.topics();
+    const BagTopics topics = topic_options.topics(config.bag);
     recording = (std::filesystem::path(out) / "bag-recording").string();
     const BagImport imported = import_bag(bag, recording, topics, quiet);
     if (!quiet) std::fprintf(stderr, "motl run: %s\n", describe(imported, bag, topics, recording).c_str());

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "motl/drivers/ros_bag.hpp"
+
 namespace motl::daemon {
 
 struct Vlp16Config {
@@ -206,6 +208,19 @@ struct OutputConfig {
   bool detections = true;                      // also send each revolution's detections
 };
 
+// The topics `motl run|eval|replay --bag`, `motl bag import` and `motl annotate --bag` read (README
+// "ROS1 bags"); motld itself reads no bags. Defaults: the paper's launch files' topics.
+struct BagConfig {
+  std::string vlp16_topic = rosbag_io::kDefaultVlp16Topic;
+  std::string points_topic = rosbag_io::kDefaultPointsTopic;
+  std::string odometry_topic = rosbag_io::kDefaultOdometryTopic;
+  std::string scan_topic = rosbag_io::kDefaultLaserScanTopic;
+  std::string depth_topic = rosbag_io::kDefaultDepthTopic;
+  std::string camera_info_topic = rosbag_io::kDefaultCameraInfoTopic;
+  std::string tf_topic = rosbag_io::kDefaultTfTopic;
+  std::string tf_static_topic = rosbag_io::kDefaultTfStaticTopic;
+};
+
 struct DaemonConfig {
   Vlp16Config vlp16;
   StatusConfig status;
@@ -220,6 +235,7 @@ struct DaemonConfig {
   XtionConfig xtion;
   UpperBodyConfig upper_body;
   OutputConfig output;
+  BagConfig bag;
   std::string state_dir = "/var/lib/motl";  // learned models and samples (next issues)
 };
 
