@@ -137,6 +137,65 @@ TEST_F(AnnotationsTest, AnExportedDraftIsReviewedThenScored) {
   EXPECT_GT(ap.back(), 0.9);
 }
 
+// The paper's own annotation tool (L-CAS cloud_annotation_tool) writes one STAMP.txt beside each
+// STAMP.pcd: those labels become annotations.jsonl and score as the same boxes written directly.
+TEST_F(AnnotationsTest, LabelsOfTheLcasAnnotationToolAreImported) {
+  const fs::path out = dir_ / "lcas";
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "annotate", "export", "--recording", (dir_ / "test").string(), "--frames", "4",
+                 "--out", out.string(), "--quiet"},
+                "lcas-export"),
+            0);
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "annotate", "truth", "--recording", (dir_ / "test").string(), "--frames", "4", "--out",
+                 (dir_ / "lcas-truth.jsonl").string()},
+                "lcas-truth"),
+            0);
+  // The truth's boxes written as the tool writes them, for three of the four frames.
+  const std::vector<std::string> truth = lines(dir_ / "lcas-truth.jsonl");
+  ASSERT_EQ(truth.size(), 4u);
+  std::vector<std::string> expected;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const json j = json::parse(truth[i]);
+    const std::string stamp = std::to_string(j["stamp_ns"].get<std::int64_t>());
+    ASSERT_TRUE(fs::exists(out / "frames" / (stamp + ".pcd"))) << stamp;
+    std::ofstream txt(out / "frames" / (stamp + ".txt"));
+    txt.precision(9);
+    for (const json& b : j["boxes"]) {
+      const json &lo = b["min"], &hi = b["max"];
+      txt << (b["category"] == "pedestrian" ? "pedestrian" : "DontCare");
+      for (int k = 0; k < 3; ++k) txt << " " << (lo[k].get<double>() + hi[k].get<double>()) / 2;
+      for (int k = 0; k < 3; ++k) txt << " " << lo[k].get<double>();
+      for (int k = 0; k < 3; ++k) txt << " " << hi[k].get<double>();
+      txt << " 0\n";
+    }
+    expected.push_back(truth[i]);
+  }
+  const fs::path imported = dir_ / "lcas.jsonl";
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "annotate", "import-lcas", (out / "frames").string(), "--out", imported.string()},
+                "lcas-import"),
+            0)
+      << read_text(dir_ / "lcas-import.err");
+  EXPECT_NE(read_text(dir_ / "lcas-import.out").find("3 frames"), std::string::npos) << read_text(dir_ / "lcas-import.out");
+  EXPECT_NE(read_text(dir_ / "lcas-import.out").find("1 frames without labels left out"), std::string::npos);
+  // Box for box the truth's (the tool's DontCare is dont_care).
+  EXPECT_EQ(lines(imported), expected);
+  write_lines(dir_ / "lcas-expected.jsonl", expected);
+  ASSERT_EQ(eval(imported, "eval-lcas"), 0) << read_text(dir_ / "eval-lcas.err");
+  ASSERT_EQ(eval(dir_ / "lcas-expected.jsonl", "eval-lcas-expected"), 0);
+  EXPECT_EQ(aps("eval-lcas"), aps("eval-lcas-expected"));
+
+  // A malformed label file: its file and line.
+  const json first = json::parse(truth[0]);
+  std::ofstream(out / "frames" / (std::to_string(first["stamp_ns"].get<std::int64_t>()) + ".txt"), std::ios::app)
+      << "pedestrian 1 2 3\n";
+  EXPECT_EQ(run({MOTL_TOOL_PATH, "annotate", "import-lcas", (out / "frames").string(), "--out", imported.string()},
+                "lcas-bad"),
+            1);
+  EXPECT_NE(read_text(dir_ / "lcas-bad.err").find(".txt:" + std::to_string(first["boxes"].size() + 1) +
+                                                  ": expected 11 fields"),
+            std::string::npos)
+      << read_text(dir_ / "lcas-bad.err");
+}
+
 TEST_F(AnnotationsTest, BoxesInBaseLinkScoreAsTheSameBoxesInTheSensorFrame) {
   ASSERT_EQ(run({MOTL_TOOL_PATH, "annotate", "truth", "--recording", (dir_ / "test").string(), "--frames", "20",
                  "--out", (dir_ / "truth.jsonl").string()},

@@ -5,8 +5,10 @@
 #include <cstdlib>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -96,6 +98,63 @@ Annotations read_annotations(const std::string& path) {
     }
   }
   if (a.frames.empty()) throw std::runtime_error(path + ": no annotated frames");
+  return a;
+}
+
+Annotations read_lcas_labels(const std::string& dir, std::size_t* frames_without_labels) {
+  namespace fs = std::filesystem;
+  Annotations a;
+  a.path = dir;
+  std::size_t unlabelled = 0;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw std::runtime_error(dir + ": not a directory");
+  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+    const fs::path& p = e.path();
+    const std::string stem = p.stem().string();
+    if (stem.empty() || stem.find_first_not_of("0123456789") != std::string::npos) continue;  // not STAMP.*
+    if (p.extension() == ".pcd") {
+      unlabelled += !fs::exists(fs::path(p).replace_extension(".txt"));
+      continue;
+    }
+    if (p.extension() != ".txt") continue;
+    AnnotatedFrame f;
+    f.stamp_ns = static_cast<TimeNs>(std::stoll(stem));
+    f.line = 0;
+    std::ifstream in(p);
+    if (!in) throw std::runtime_error(p.string() + ": cannot open");
+    std::string text;
+    for (std::uint64_t line = 1; std::getline(in, text); ++line) {
+      if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+      std::istringstream fields(text);
+      std::string category;
+      double v[10];
+      fields >> category;
+      for (double& x : v) fields >> x;
+      std::string extra;
+      if (!fields || (fields >> extra))
+        throw std::runtime_error(p.string() + ":" + std::to_string(line) +
+                                 ": expected 11 fields: category cx cy cz minx miny minz maxx maxy maxz visibility");
+      AnnotatedBox box;
+      box.category = category == "pedestrian" ? AnnotationCategory::kPedestrian
+                     : category == "group"    ? AnnotationCategory::kGroup
+                                              : AnnotationCategory::kDontCare;
+      box.box.min_m = Eigen::Vector3f(static_cast<float>(v[3]), static_cast<float>(v[4]), static_cast<float>(v[5]));
+      box.box.max_m = Eigen::Vector3f(static_cast<float>(v[6]), static_cast<float>(v[7]), static_cast<float>(v[8]));
+      if (!box.box.min_m.allFinite() || !box.box.max_m.allFinite() || !(box.box.min_m.array() < box.box.max_m.array()).all())
+        throw std::runtime_error(p.string() + ":" + std::to_string(line) + ": min is not below max on every axis");
+      if (v[9] != 0.0 && v[9] != 1.0)
+        throw std::runtime_error(p.string() + ":" + std::to_string(line) + ": visibility " + std::to_string(v[9]) +
+                                 " (0 visible, 1 partially)");
+      box.partial = v[9] == 1.0;
+      f.boxes.push_back(box);
+    }
+    a.frames.push_back(std::move(f));
+  }
+  std::sort(a.frames.begin(), a.frames.end(),
+            [](const AnnotatedFrame& x, const AnnotatedFrame& y) { return x.stamp_ns < y.stamp_ns; });
+  for (std::size_t i = 0; i < a.frames.size(); ++i) a.frames[i].line = i + 1;
+  if (frames_without_labels != nullptr) *frames_without_labels = unlabelled;
+  if (a.frames.empty()) throw std::runtime_error(dir + ": no STAMP.txt label files");
   return a;
 }
 

@@ -44,6 +44,13 @@ Annotations read_annotations(const std::string& path);
 // One frame as its JSON line (with a trailing newline).
 std::string annotation_line(const AnnotatedFrame& frame);
 
+// Labels as the L-CAS annotation tool (cloud_annotation_tool) writes them beside the PCD frames of
+// `motl annotate export`: DIR/STAMP.txt, one line a box, "category cx cy cz minx miny minz maxx
+// maxy maxz visibility" (sensor frame; category pedestrian or group, anything else a dont_care;
+// visibility 0 visible, 1 partially). An empty file is a frame without people; a PCD frame
+// without its .txt is not annotated. Throws std::runtime_error naming the file and line.
+Annotations read_lcas_labels(const std::string& dir, std::size_t* frames_without_labels = nullptr);
+
 // A box of `frame` in the sensor frame: base_link boxes through the mount's inverse (the axis-
 // aligned box of the turned corners).
 Box3 sensor_box(const AnnotatedFrame& frame, const AnnotatedBox& box, const Eigen::Isometry3f& sensor_to_robot);

@@ -31,6 +31,8 @@ constexpr const char* kDescription =
     "          pipeline's human-sized clusters as \"candidate\" boxes. Review every box: set its category to\n"
     "          pedestrian, group or dont_care, correct min/max, delete what is not a person, add the people\n"
     "          the pipeline missed. Evaluation refuses a file that still holds a candidate.\n"
+    "  import-lcas: the labels the L-CAS annotation tool writes beside the exported frames (STAMP.txt) as\n"
+    "          annotations.jsonl.\n"
     "  truth:  the same frames of a simulated recording annotated from its ground truth.";
 
 void write_pcd(const fs::path& path, const Revolution& r) {
@@ -86,11 +88,34 @@ int cmd_annotate(int argc, char** argv) {
   truth_cmd->add_option("--min-person-points", min_points, "people with fewer returns are dont_care")
       ->capture_default_str();
 
+  CLI::App* lcas_cmd = app.add_subcommand(
+      "import-lcas", "annotations.jsonl from the L-CAS annotation tool's labels (one STAMP.txt beside each exported "
+                     "STAMP.pcd: category cx cy cz minx miny minz maxx maxy maxz visibility, sensor frame)");
+  std::string lcas_dir, lcas_out;
+  lcas_cmd->add_option("dir", lcas_dir, "the export's frames/ directory, with the label files")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  lcas_cmd->add_option("--out", lcas_out, "annotations.jsonl to write")->required();
+
   try {
     app.parse(argc, argv);
     if (export_cmd->parsed() && recording.empty() && bag.empty()) throw CLI::RequiredError("--recording or --bag");
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  }
+  if (lcas_cmd->parsed()) {
+    std::size_t unlabelled = 0;
+    const Annotations a = read_lcas_labels(lcas_dir, &unlabelled);
+    std::string text;
+    std::size_t boxes = 0;
+    for (const AnnotatedFrame& f : a.frames) {
+      text += annotation_line(f);
+      boxes += f.boxes.size();
+    }
+    write_file_atomically(lcas_out, std::vector<std::uint8_t>(text.begin(), text.end()));
+    std::printf("%s: %zu frames, %zu boxes from %s (%zu frames without labels left out)\n", lcas_out.c_str(),
+                a.frames.size(), boxes, lcas_dir.c_str(), unlabelled);
+    return 0;
   }
   if (truth_cmd->parsed()) {
     const Annotations a = truth_annotations(truth_recording, frames, min_points);
