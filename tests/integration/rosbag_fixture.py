@@ -16,6 +16,9 @@ reference implementation): MOTL's C++ never touches this.
                                         ROS writes them
   rosbag_fixture.py write-tf-odometry BAG  the VLP-16 scans and laser scans of write, the base's
                                         pose as 5 odom -> base_link transforms on /tf, no /odom
+  rosbag_fixture.py write-shuffled BAG  write's scans and laser scans, header stamps going back:
+                                        the last VelodyneScan's 4 packets stamped before the
+                                        first's, the second LaserScan before the first
   rosbag_fixture.py write-points BAG     the VLP-16 as sensor_msgs/PointCloud2 only: a cloud with
                                         x y z intensity (FLOAT32) ring (UINT16) time (FLOAT32)
                                         and a NaN and an origin point, and a big-endian FLOAT64
@@ -153,7 +156,7 @@ def describe(path):
     print(json.dumps(out))
 
 
-def write(path, compression="none", depth=True, odometry="odom"):
+def write(path, compression="none", depth=True, odometry="odom", shuffled=False):
     Scan = velodyne_scan_class()
     Packet = genpy.dynamic.generate_dynamic("velodyne_msgs/VelodyneScan", VELODYNE_SCAN)["velodyne_msgs/VelodynePacket"]
     t0 = 1_700_000_000_000_000_000
@@ -165,11 +168,13 @@ def write(path, compression="none", depth=True, odometry="odom"):
             for i in range(4):
                 p = Packet()
                 n = s * 4 + i
-                p.stamp = genpy.Time(nsecs=t0 + n * 1_327_000)
+                # shuffled: the last scan's packets stamped before the first scan's
+                p.stamp = genpy.Time(nsecs=t0 + (n if not (shuffled and s == 2) else i - 10) * 1_327_000)
                 p.data = bytes((n * 7 + k) % 256 for k in range(1206))
                 scan.packets.append(p)
             scan.header.stamp = scan.packets[-1].stamp
-            bag.write("/velodyne_packets", scan, scan.header.stamp)
+            # Recorded in order (the bag's time): shuffled stamps are the sender's.
+            bag.write("/velodyne_packets", scan, genpy.Time(nsecs=t0 + (s * 4 + 3) * 1_327_000))
         Tf = genpy.dynamic.generate_dynamic("tf2_msgs/TFMessage", TF_MESSAGE)
         for k in range(5 if odometry == "tf" else 0):
             # The base's pose as tf: odom -> base_link, 2 ms apart.
@@ -199,7 +204,7 @@ def write(path, compression="none", depth=True, odometry="odom"):
         for k in range(2):
             scan = LaserScan()
             scan.header.seq = k
-            scan.header.stamp = genpy.Time(nsecs=t0 + k * 5_000_000)
+            scan.header.stamp = genpy.Time(nsecs=t0 + (1 - k if shuffled else k) * 5_000_000)
             scan.header.frame_id = "laser"
             scan.angle_min = -0.5
             scan.angle_increment = 0.25
@@ -210,7 +215,7 @@ def write(path, compression="none", depth=True, odometry="odom"):
             scan.range_max = 30.0
             scan.ranges = [1.0 + k, float("nan"), 0.05, 31.0, float("inf")]  # one valid, four not
             scan.intensities = [100.0, 0.0, 0.0, 0.0, 0.0]
-            bag.write("/scan", scan, scan.header.stamp)
+            bag.write("/scan", scan, genpy.Time(nsecs=t0 + k * 5_000_000))
         if depth:
             write_depth(bag)
             write_tf_static(bag, t0)
@@ -258,6 +263,10 @@ def write_depth(bag):
     for k, (encoding, big_endian, pad) in enumerate([("16UC1", False, 2), ("16UC1", True, 0), ("32FC1", False, 0)]):
         stamp = T0 + 10_000_000 + 40_000_000 * k
         bag.write("/camera/depth/image_raw", depth_image(stamp, k, encoding, big_endian, pad), genpy.Time(nsecs=stamp))
+
+
+def write_shuffled(path):
+    write(path, "none", depth=False, shuffled=True)
 
 
 def write_tf_odometry(path):
@@ -333,5 +342,5 @@ def write_wrong_type(path):
 if __name__ == "__main__":
     {"describe": describe, "write": write, "write-wrong-type": write_wrong_type, "write-points": write_points,
      "tracks": tracks,
-     "write-tf-odometry": write_tf_odometry,
+     "write-tf-odometry": write_tf_odometry, "write-shuffled": write_shuffled,
      "write-bad-depth": write_bad_depth}[sys.argv[1]](*sys.argv[2:])

@@ -663,6 +663,36 @@ TEST_F(RosbagTest, OdometryComesFromTfWhenTheBagHasNoOdometryTopic) {
   }
 }
 
+// Messages whose header stamps go back are kept in bag order and counted, the import says so, and
+// the learning loop takes them without failing.
+TEST_F(RosbagTest, MessagesStampedOutOfOrderAreCountedAndTaken) {
+  const fs::path bag = dir_ / "shuffled.bag";
+  ASSERT_EQ(run({kPython, fixture(), "write-shuffled", bag.string()}, "write-shuffled"), 0)
+      << read_text(dir_ / "write-shuffled.err");
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "bag", "import", bag.string(), "--out", (dir_ / "shuffled").string(), "--quiet"},
+                "import-shuffled"),
+            0)
+      << read_text(dir_ / "import-shuffled.err");
+  EXPECT_NE(read_text(dir_ / "import-shuffled.out")
+                .find("stamped earlier than the message before them: 4 VLP-16 packets, 1 laser scans"),
+            std::string::npos)
+      << read_text(dir_ / "import-shuffled.out");
+  EXPECT_EQ(data_packets(dir_ / "shuffled" / "vlp16.pcap").size(), 12u);  // all kept
+  EXPECT_EQ(read_laser_scans(dir_ / "shuffled" / "laser_scans.bin").size(), 2u);
+  EXPECT_EQ(run({MOTL_TOOL_PATH, "run", "--bag", bag.string(), "--mode", "3d+2d", "--deterministic", "--quiet", "--out",
+                 (dir_ / "run-shuffled").string()},
+                "run-shuffled"),
+            0)
+      << read_text(dir_ / "run-shuffled.err");
+  // In order: nothing said.
+  ASSERT_EQ(run({kPython, fixture(), "write", (dir_ / "ordered.bag").string()}, "write-ordered"), 0);
+  ASSERT_EQ(run({MOTL_TOOL_PATH, "bag", "import", (dir_ / "ordered.bag").string(), "--out", (dir_ / "ordered").string(),
+                 "--quiet"},
+                "import-ordered"),
+            0);
+  EXPECT_EQ(read_text(dir_ / "import-ordered.out").find("stamped earlier"), std::string::npos);
+}
+
 // Topic names from the configuration (bag.*_topic, --config or --set), the command line winning.
 TEST_F(RosbagTest, TopicsComeFromTheConfiguration) {
   const fs::path bag = dir_ / "base-scan.bag";

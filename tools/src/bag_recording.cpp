@@ -101,7 +101,10 @@ BagImport import_files(const std::string& bag, const std::string& dir, const Bag
   const fs::path pcap_path = fs::path(dir) / "vlp16.pcap";
   if (!r.from_points) {
     PcapWriter pcap(pcap_path.string());
+    TimeNs last_ns = 0;
     r.scans = reader.read_vlp16(topics.vlp16, [&](const rosbag_io::Vlp16Packet& p) {
+      r.out_of_order_packets += p.stamp_ns < last_ns;
+      last_ns = std::max(last_ns, p.stamp_ns);
       pcap.write(p.stamp_ns, sim::kSensorIp, vlp16::kDefaultDataPort, sim::kHostIp, vlp16::kDefaultDataPort,
                  p.bytes.data(), p.bytes.size());
       if (++r.packets % 20000 == 0 && !quiet)
@@ -153,8 +156,14 @@ BagImport import_files(const std::string& bag, const std::string& dir, const Bag
     std::ofstream csv(csv_path, std::ios::binary | std::ios::trunc);
     if (!csv) throw std::runtime_error(csv_path.string() + ": cannot create");
     csv << sim::kOdometryCsvHeader;
-    if (r.with_odometry)
-      r.odometry = reader.read_odometry(topics.odometry, [&](const Odometry& o) { csv << sim::odometry_csv_line(o); });
+    if (r.with_odometry) {
+      TimeNs last_ns = 0;
+      r.odometry = reader.read_odometry(topics.odometry, [&](const Odometry& o) {
+        r.out_of_order_odometry += o.stamp_ns < last_ns;
+        last_ns = std::max(last_ns, o.stamp_ns);
+        csv << sim::odometry_csv_line(o);
+      });
+    }
     for (const Odometry& o : from_tf) csv << sim::odometry_csv_line(o);
     if (r.odometry_from_tf) r.odometry = from_tf.size();
     csv.close();
@@ -166,7 +175,10 @@ BagImport import_files(const std::string& bag, const std::string& dir, const Bag
   r.laser_scans = write_records(fs::path(dir) / "laser_scans.bin", r.with_laser_scans, encode_laser_scan_file_header(),
                                 [&](const std::function<void(std::vector<std::uint8_t>&)>& emit) {
                                   std::vector<std::uint8_t> bytes;
+                                  TimeNs last_ns = 0;
                                   return reader.read_laser_scans(topics.laser_scan, [&](const LaserScan& scan) {
+                                    r.out_of_order_scans += scan.first_step_ns < last_ns;
+                                    last_ns = std::max(last_ns, scan.first_step_ns);
                                     bytes.clear();
                                     append_laser_scan_record(scan, bytes);
                                     emit(bytes);
@@ -175,8 +187,11 @@ BagImport import_files(const std::string& bag, const std::string& dir, const Bag
   r.depth_frames = write_records(fs::path(dir) / "depth_frames.bin", r.with_depth, encode_depth_frame_file_header(),
                                  [&](const std::function<void(std::vector<std::uint8_t>&)>& emit) {
                                    std::vector<std::uint8_t> bytes;
+                                   TimeNs last_ns = 0;
                                    return reader.read_depth_images(topics.depth, topics.camera_info,
                                                                    [&](const DepthImage& frame) {
+                                                                     r.out_of_order_depth += frame.stamp_ns < last_ns;
+                                                                     last_ns = std::max(last_ns, frame.stamp_ns);
                                                                      bytes.clear();
                                                                      append_depth_frame_record(frame, bytes);
                                                                      emit(bytes);
@@ -319,7 +334,19 @@ std::string describe(const BagImport& r, const std::string& bag, const BagTopics
                 r.with_laser_scans ? topics.laser_scan.c_str() : "(none)",
                 static_cast<unsigned long long>(r.depth_frames), r.with_depth ? topics.depth.c_str() : "(none)",
                 mounts.empty() ? "(none)" : mounts.c_str(), dir.c_str());
-  return line;
+  std::string text = line;
+  // Header stamps that go back: kept in bag order; MOTL counts them downstream (the VLP-16 stream
+  // drops reordered packets, the tracker's merger counts late frames).
+  std::string late;
+  const auto add = [&](std::uint64_t n, const char* what) {
+    if (n > 0) late += (late.empty() ? "" : ", ") + std::to_string(n) + " " + what;
+  };
+  add(r.out_of_order_packets, "VLP-16 packets");
+  add(r.out_of_order_odometry, "odometry messages");
+  add(r.out_of_order_scans, "laser scans");
+  add(r.out_of_order_depth, "depth images");
+  if (!late.empty()) text += "; stamped earlier than the message before them: " + late;
+  return text;
 }
 
 rosbag_io::Compression compression_from_name(const std::string& name) {

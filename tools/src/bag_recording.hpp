@@ -57,6 +57,8 @@ struct BagImport {
   bool from_points = false;  // the VLP-16 from PointCloud2 (revolutions.bin; `scans` revolutions), not packets
   bool with_odometry = false, with_laser_scans = false, with_depth = false;
   bool odometry_from_tf = false;    // no Odometry topic: odom -> base_link on /tf
+  // Messages whose header stamp is earlier than one before them on their topic (kept, in bag order).
+  std::uint64_t out_of_order_packets = 0, out_of_order_odometry = 0, out_of_order_scans = 0, out_of_order_depth = 0;
   std::vector<std::string> mounts;  // the sensors whose mounts came from the bag's tf (mounts.yaml)
 };
 
