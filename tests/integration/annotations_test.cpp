@@ -39,11 +39,7 @@ class AnnotationsTest : public ::testing::Test {
   }
   void TearDown() override { failed_ = failed_ || HasFailure(); }
 
-  static int run(const std::vector<std::string>& args, const std::string& log) {
-    const pid_t pid = spawn(args, dir_ / (log + ".out"), dir_ / (log + ".err"));
-    const int status = wait_for(pid, std::chrono::seconds(300));
-    return status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
+  static int run(const std::vector<std::string>& args, const std::string& log) { return run_logged(args, dir_, log); }
   // motl eval on the test recording's annotated frames; its exit code.
   static int eval(const fs::path& annotations, const std::string& name) {
     return run({MOTL_TOOL_PATH, "eval", "--train", (dir_ / "train").string(), "--test", (dir_ / "test").string(),

@@ -232,11 +232,10 @@ TEST_F(MultisensorTest, LearnsFromAllThreeSensorsWhileTheCameraComesAndGoes) {
   // documented schema, checked by Debian's python3-jsonschema.
   {
     const fs::path log = dir_ / "all" / "output.jsonl";
-    const pid_t check = spawn({"/usr/bin/python3", std::string(MOTL_SOURCE_DIR) + "/tests/integration/validate_json_lines.py",
-                               std::string(MOTL_SOURCE_DIR) + "/config/schema/motld-output.schema.json", log.string()},
-                              dir_ / "schema.out", dir_ / "schema.err");
-    const int status = wait_for(check, std::chrono::seconds(120));
-    EXPECT_TRUE(status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0)
+    EXPECT_EQ(run_logged({"/usr/bin/python3", std::string(MOTL_SOURCE_DIR) + "/tests/integration/validate_json_lines.py",
+                          std::string(MOTL_SOURCE_DIR) + "/config/schema/motld-output.schema.json", log.string()},
+                         dir_, "schema", std::chrono::seconds(120)),
+              0)
         << read_text(dir_ / "schema.out") << read_text(dir_ / "schema.err");
     EXPECT_GT(std::atoi(read_text(dir_ / "schema.out").c_str()), 1000) << read_text(dir_ / "schema.out");
     const std::string text = read_text(log);

@@ -29,11 +29,7 @@ class OutputSchemaTest : public ::testing::Test {
     if (!HasFailure()) fs::remove_all(dir_);
     else std::fprintf(stderr, "kept %s for inspection\n", dir_.c_str());
   }
-  int run(const std::vector<std::string>& args, const std::string& log) {
-    const pid_t pid = spawn(args, dir_ / (log + ".out"), dir_ / (log + ".err"));
-    const int status = wait_for(pid, std::chrono::seconds(300));
-    return status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
+  int run(const std::vector<std::string>& args, const std::string& log) { return run_logged(args, dir_, log); }
   int validate(const fs::path& file, const std::string& log) {
     return run({"/usr/bin/python3", std::string(MOTL_SOURCE_DIR) + "/tests/integration/validate_json_lines.py",
                 std::string(MOTL_SOURCE_DIR) + "/config/schema/motld-output.schema.json", file.string()},

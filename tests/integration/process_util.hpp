@@ -147,6 +147,15 @@ inline std::vector<std::string> motld_command(const std::string& motld, const fs
   return args;
 }
 
+// Runs `args` to its end (at most `timeout`), its stdout and stderr in DIR/LOG.out and DIR/LOG.err;
+// its exit code, -1 when it did not exit in time or was killed.
+inline int run_logged(const std::vector<std::string>& args, const fs::path& dir, const std::string& log,
+                      std::chrono::seconds timeout = std::chrono::seconds(300)) {
+  const pid_t pid = spawn(args, dir / (log + ".out"), dir / (log + ".err"));
+  const int status = wait_for(pid, timeout);
+  return status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
 // One UDP datagram to 127.0.0.1:port from a fresh socket.
 inline void send_udp(std::uint16_t port, const void* data, std::size_t size) {
   const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);

@@ -56,11 +56,7 @@ class RosbagTest : public ::testing::Test {
   }
   void TearDown() override { failed_ = failed_ || HasFailure(); }
 
-  static int run(const std::vector<std::string>& args, const std::string& log) {
-    const pid_t pid = spawn(args, dir_ / (log + ".out"), dir_ / (log + ".err"));
-    const int status = wait_for(pid, std::chrono::seconds(300));
-    return status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
+  static int run(const std::vector<std::string>& args, const std::string& log) { return run_logged(args, dir_, log); }
   static std::string fixture() { return std::string(MOTL_SOURCE_DIR) + "/tests/integration/rosbag_fixture.py"; }
   static json describe(const fs::path& bag, const std::string& log) {
     EXPECT_EQ(run({kPython, fixture(), "describe", bag.string()}, log), 0) << read_text(dir_ / (log + ".err"));

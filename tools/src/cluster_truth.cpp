@@ -28,6 +28,17 @@ double volume(const Box3& b) {
 
 }  // namespace
 
+bool contains(const Box3& b, const LidarPoint& p) {
+  return p.x_m >= b.min_m.x() && p.x_m <= b.max_m.x() && p.y_m >= b.min_m.y() && p.y_m <= b.max_m.y() &&
+         p.z_m >= b.min_m.z() && p.z_m <= b.max_m.z();
+}
+
+Box3 points_box(const Revolution& revolution, const std::vector<std::uint32_t>& indices) {
+  Box3 b = empty_box();
+  for (const std::uint32_t i : indices) grow(b, revolution.points[i]);
+  return b;
+}
+
 double iou(const Box3& a, const Box3& b) {
   Box3 inter;
   inter.min_m = a.min_m.cwiseMax(b.min_m);
@@ -79,10 +90,6 @@ std::vector<VisiblePerson> visible_people(const LabelledRevolution& r, const Fil
 std::vector<VisiblePerson> boxed_people(const Revolution& r, const FilteredCloud& filtered,
                                         const VolumeFilterOptions& volume,
                                         const std::vector<std::pair<std::uint32_t, Box3>>& boxes) {
-  const auto inside = [](const Box3& b, const LidarPoint& p) {
-    return p.x_m >= b.min_m.x() && p.x_m <= b.max_m.x() && p.y_m >= b.min_m.y() && p.y_m <= b.max_m.y() &&
-           p.z_m >= b.min_m.z() && p.z_m <= b.max_m.z();
-  };
   std::vector<VisiblePerson> people;
   std::vector<Eigen::Vector3f> robot_points;
   for (const auto& [id, box] : boxes) {
@@ -90,11 +97,11 @@ std::vector<VisiblePerson> boxed_people(const Revolution& r, const FilteredCloud
     p.object_id = id;
     p.box = box;
     p.surviving_box = empty_box();
-    for (const LidarPoint& q : r.points) p.points += inside(box, q);
+    for (const LidarPoint& q : r.points) p.points += contains(box, q);
     robot_points.clear();
     for (std::size_t k = 0; k < filtered.size(); ++k) {
       const LidarPoint& q = r.points[filtered.index[k]];
-      if (!inside(box, q)) continue;
+      if (!contains(box, q)) continue;
       grow(p.surviving_box, q);
       ++p.surviving_points;
       robot_points.push_back(filtered.robot_m[k]);

@@ -60,6 +60,12 @@ std::vector<VisiblePerson> boxed_people(const Revolution& revolution, const Filt
 ClusterTruth cluster_truth(const LabelledRevolution& revolution, const std::vector<std::uint32_t>& indices,
                            const std::vector<VisiblePerson>& people);
 
+// Whether the point lies in the box (faces included).
+bool contains(const Box3& box, const LidarPoint& p);
+
+// The axis-aligned box (sensor frame) of the points `indices` of a revolution.
+Box3 points_box(const Revolution& revolution, const std::vector<std::uint32_t>& indices);
+
 // Intersection over union of two axis-aligned boxes (0 when either is empty).
 double iou(const Box3& a, const Box3& b);
 

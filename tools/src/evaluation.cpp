@@ -122,6 +122,31 @@ std::size_t count_revolutions(const std::string& recording_dir, bool require_hit
   return total;
 }
 
+// Every revolution of a recording through the 3D stage with the recording's odometry, as in
+// motld, so that a segmentation with memory (the static map) has the same history at any frame
+// the caller looks at: each(index, revolution, stage) after the stage took the revolution; false
+// stops.
+template <typename Each>
+void for_each_staged_revolution(const std::string& recording_dir, bool require_hits,
+                                const daemon::Detection3dStageOptions& detection, Each&& each) {
+  daemon::Detection3dStage stage(detection);
+  daemon::Detection3dOutput out;
+  OdometryFeed odometry(recording_dir);
+  auto source = open_recording(recording_dir, require_hits);
+  LabelledRevolution r;
+  for (std::size_t index = 0; source->next(r); ++index) {
+    odometry.feed_until(r.revolution.end_ns, stage);
+    stage.process(r.revolution, nullptr, out);
+    if (!each(index, r, stage)) return;
+  }
+}
+
+// An annotator's box has a size: a person or cluster seen as one point gets 1 mm.
+Box3 with_size(Box3 box) {
+  box.max_m = box.max_m.cwiseMax(box.min_m + Eigen::Vector3f::Constant(1e-3f));
+  return box;
+}
+
 // An annotated person of a test frame (build_annotated_test_set): the box as drawn, sensor frame.
 struct AnnotatedPerson {
   Box3 box;
@@ -215,22 +240,14 @@ TestSet build_test_set(const std::string& recording_dir, const daemon::Detection
   const std::vector<std::size_t> picks = test_frame_picks(count_revolutions(recording_dir, true), options.frames);
   const PersonTruth truth = PersonTruth::read(recording_dir);
   TestSet test;
-  daemon::Detection3dStage stage(detection);
-  daemon::Detection3dOutput out;
   FilteredCloud filtered;
-  OdometryFeed odometry(recording_dir);
-  auto source = open_recording(recording_dir);
-  LabelledRevolution r;
-  std::size_t index = 0, next = 0;
-  while (next < picks.size() && source->next(r)) {
-    // Every revolution goes through the stage with the recording's odometry, as in motld, so
-    // that a segmentation with memory (the static map) has the same history at a test frame.
-    odometry.feed_until(r.revolution.end_ns, stage);
-    stage.process(r.revolution, nullptr, out);
-    if (index++ != picks[next]) continue;
-    ++next;
-    add_test_frame(test, r, stage, detection, options, &truth, nullptr, filtered);
-  }
+  std::size_t next = 0;
+  for_each_staged_revolution(recording_dir, true, detection,
+                             [&](std::size_t index, const LabelledRevolution& r, const daemon::Detection3dStage& stage) {
+                               if (index != picks[next]) return true;
+                               add_test_frame(test, r, stage, detection, options, &truth, nullptr, filtered);
+                               return ++next < picks.size();
+                             });
   return test;
 }
 
@@ -256,9 +273,7 @@ Annotations truth_annotations(const std::string& recording_dir, std::size_t fram
     for (const VisiblePerson& p : visible_people(r)) {
       AnnotatedBox box;
       box.category = p.points >= min_person_points ? AnnotationCategory::kPedestrian : AnnotationCategory::kDontCare;
-      box.box = p.box;
-      // A person seen as one point has a flat box; an annotator's box has a size.
-      box.box.max_m = box.box.max_m.cwiseMax(box.box.min_m + Eigen::Vector3f::Constant(1e-3f));
+      box.box = with_size(p.box);
       f.boxes.push_back(box);
     }
     a.frames.push_back(std::move(f));
@@ -269,56 +284,39 @@ Annotations truth_annotations(const std::string& recording_dir, std::size_t fram
 void draft_annotations(const std::string& recording_dir, const daemon::Detection3dStageOptions& detection,
                        std::size_t frames, const std::function<void(const AnnotationDraft&)>& each) {
   const std::vector<std::size_t> picks = test_frame_picks(count_revolutions(recording_dir, false), frames);
-  daemon::Detection3dStage stage(detection);
-  daemon::Detection3dOutput out;
-  OdometryFeed odometry(recording_dir);
-  auto source = open_recording(recording_dir, false);
-  LabelledRevolution r;
   AnnotationDraft draft;
-  std::size_t index = 0, next = 0;
-  while (next < picks.size() && source->next(r)) {
-    odometry.feed_until(r.revolution.end_ns, stage);
-    stage.process(r.revolution, nullptr, out);
-    if (index++ != picks[next]) continue;
-    ++next;
-    draft.frame = AnnotatedFrame{};
-    draft.frame.stamp_ns = r.revolution.end_ns;
-    for (const Cluster3d& c : stage.clusters()) {
-      if (!c.human_sized) continue;
-      AnnotatedBox box;
-      box.category = AnnotationCategory::kCandidate;
-      box.box.min_m = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
-      box.box.max_m = -box.box.min_m;
-      for (const std::uint32_t i : c.point_indices) {
-        const LidarPoint& q = r.revolution.points[i];
-        box.box.min_m = box.box.min_m.cwiseMin(Eigen::Vector3f(q.x_m, q.y_m, q.z_m));
-        box.box.max_m = box.box.max_m.cwiseMax(Eigen::Vector3f(q.x_m, q.y_m, q.z_m));
-      }
-      box.box.max_m = box.box.max_m.cwiseMax(box.box.min_m + Eigen::Vector3f::Constant(1e-3f));
-      draft.frame.boxes.push_back(box);
-    }
-    draft.revolution = r.revolution;
-    each(draft);
-  }
+  std::size_t next = 0;
+  for_each_staged_revolution(recording_dir, false, detection,
+                             [&](std::size_t index, const LabelledRevolution& r, const daemon::Detection3dStage& stage) {
+                               if (index != picks[next]) return true;
+                               draft.frame = AnnotatedFrame{};
+                               draft.frame.stamp_ns = r.revolution.end_ns;
+                               for (const Cluster3d& c : stage.clusters()) {
+                                 if (!c.human_sized) continue;
+                                 AnnotatedBox box;
+                                 box.category = AnnotationCategory::kCandidate;
+                                 box.box = with_size(points_box(r.revolution, c.point_indices));
+                                 draft.frame.boxes.push_back(box);
+                               }
+                               draft.revolution = r.revolution;
+                               each(draft);
+                               return ++next < picks.size();
+                             });
 }
 
 TestSet build_annotated_test_set(const std::string& recording_dir, const Annotations& annotations,
                                  const daemon::Detection3dStageOptions& detection, const TestSetOptions& options) {
   TestSet test;
-  daemon::Detection3dStage stage(detection);
-  daemon::Detection3dOutput out;
   FilteredCloud filtered;
-  OdometryFeed odometry(recording_dir);
-  auto source = open_recording(recording_dir, false);
   LabelledRevolution r;
   std::vector<bool> used(annotations.frames.size(), false);
   std::map<std::uint32_t, AnnotatedPerson> annotated;
   const Eigen::Isometry3f& mount = detection.detection.height.sensor_to_robot;
-  while (source->next(r)) {
-    odometry.feed_until(r.revolution.end_ns, stage);
-    stage.process(r.revolution, nullptr, out);
-    const AnnotatedFrame* f = find_frame(annotations, r.revolution.end_ns, kAnnotationToleranceNs);
-    if (f == nullptr || used[static_cast<std::size_t>(f - annotations.frames.data())]) continue;
+  for_each_staged_revolution(recording_dir, false, detection, [&](std::size_t, const LabelledRevolution& staged,
+                                                                  const daemon::Detection3dStage& stage) {
+    const AnnotatedFrame* f = find_frame(annotations, staged.revolution.end_ns, kAnnotationToleranceNs);
+    if (f == nullptr || used[static_cast<std::size_t>(f - annotations.frames.data())]) return true;
+    r = staged;  // relabelled below from the boxes
     used[static_cast<std::size_t>(f - annotations.frames.data())] = true;
     // Every return labelled with the annotated box it falls in (the smallest, where boxes
     // overlap), as if the annotator's boxes were the simulator's people.
@@ -336,11 +334,9 @@ TestSet build_annotated_test_set(const std::string& recording_dir, const Annotat
     r.object_id.assign(n, sim::kNoObject);
     r.object_class.assign(n, sim::ObjectClass::kNone);
     for (std::size_t i = 0; i < n; ++i) {
-      const LidarPoint& q = r.revolution.points[i];
-      const Eigen::Vector3f p(q.x_m, q.y_m, q.z_m);
       float smallest = std::numeric_limits<float>::max();
       for (std::size_t b = 0; b < boxes.size(); ++b) {
-        if (!((p.array() >= boxes[b].min_m.array()).all() && (p.array() <= boxes[b].max_m.array()).all())) continue;
+        if (!contains(boxes[b], r.revolution.points[i])) continue;
         const float volume = boxes[b].size_m().prod();
         if (volume >= smallest) continue;
         smallest = volume;
@@ -349,7 +345,8 @@ TestSet build_annotated_test_set(const std::string& recording_dir, const Annotat
       }
     }
     add_test_frame(test, r, stage, detection, options, nullptr, &annotated, filtered);
-  }
+    return true;
+  });
   for (std::size_t k = 0; k < used.size(); ++k) {
     if (!used[k])
       throw std::runtime_error(annotations.path + ":" + std::to_string(annotations.frames[k].line) +
