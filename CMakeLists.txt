@@ -48,6 +48,7 @@ find_package(PCL 1.12 REQUIRED COMPONENTS common search kdtree segmentation)
 # OPENNI2_* set (also from the cache of an earlier configure).
 pkg_check_modules(MOTL_OPENNI2 REQUIRED IMPORTED_TARGET libopenni2)
 include(cmake/openni2_runtime.cmake)
+include(cmake/embed.cmake)
 # libsvm ships neither a CMake config nor a pkg-config file.
 find_path(LIBSVM_INCLUDE_DIR libsvm/svm.h REQUIRED)
 find_library(LIBSVM_LIBRARY svm REQUIRED)

@@ -18,6 +18,9 @@ status:
   # bind_address: 127.0.0.1      # HTTP status endpoint; keep it on localhost
   # port: 9468                   # GET http://127.0.0.1:9468/status; 0 = any free port (logged)
   # log_interval_s: 5            # one statistics line per interval
+  # max_connections: 32          # served at once (live view streams included); more get 503
+  # max_viewers: 24              # live view pages (GET / streams GET /live) at once; 0 = no live view
+  # view_points: 4000            # VLP-16 points drawn per live view frame
 
 log:
   # level: info                  # trace, debug, info, warn, error, critical, off

@@ -1,5 +1,9 @@
 # motl_daemon: wiring, threads, queues, configuration (yaml-cpp), logging (spdlog), status, outputs.
+# The live view's page is compiled in (cmake/embed.cmake): motld serves it without files.
+motl_embed(${CMAKE_CURRENT_SOURCE_DIR}/web/view.html ${CMAKE_CURRENT_BINARY_DIR}/view_page.cpp view_page_html)
 add_library(motl_daemon STATIC
+  ${CMAKE_CURRENT_BINARY_DIR}/view_page.cpp
+  src/live_view.cpp
   src/log_format.cpp
   src/config.cpp
   src/daemon.cpp

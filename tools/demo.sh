@@ -34,7 +34,7 @@ port=$(sed -n 's/^vlp16_port=//p' "$ready")
 position_port=$(sed -n 's/^vlp16_position_port=//p' "$ready")
 status_port=$(sed -n 's/^status_port=//p' "$ready")
 odometry_port=$(sed -n 's/^odometry_port=//p' "$ready")
-echo "demo: motld is up; status at http://127.0.0.1:$status_port/status"
+echo "demo: motld is up; live view at http://127.0.0.1:$status_port/ (status: /status)"
 build/tools/motl sim --scene config/scenes/atrium.yaml --seed 1 --duration "$duration" \
   --live "127.0.0.1:$port" --position-port "$position_port" --odom-port "$odometry_port" \
   --hokuyo pty:build/demo-ttyACM0 --xtion-socket "$(pwd)/build/demo-xtion.sock"

@@ -127,6 +127,12 @@ void check_stamp_window(const double& v) {
 void check_status_connections(const std::uint32_t& v) {
   if (v < 1 || v > 512) throw std::invalid_argument("expected connections in [1, 512]");
 }
+void check_status_viewers(const std::uint32_t& v) {
+  if (v > 256) throw std::invalid_argument("expected viewers in [0, 256] (0: no live view)");
+}
+void check_view_points(const std::uint32_t& v) {
+  if (v < 100 || v > 30000) throw std::invalid_argument("expected points in [100, 30000]");
+}
 void check_client_timeout(const double& v) {
   if (!(v >= 0.05 && v <= 60.0)) throw std::invalid_argument("expected seconds in [0.05, 60]");
 }
@@ -254,6 +260,8 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("log_interval_s", c.status.log_interval_s, &check_interval);
     v.field("max_connections", c.status.max_connections, &check_status_connections);
     v.field("client_timeout_s", c.status.client_timeout_s, &check_client_timeout);
+    v.field("max_viewers", c.status.max_viewers, &check_status_viewers);
+    v.field("view_points", c.status.view_points, &check_view_points);
   });
   v.section("log", [&] { v.field("level", c.log.level, &check_level); });
   v.section("detection", [&] {

@@ -121,8 +121,10 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
   // Module 1: the learning loop (detection, tracking, labelling, learner), the consumer of
   // module 2, so it starts first and stops last.
   std::unique_ptr<PerceptionPipeline> perception;
+  LiveFeed feed;  // pipeline -> status server: the live view's frames
   try {
     perception = std::make_unique<PerceptionPipeline>(config, config.state_dir);
+    if (config.status.max_viewers > 0) perception->set_live_feed(&feed, config.status.view_points);
     perception->start();
     info.odometry_port = perception->odometry_port();
     const PerceptionSnapshot p = perception->snapshot();
@@ -183,6 +185,8 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
     server.port = config.status.port;
     server.max_connections = config.status.max_connections;
     server.client_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(config.status.client_timeout_s * 1000.0));
+    server.max_viewers = config.status.max_viewers;
+    if (config.status.max_viewers > 0) server.feed = &feed;
     const Vlp16Pipeline* pipeline = vlp16.get();
     const PerceptionPipeline* learning = perception.get();
     const std::unique_ptr<StatusServer>* self = &status;
@@ -195,6 +199,11 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
       }
       return metrics_text(pipeline->snapshot(), learning->snapshot(), state, seconds_between(started, Clock::now()));
     };
+    StatusServer::Endpoints endpoints{{"/metrics", {std::string(kMetricsContentType), metrics}}};
+    if (server.feed != nullptr) {  // the live view: its page, and /live (StatusServerOptions::feed)
+      endpoints["/"] = view_page_endpoint();
+      endpoints["/view/info"] = {"application/json", [] { return std::string("{\"offline\":false}"); }};
+    }
     status = std::make_unique<StatusServer>(server, [pipeline, learning, &info, &revolution_rate_hz, started,
                                                      &health_mutex, &health, self] {
       std::string health_text;
@@ -207,7 +216,7 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
       return status_json(info, seconds_between(started, Clock::now()), revolution_rate_hz.load(),
                          pipeline->snapshot(), perception_status_json(learning->snapshot()), health_text,
                          status_server_json(server_stats));
-    }, StatusServer::Endpoints{{"/metrics", {std::string(kMetricsContentType), metrics}}});
+    }, endpoints);
     info.status_port = status->port();
     status->start();
     spdlog::info("status listening on {}:{}", config.status.bind_address, info.status_port);

@@ -194,6 +194,11 @@ void PerceptionPipeline::stop() {
   learner_.stop();
 }
 
+void PerceptionPipeline::set_live_feed(LiveFeed* feed, std::size_t view_points) {
+  feed_ = feed;
+  view_points_ = view_points;
+}
+
 void PerceptionPipeline::on_revolution(Revolution&& revolution) {
   revolutions_received_.fetch_add(1, std::memory_order_relaxed);
   advance_data_clock(revolution.end_ns);
@@ -241,6 +246,7 @@ void PerceptionPipeline::detection_loop() {
     const Clock::time_point started = Clock::now();
     Bundle bundle;
     stage.process(*revolution, model.get(), bundle.detection);
+    if (feed_ != nullptr && feed_->wanted()) bundle.view_points = decimate_points(revolution->points, view_points_, options_.detection.detection.height.sensor_to_robot);
     detection_latency_.record(ms_since(started));
     revolution_age_.record(static_cast<double>(realtime_ns() - revolution->end_ns) / 1e6);
     revolutions_.pop();
@@ -372,6 +378,7 @@ void PerceptionPipeline::tracker_loop() {
     part.positives += out.positives.size();
   };
   std::int64_t model_iteration = -1;  // of the newest 3D frame
+  ViewFrameBuilder view(view_sensors(options_, hokuyo_ != nullptr, xtion_ != nullptr));
   auto publish = [this, &part, &stage] {
     part.tracker = stage.tracker().counters();
     part.live_tracks = stage.tracker().tracks().size();
@@ -399,6 +406,8 @@ void PerceptionPipeline::tracker_loop() {
     }
     const Clock::time_point started = Clock::now();
     TrackingOutput out;
+    const bool viewed = feed_ != nullptr && feed_->wanted();
+    bool view_due = false;  // a 3D frame came: the live view gets a frame
     // Every frame goes through the merger (stamp order across the detectors); the 3D frame's
     // negatives go to the learner at once, they need no track.
     if (bundle != nullptr) {
@@ -406,16 +415,23 @@ void PerceptionPipeline::tracker_loop() {
       if (output_ && output_config_.detections)
         output_->send(detections_json(bundle->detection.frame, bundle->detection.model_iteration));
       hand_over(bundle->detection.negatives);
+      if (viewed) {
+        view.add_detections(bundle->detection.frame);
+        view.set_points(std::move(bundle->view_points));
+        view_due = true;
+      }
       stage.add(std::move(bundle->detection.frame));
       frames_.pop();
     }
     if (legs != nullptr) {
       if (output_ && output_config_.detections) output_->send(detections_json(*legs, model_iteration));
+      if (viewed) view.add_detections(*legs);
       stage.add(std::move(*legs));
       leg_frames_.pop();
     }
     if (bodies != nullptr) {
       if (output_ && output_config_.detections) output_->send(detections_json(*bodies, model_iteration));
+      if (viewed) view.add_detections(*bodies);
       stage.add(std::move(*bodies));
       body_frames_.pop();
     }
@@ -424,6 +440,9 @@ void PerceptionPipeline::tracker_loop() {
     hand_over(out.positives);
     account(out);
     if (output_ && tracked > 0) output_->send(tracks_json(stage.tracker(), model_iteration));
+    view.add_trajectories(out.trajectories);
+    // Outside the tracking latency: the server thread serialises it (LiveFeed).
+    if (view_due) feed_->publish(view.build(stage.tracker(), model_iteration));
     part.frames_tracked += tracked;
     publish();
   }

@@ -2,7 +2,9 @@
 #include "motl/drivers/thread_name.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
+#include <set>
 #include <stdexcept>
 #include <thread>
 #include <utility>
@@ -13,6 +15,7 @@
 #include <spdlog/spdlog.h>
 
 #include "motl/daemon/http_request.hpp"
+#include "motl/daemon/live_view.hpp"
 
 namespace motl::daemon {
 namespace {
@@ -42,6 +45,8 @@ http::response<http::string_body> error_response(http::status status) {
 
 }  // namespace
 
+class StreamSession;
+
 struct StatusServer::Impl {
   StatusServerOptions options;
   Handler handler;
@@ -57,11 +62,118 @@ struct StatusServer::Impl {
   // any thread:
   std::atomic<std::uint64_t> requests{0}, refused{0}, accept_errors{0}, timed_out{0};
   std::atomic<std::size_t> connections{0};
+  // /live viewers (io thread only), and their counters (any thread).
+  std::set<std::shared_ptr<StreamSession>> streams;
+  std::atomic<std::uint64_t> viewers_total{0}, viewers_cut{0}, frames_sent{0}, frames_dropped{0};
+  std::atomic<std::size_t> viewers{0};
 
   void accept();
+  void broadcast(const std::shared_ptr<const ViewFrame>& frame);
+  void add_stream(const std::shared_ptr<StreamSession>& stream);
+  void remove_stream(const std::shared_ptr<StreamSession>& stream);
   void on_accept_error(const boost::system::error_code& ec);
   void refuse(tcp::socket socket);
 };
+
+// A /live viewer: the response head, then one event per frame. At most one frame is being
+// written and one waits; a newer frame replaces the waiting one. The socket is also read, so a
+// viewer that goes away is noticed even while no frame is published.
+class StreamSession : public std::enable_shared_from_this<StreamSession> {
+ public:
+  StreamSession(beast::tcp_stream stream, StatusServer::Impl& server) : stream_(std::move(stream)), server_(server) {
+    ++server_.live;
+    server_.connections.store(server_.live, std::memory_order_relaxed);
+  }
+  ~StreamSession() {
+    --server_.live;
+    server_.connections.store(server_.live, std::memory_order_relaxed);
+  }
+
+  void start() {
+    server_.add_stream(shared_from_this());
+    auto head = std::make_shared<const std::string>(
+        "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: no-store\r\n"
+        "X-Accel-Buffering: no\r\nConnection: close\r\n\r\nretry: 2000\n\n");
+    write(std::move(head), false);
+    read();
+  }
+
+  void offer(std::shared_ptr<const std::string> event) {
+    if (closed_) return;
+    if (!writing_) return write(std::move(event), true);
+    if (waiting_) server_.frames_dropped.fetch_add(1, std::memory_order_relaxed);
+    waiting_ = std::move(event);
+  }
+
+  void close() {
+    if (closed_) return;
+    closed_ = true;
+    beast::error_code ignored;
+    stream_.socket().shutdown(tcp::socket::shutdown_both, ignored);
+    stream_.close();
+    server_.remove_stream(shared_from_this());
+  }
+
+ private:
+  void write(std::shared_ptr<const std::string> bytes, bool frame) {
+    writing_ = true;
+    stream_.expires_after(server_.options.stream_write_timeout);
+    const asio::const_buffer buffer(bytes->data(), bytes->size());
+    beast::net::async_write(stream_, buffer,
+                            [self = shared_from_this(), bytes = std::move(bytes), frame](const beast::error_code& ec,
+                                                                                         std::size_t) {
+                              self->on_written(ec, frame);
+                            });
+  }
+
+  void on_written(const beast::error_code& ec, bool frame) {
+    writing_ = false;
+    if (ec) {
+      if (ec == beast::error::timeout) server_.viewers_cut.fetch_add(1, std::memory_order_relaxed);
+      return close();
+    }
+    if (frame) server_.frames_sent.fetch_add(1, std::memory_order_relaxed);
+    stream_.expires_never();
+    if (waiting_) write(std::move(waiting_), true);
+  }
+
+  // A viewer sends nothing after its request; end of stream or an error means it is gone.
+  void read() {
+    stream_.socket().async_read_some(asio::buffer(scratch_),
+                                     [self = shared_from_this()](const beast::error_code& ec, std::size_t) {
+                                       if (ec) return self->close();
+                                       self->read();
+                                     });
+  }
+
+  beast::tcp_stream stream_;
+  StatusServer::Impl& server_;
+  std::shared_ptr<const std::string> waiting_;
+  std::array<char, 512> scratch_{};
+  bool writing_ = false;
+  bool closed_ = false;
+};
+
+void StatusServer::Impl::add_stream(const std::shared_ptr<StreamSession>& stream) {
+  streams.insert(stream);
+  viewers_total.fetch_add(1, std::memory_order_relaxed);
+  viewers.store(streams.size(), std::memory_order_relaxed);
+  if (options.feed != nullptr) options.feed->set_viewers(streams.size());
+}
+
+void StatusServer::Impl::remove_stream(const std::shared_ptr<StreamSession>& stream) {
+  streams.erase(stream);
+  viewers.store(streams.size(), std::memory_order_relaxed);
+  if (options.feed != nullptr) options.feed->set_viewers(streams.size());
+}
+
+// Once per frame, whatever the number of viewers: one serialisation, shared by every buffer.
+void StatusServer::Impl::broadcast(const std::shared_ptr<const ViewFrame>& frame) {
+  if (streams.empty()) return;
+  auto event = std::make_shared<const std::string>("data: " + view_frame_json(*frame) + "\n\n");
+  const std::vector<std::shared_ptr<StreamSession>> now(streams.begin(), streams.end());  // offer may close
+  for (const auto& stream : now) stream->offer(event);
+}
 
 namespace {
 
@@ -107,8 +219,10 @@ class Session : public std::enable_shared_from_this<Session> {
         return answer(std::move(r));
       }
       case HttpRoute::kNotFound: {
-        // A GET of a path other than /status: one of the other endpoints, if any (query ignored).
-        const auto found = server_.endpoints.find(std::string(target.substr(0, target.find('?'))));
+        // A GET of a path other than /status: the live stream, or one of the other endpoints.
+        const std::string path(target.substr(0, target.find('?')));
+        if (path == "/live" && server_.options.feed != nullptr) return stream();
+        const auto found = server_.endpoints.find(path);
         if (found == server_.endpoints.end()) return answer(error_response(http::status::not_found));
         endpoint = &found->second;
         break;
@@ -117,11 +231,27 @@ class Session : public std::enable_shared_from_this<Session> {
         return answer(error_response(http::status::bad_request));
     }
     try {
-      answer(endpoint == nullptr ? make_response(http::status::ok, "application/json", server_.handler())
-                                 : make_response(http::status::ok, endpoint->content_type, endpoint->handler()));
+      if (endpoint == nullptr) return answer(make_response(http::status::ok, "application/json", server_.handler()));
+      const std::size_t q = target.find('?');
+      const std::string_view query = q == std::string_view::npos ? std::string_view() : target.substr(q + 1);
+      answer(make_response(http::status::ok, endpoint->content_type,
+                           endpoint->query_handler ? endpoint->query_handler(query) : endpoint->handler()));
+    } catch (const std::out_of_range&) {
+      answer(error_response(http::status::not_found));
     } catch (const std::exception&) {
       answer(error_response(http::status::internal_server_error));
     }
+  }
+
+  void stream() {
+    if (server_.streams.size() >= server_.options.max_viewers) {
+      auto r = error_response(http::status::service_unavailable);
+      r.set(http::field::retry_after, "5");
+      return answer(std::move(r));
+    }
+    server_.requests.fetch_add(1, std::memory_order_relaxed);
+    stream_.expires_never();
+    std::make_shared<StreamSession>(std::move(stream_), server_)->start();
   }
 
   void answer(http::response<http::string_body> response) {
@@ -218,6 +348,12 @@ StatusServer::~StatusServer() { stop(); }
 void StatusServer::start() {
   if (impl_->thread.joinable()) return;
   impl_->accept();
+  if (impl_->options.feed != nullptr) {
+    Impl* impl = impl_.get();
+    impl->options.feed->connect([impl](std::shared_ptr<const ViewFrame> frame) {
+      asio::post(impl->io, [impl, frame = std::move(frame)] { impl->broadcast(frame); });
+    });
+  }
   impl_->thread = std::thread([this] {
     set_thread_name("motl-status");
     impl_->io.run();
@@ -226,10 +362,13 @@ void StatusServer::start() {
 
 void StatusServer::stop() {
   if (!impl_->thread.joinable()) return;
+  if (impl_->options.feed != nullptr) impl_->options.feed->disconnect();
   asio::post(impl_->io, [this] {
     boost::system::error_code ignored;
     impl_->acceptor.close(ignored);
     impl_->accept_timer.cancel();
+    const std::vector<std::shared_ptr<StreamSession>> streams(impl_->streams.begin(), impl_->streams.end());
+    for (const auto& stream : streams) stream->close();
     impl_->io.stop();  // drops sessions in flight: shutting down, nobody waits for them
   });
   impl_->thread.join();
@@ -246,6 +385,11 @@ StatusServerStats StatusServer::stats() const {
   s.accept_errors = impl_->accept_errors.load(std::memory_order_relaxed);
   s.timed_out = impl_->timed_out.load(std::memory_order_relaxed);
   s.connections = impl_->connections.load(std::memory_order_relaxed);
+  s.viewers = impl_->viewers.load(std::memory_order_relaxed);
+  s.viewers_total = impl_->viewers_total.load(std::memory_order_relaxed);
+  s.viewers_cut = impl_->viewers_cut.load(std::memory_order_relaxed);
+  s.frames_sent = impl_->frames_sent.load(std::memory_order_relaxed);
+  s.frames_dropped = impl_->frames_dropped.load(std::memory_order_relaxed);
   return s;
 }
 

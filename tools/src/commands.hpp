@@ -13,5 +13,6 @@ int cmd_train_legs(int argc, char** argv);
 int cmd_train_upper_body(int argc, char** argv);
 int cmd_bag(int argc, char** argv);
 int cmd_annotate(int argc, char** argv);
+int cmd_view(int argc, char** argv);
 
 }  // namespace motl::tools

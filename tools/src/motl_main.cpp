@@ -24,6 +24,7 @@ constexpr Command kCommands[] = {
     {"train-legs", motl::tools::cmd_train_legs, "train the 2D leg detector's classifier on simulated recordings"},
     {"train-upper-body", motl::tools::cmd_train_upper_body,
      "build the RGB-D upper-body detector's template from simulated depth"},
+    {"view", motl::tools::cmd_view, "the live view's page for an offline run, to scrub through in a browser"},
     {"bag", motl::tools::cmd_bag, "ROS1 bags: list, import into a recording directory, export one"},
     {"annotate", motl::tools::cmd_annotate, "frames to annotate by hand, or annotations from a simulation's truth"},
     {"bench", motl::tools::cmd_bench, "benchmark one pipeline stage on simulated revolutions"},

@@ -222,6 +222,8 @@ OfflineRunResult run_recording(const std::string& recording_dir, const OfflineRu
     if (options.on_detections) options.on_detections(detected.frame, detected.model_iteration);
     tracking.add(detected.frame);
     if (tracking.process_ready(tracked) > 0 && options.on_tracks) options.on_tracks(tracking.tracker(), model_iteration);
+    if (options.on_revolution_tracked)
+      options.on_revolution_tracked(labelled, tracking.tracker(), tracked.trajectories, model_iteration);
     ++result.revolutions;
     result.clusters += detected.clusters;
     result.detections += detected.frame.detections.size();

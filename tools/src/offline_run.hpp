@@ -37,6 +37,11 @@ struct OfflineRunOptions {
   // enters the tracker, each with the iteration of the 3D model in use (-1: none).
   std::function<void(const Tracker&, std::int64_t model_iteration)> on_tracks;
   std::function<void(const DetectionFrame&, std::int64_t model_iteration)> on_detections;
+  // After each revolution has been tracked: the revolution (with its truth when the recording
+  // has it), the tracker, the trajectories that ended and the iteration of the 3D model in use.
+  std::function<void(const LabelledRevolution&, const Tracker&, const std::vector<TrajectoryDiagnostics>&,
+                     std::int64_t model_iteration)>
+      on_revolution_tracked;
 };
 
 struct IterationRecord {

@@ -32,6 +32,8 @@ struct StatusConfig {
   double log_interval_s = 5.0;  // one statistics line per interval
   std::uint32_t max_connections = 32;  // served at once; more are answered 503
   double client_timeout_s = 2.0;       // a whole request and its answer, per client
+  std::uint32_t max_viewers = 24;      // live view streams (GET /live) at once, within max_connections
+  std::uint32_t view_points = 4000;    // VLP-16 points per live view frame (decimated)
 };
 
 struct LogConfig {

@@ -37,6 +37,7 @@
 #include "motl/daemon/json_sender.hpp"
 #include "motl/daemon/latency_recorder.hpp"
 #include "motl/daemon/learner_thread.hpp"
+#include "motl/daemon/live_view.hpp"
 #include "motl/daemon/perception_config.hpp"
 #include "motl/core/frame_merger.hpp"
 #include "motl/core/laser_scan.hpp"
@@ -119,6 +120,10 @@ class PerceptionPipeline {
   PerceptionPipeline(const PerceptionPipeline&) = delete;
   PerceptionPipeline& operator=(const PerceptionPipeline&) = delete;
 
+  // The live view's feed (README "Live view"): while it has viewers, the tracker thread builds
+  // a ViewFrame per 3D frame and publishes it. Call before start(); the feed outlives stop().
+  void set_live_feed(LiveFeed* feed, std::size_t view_points);
+
   // Loads the learner's state and model, binds the odometry socket, starts the threads. Throws
   // std::runtime_error when a socket cannot be set up.
   void start();
@@ -140,6 +145,7 @@ class PerceptionPipeline {
  private:
   struct Bundle {
     Detection3dOutput detection;
+    std::vector<ViewPoint> view_points;  // decimated, only while the live view has viewers
   };
   void detection_loop();
   void legs_loop();
@@ -157,6 +163,8 @@ class PerceptionPipeline {
   ModelSlot slot_;
   LearnerThread learner_;
   std::unique_ptr<JsonSender> output_;
+  LiveFeed* feed_ = nullptr;
+  std::size_t view_points_ = 4000;
   std::unique_ptr<UdpSource> odometry_source_;
   std::uint16_t odometry_port_ = 0;
 
