@@ -75,6 +75,7 @@ endif()
 # motld: configuration, status endpoint, and the whole daemon on a replayed simulator recording.
 motl_test(NAME daemon_config_test LABELS unit SOURCES unit/daemon_config_test.cpp LIBS motl_daemon)
 motl_test(NAME status_server_test LABELS unit SOURCES unit/status_server_test.cpp LIBS motl_daemon)
+motl_test(NAME live_view_test LABELS unit SOURCES unit/live_view_test.cpp LIBS motl_daemon nlohmann_json::nlohmann_json)
 motl_test(NAME health_test LABELS unit SOURCES unit/health_test.cpp LIBS motl_daemon)
 motl_test(NAME metrics_test LABELS unit SOURCES unit/metrics_test.cpp LIBS motl_daemon)
 if(TARGET motl)
@@ -124,6 +125,12 @@ if(TARGET motl)
             LIBS nlohmann_json::nlohmann_json)
   target_compile_definitions(annotations_test PRIVATE MOTL_TOOL_PATH="$<TARGET_FILE:motl>")
   add_dependencies(annotations_test motl)
+  # The live view in Debian's headless chromium; screenshots land in test-artifacts/.
+  motl_test(NAME live_view_browser_test LABELS integration TIMEOUT 600
+            SOURCES integration/live_view_browser_test.cpp LIBS nlohmann_json::nlohmann_json)
+  target_compile_definitions(live_view_browser_test PRIVATE MOTLD_PATH="$<TARGET_FILE:motld>"
+    MOTL_TOOL_PATH="$<TARGET_FILE:motl>" MOTL_ARTIFACT_DIR="${CMAKE_BINARY_DIR}/test-artifacts")
+  add_dependencies(live_view_browser_test motld motl)
   motl_test(NAME offline_determinism_test LABELS integration TIMEOUT 900
             SOURCES integration/offline_determinism_test.cpp)
   target_compile_definitions(offline_determinism_test PRIVATE MOTL_TOOL_PATH="$<TARGET_FILE:motl>")

@@ -64,7 +64,7 @@ struct StatusServer::Impl {
   std::atomic<std::size_t> connections{0};
   // /live viewers (io thread only), and their counters (any thread).
   std::set<std::shared_ptr<StreamSession>> streams;
-  std::atomic<std::uint64_t> viewers_total{0}, viewers_cut{0}, frames_sent{0}, frames_dropped{0};
+  std::atomic<std::uint64_t> viewers_total{0}, viewers_cut{0}, frames_offered{0}, frames_sent{0}, frames_dropped{0};
   std::atomic<std::size_t> viewers{0};
 
   void accept();
@@ -80,7 +80,8 @@ struct StatusServer::Impl {
 // viewer that goes away is noticed even while no frame is published.
 class StreamSession : public std::enable_shared_from_this<StreamSession> {
  public:
-  StreamSession(beast::tcp_stream stream, StatusServer::Impl& server) : stream_(std::move(stream)), server_(server) {
+  StreamSession(tcp::socket socket, StatusServer::Impl& server)
+      : socket_(std::move(socket)), deadline_(socket_.get_executor()), server_(server) {
     ++server_.live;
     server_.connections.store(server_.live, std::memory_order_relaxed);
   }
@@ -100,6 +101,7 @@ class StreamSession : public std::enable_shared_from_this<StreamSession> {
 
   void offer(std::shared_ptr<const std::string> event) {
     if (closed_) return;
+    server_.frames_offered.fetch_add(1, std::memory_order_relaxed);
     if (!writing_) return write(std::move(event), true);
     if (waiting_) server_.frames_dropped.fetch_add(1, std::memory_order_relaxed);
     waiting_ = std::move(event);
@@ -108,48 +110,55 @@ class StreamSession : public std::enable_shared_from_this<StreamSession> {
   void close() {
     if (closed_) return;
     closed_ = true;
-    beast::error_code ignored;
-    stream_.socket().shutdown(tcp::socket::shutdown_both, ignored);
-    stream_.close();
+    boost::system::error_code ignored;
+    deadline_.cancel();
+    socket_.shutdown(tcp::socket::shutdown_both, ignored);
+    socket_.close(ignored);
     server_.remove_stream(shared_from_this());
   }
 
  private:
   void write(std::shared_ptr<const std::string> bytes, bool frame) {
     writing_ = true;
-    stream_.expires_after(server_.options.stream_write_timeout);
+    const std::uint64_t write = ++writes_;
+    // The deadline of this write: a viewer that does not take it in time is cut.
+    deadline_.expires_after(server_.options.stream_write_timeout);
+    deadline_.async_wait([self = shared_from_this(), write](const boost::system::error_code& ec) {
+      if (ec || self->closed_ || !self->writing_ || self->writes_ != write) return;
+      self->server_.viewers_cut.fetch_add(1, std::memory_order_relaxed);
+      self->close();
+    });
     const asio::const_buffer buffer(bytes->data(), bytes->size());
-    beast::net::async_write(stream_, buffer,
-                            [self = shared_from_this(), bytes = std::move(bytes), frame](const beast::error_code& ec,
-                                                                                         std::size_t) {
-                              self->on_written(ec, frame);
-                            });
+    asio::async_write(socket_, buffer,
+                      [self = shared_from_this(), bytes = std::move(bytes), frame](const boost::system::error_code& ec,
+                                                                                   std::size_t) {
+                        self->on_written(ec, frame);
+                      });
   }
 
-  void on_written(const beast::error_code& ec, bool frame) {
+  void on_written(const boost::system::error_code& ec, bool frame) {
     writing_ = false;
-    if (ec) {
-      if (ec == beast::error::timeout) server_.viewers_cut.fetch_add(1, std::memory_order_relaxed);
-      return close();
-    }
+    if (ec || closed_) return close();
     if (frame) server_.frames_sent.fetch_add(1, std::memory_order_relaxed);
-    stream_.expires_never();
-    if (waiting_) write(std::move(waiting_), true);
+    if (waiting_) return write(std::move(waiting_), true);
+    deadline_.cancel();
   }
 
   // A viewer sends nothing after its request; end of stream or an error means it is gone.
   void read() {
-    stream_.socket().async_read_some(asio::buffer(scratch_),
-                                     [self = shared_from_this()](const beast::error_code& ec, std::size_t) {
-                                       if (ec) return self->close();
-                                       self->read();
-                                     });
+    socket_.async_read_some(asio::buffer(scratch_), [self = shared_from_this()](const boost::system::error_code& ec,
+                                                                               std::size_t) {
+      if (ec) return self->close();
+      self->read();
+    });
   }
 
-  beast::tcp_stream stream_;
+  tcp::socket socket_;
+  asio::steady_timer deadline_;
   StatusServer::Impl& server_;
   std::shared_ptr<const std::string> waiting_;
   std::array<char, 512> scratch_{};
+  std::uint64_t writes_ = 0;
   bool writing_ = false;
   bool closed_ = false;
 };
@@ -251,7 +260,7 @@ class Session : public std::enable_shared_from_this<Session> {
     }
     server_.requests.fetch_add(1, std::memory_order_relaxed);
     stream_.expires_never();
-    std::make_shared<StreamSession>(std::move(stream_), server_)->start();
+    std::make_shared<StreamSession>(stream_.release_socket(), server_)->start();
   }
 
   void answer(http::response<http::string_body> response) {
@@ -388,6 +397,7 @@ StatusServerStats StatusServer::stats() const {
   s.viewers = impl_->viewers.load(std::memory_order_relaxed);
   s.viewers_total = impl_->viewers_total.load(std::memory_order_relaxed);
   s.viewers_cut = impl_->viewers_cut.load(std::memory_order_relaxed);
+  s.frames_offered = impl_->frames_offered.load(std::memory_order_relaxed);
   s.frames_sent = impl_->frames_sent.load(std::memory_order_relaxed);
   s.frames_dropped = impl_->frames_dropped.load(std::memory_order_relaxed);
   return s;

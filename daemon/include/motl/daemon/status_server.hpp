@@ -50,6 +50,7 @@ struct StatusServerStats {
   std::size_t viewers = 0;          // /live streams open now
   std::uint64_t viewers_total = 0;  // /live streams opened so far
   std::uint64_t viewers_cut = 0;    // closed because a write did not finish in time
+  std::uint64_t frames_offered = 0; // frames handed to viewers' buffers (one per viewer)
   std::uint64_t frames_sent = 0;    // frames written to viewers (one per viewer)
   std::uint64_t frames_dropped = 0; // replaced in a slow viewer's buffer before being written
 };

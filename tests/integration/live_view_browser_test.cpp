@@ -1,0 +1,134 @@
+// The live view in a real browser (Debian's chromium, headless, driven over the DevTools
+// protocol by tests/integration/browser_view.py): motld fed by `motl sim --live` serves its page,
+// the page draws frames and tracks, and the stream is cut when the browser goes; `motl view`
+// serves an offline run's page with the ground truth, and its slider moves through the frames.
+// Each test saves a screenshot in the build tree (test-artifacts/), the one the README shows.
+
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "process_util.hpp"
+
+namespace {
+
+using namespace motl::test;
+using nlohmann::json;
+
+const std::string kSource = MOTL_SOURCE_DIR;
+
+// The page's figures, as browser_view.py prints them; discarded JSON when it printed none.
+json run_browser(const std::string& url, const fs::path& dir, const std::string& name,
+                 const std::vector<std::string>& extra, int* exit_code) {
+  std::vector<std::string> args = {"/usr/bin/python3", kSource + "/tests/integration/browser_view.py", url,
+                                   (dir / (name + ".png")).string()};
+  args.insert(args.end(), extra.begin(), extra.end());
+  *exit_code = run_logged(args, dir, name, std::chrono::seconds(240));
+  const std::string out = read_text(dir / (name + ".out"));
+  const json state = json::parse(out, nullptr, false);
+  if (fs::exists(dir / (name + ".png"))) {
+    fs::create_directories(fs::path(MOTL_ARTIFACT_DIR));
+    fs::copy_file(dir / (name + ".png"), fs::path(MOTL_ARTIFACT_DIR) / (name + ".png"),
+                  fs::copy_options::overwrite_existing);
+  }
+  return state;
+}
+
+TEST(LiveViewBrowserTest, MotldFedBySimLiveShowsTracksInTheBrowserAndCutsTheStreamWhenItGoes) {
+  const fs::path dir = make_temp_dir("motl-live-view");
+  ASSERT_FALSE(dir.empty());
+  const fs::path ready = dir / "motld.ready";
+  const pid_t motld = spawn(motld_command(MOTLD_PATH, dir, ready, {"detection.sensor_x_m=0.1", "detection.sensor_z_m=0.85"}),
+                            dir / "motld.out", dir / "motld.err");
+  ASSERT_GT(motld, 0);
+  ASSERT_TRUE(poll_until([&] { return fs::exists(ready); }, std::chrono::seconds(30))) << read_text(dir / "motld.err");
+  const auto info = read_key_values(ready);
+  const std::string port = info.at("vlp16_port"), status_port = info.at("status_port");
+  const pid_t sim = spawn({MOTL_TOOL_PATH, "sim", "--scene", kSource + "/config/scenes/atrium.yaml", "--seed", "5",
+                           "--duration", "120", "--live", "127.0.0.1:" + port, "--position-port",
+                           info.at("vlp16_position_port"), "--odom-port", info.at("odometry_port")},
+                          dir / "sim.out", dir / "sim.err");
+  ASSERT_GT(sim, 0);
+  const std::uint16_t status = static_cast<std::uint16_t>(std::stoi(status_port));
+  // The page is motld's, whole.
+  EXPECT_NE(http_get(status, "/").find("<title>MOTL live view</title>"), std::string::npos);
+  EXPECT_EQ(http_get(status, "/view/info"), "{\"offline\":false}");
+
+  int code = -1;
+  const json page = run_browser("http://127.0.0.1:" + status_port + "/", dir, "live-view",
+                                {"--frames", "40", "--tracks", "2", "--timeout", "150"}, &code);
+  EXPECT_EQ(code, 0) << read_text(dir / "live-view.out") << read_text(dir / "live-view.err");
+  ASSERT_TRUE(page.is_object()) << read_text(dir / "live-view.out") << read_text(dir / "live-view.err");
+  EXPECT_GE(page["frames"].get<int>(), 40);
+  EXPECT_GE(page["tracks_seen"].get<int>(), 2);
+  EXPECT_EQ(page["connection"], "live");
+  EXPECT_GT(page["points"].get<int>(), 1000);   // the VLP-16's points, decimated
+  EXPECT_GE(page["learning_rows"].get<int>(), 5);  // the panel read /status
+  EXPECT_TRUE(page["truth"].is_null());         // live: no ground truth
+  // The browser is gone: its stream was cut, and the pipeline stopped building frames for it.
+  std::string s;
+  EXPECT_TRUE(poll_until([&] {
+    s = http_get(status, "/status");
+    return json_number(s, "viewers") == 0;
+  }, std::chrono::seconds(20))) << s;
+  EXPECT_GE(json_number(s, "viewers_total"), 1);
+  EXPECT_GE(json_number(s, "view_frames_sent"), 40);
+
+  ::kill(sim, SIGTERM);
+  wait_for(sim, std::chrono::seconds(20));
+  ::kill(motld, SIGTERM);
+  const int motld_status = wait_for(motld, std::chrono::seconds(30));
+  EXPECT_TRUE(motld_status != -1 && WIFEXITED(motld_status) && WEXITSTATUS(motld_status) == 0)
+      << read_text(dir / "motld.err");
+  if (!::testing::Test::HasFailure()) fs::remove_all(dir);
+}
+
+TEST(LiveViewBrowserTest, MotlViewServesAnOfflineRunWithTheGroundTruthAndScrubs) {
+  const fs::path dir = make_temp_dir("motl-view");
+  ASSERT_FALSE(dir.empty());
+  ASSERT_EQ(run_logged({MOTL_TOOL_PATH, "sim", "--scene", kSource + "/config/scenes/atrium.yaml", "--seed", "6",
+                        "--duration", "20", "--out", (dir / "rec").string(), "--quiet"},
+                       dir, "sim"),
+            0)
+      << read_text(dir / "sim.err");
+  const fs::path ready = dir / "view.ready";
+  const pid_t view = spawn({MOTL_TOOL_PATH, "view", "--recording", (dir / "rec").string(), "--port", "0",
+                            "--ready-file", ready.string(), "--quiet"},
+                           dir / "view.out", dir / "view.err");
+  ASSERT_GT(view, 0);
+  ASSERT_TRUE(poll_until([&] { return fs::exists(ready); }, std::chrono::seconds(120))) << read_text(dir / "view.err");
+  const std::string port = read_key_values(ready).at("port");
+  const std::uint16_t p = static_cast<std::uint16_t>(std::stoi(port));
+  const json info = json::parse(http_get(p, "/view/info"), nullptr, false);
+  ASSERT_TRUE(info.is_object());
+  EXPECT_TRUE(info["offline"].get<bool>());
+  EXPECT_TRUE(info["truth"].get<bool>());
+  const int frames = info["frames"].get<int>();
+  EXPECT_GE(frames, 190);  // one per revolution of 20 s at 10 Hz
+  EXPECT_EQ(json::parse(http_get(p, "/view/frame?i=0"))["seq"], 1);
+  EXPECT_EQ(http_get(p, "/view/frame?i=" + std::to_string(frames)), "{\"error\":\"Not Found\"}\n");
+  EXPECT_EQ(http_get(p, "/view/frame?i=x"), "{\"error\":\"Not Found\"}\n");
+
+  int code = -1;
+  const json page = run_browser("http://127.0.0.1:" + port + "/", dir, "motl-view",
+                                {"--frames", "8", "--tracks", "2", "--timeout", "60", "--scrub"}, &code);
+  EXPECT_EQ(code, 0) << read_text(dir / "motl-view.out") << read_text(dir / "motl-view.err");
+  ASSERT_TRUE(page.is_object()) << read_text(dir / "motl-view.err");
+  EXPECT_TRUE(page["offline"].get<bool>());
+  EXPECT_EQ(page["count"].get<int>(), frames);
+  EXPECT_GT(page["index"].get<int>(), 0);  // the slider moved the page on
+  EXPECT_EQ(page["seq"].get<int>(), page["index"].get<int>() + 1);
+  EXPECT_GE(page["truth"].get<int>(), 1);  // people of the truth drawn beside the detections
+
+  ::kill(view, SIGTERM);
+  const int status = wait_for(view, std::chrono::seconds(20));
+  EXPECT_TRUE(status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0) << read_text(dir / "view.err");
+  EXPECT_FALSE(fs::exists(ready));
+  if (!::testing::Test::HasFailure()) fs::remove_all(dir);
+}
+
+}  // namespace
