@@ -60,6 +60,7 @@ add_executable(motl
   src/cmd_sim.cpp
   src/cmd_bench.cpp
   src/cmd_run.cpp
+  src/cmd_view.cpp
   src/cmd_eval.cpp
   src/cmd_train_legs.cpp
   src/cmd_train_upper_body.cpp

@@ -8,7 +8,7 @@ PACKAGES="build-essential cmake pkg-config ccache
   librosbag-storage-dev librcpputils-dev librcutils-dev libament-index-cpp-dev libroscpp-core-dev
   libnav-msgs-dev libboost-filesystem-dev python3-rosbag python3-roslz4 python3-genpy python3-nav-msgs python3-sensor-msgs
   python3-geometry-msgs
-  dpkg-dev systemd python3-prometheus-client python3-jsonschema
+  dpkg-dev systemd python3-prometheus-client python3-jsonschema chromium fonts-dejavu-core
   clang libclang-rt-14-dev"
 missing=""
 for p in $PACKAGES; do

@@ -15,6 +15,14 @@ std::size_t count_label(const std::vector<Sample>& samples, std::int8_t label) {
 
 }  // namespace
 
+void BatchLearner::set_options(const LearnerOptions& options) {
+  LearnerOptions next = options;
+  next.max_samples = options_.max_samples;
+  next.validation_per_class = options_.validation_per_class;
+  next.reservoir_seed = options_.reservoir_seed;
+  options_ = std::move(next);
+}
+
 BatchLearner::BatchLearner(LearnerOptions options) : options_(std::move(options)) {
   state_.rng_state = options_.reservoir_seed;
 }

@@ -77,13 +77,54 @@ double seconds_between(Clock::time_point a, Clock::time_point b) {
 
 }  // namespace
 
+namespace {
+
+// The learner keys a running learner takes (BatchLearner::set_options); the store's bounds, its
+// queue and the training process's priority need a restart.
+constexpr const char* kLiveLearnerKeys[] = {"batch_positives", "batch_negatives", "max_iterations",
+                                            "halt_on_stability", "stability_min_growth", "pace_negatives",
+                                            "pace_slack", "svm_c", "svm_gamma", "grid_search"};
+
+bool live_key(const std::string& key) {
+  if (key == "log.level" || key == "status.log_interval_s") return true;
+  if (key.rfind("labels.", 0) == 0) return key != "labels.mode";
+  if (key.rfind("output.", 0) == 0) return true;
+  for (const char* k : kLiveLearnerKeys)
+    if (key == std::string("learner.") + k) return true;
+  return false;
+}
+
+}  // namespace
+
 ReloadPlan plan_reload(const DaemonConfig& running, const DaemonConfig& loaded) {
   ReloadPlan plan;
   for (const std::string& key : changed_keys(running, loaded)) {
-    if (key == "log.level" || key == "status.log_interval_s") plan.applied.push_back(key);
+    if (live_key(key)) plan.applied.push_back(key);
     else plan.need_restart.push_back(key);
   }
   return plan;
+}
+
+DaemonConfig with_live_keys(const DaemonConfig& running, const DaemonConfig& loaded) {
+  DaemonConfig next = running;
+  next.log = loaded.log;
+  next.status.log_interval_s = loaded.status.log_interval_s;
+  next.labels = loaded.labels;
+  next.labels.mode = running.labels.mode;
+  next.output = loaded.output;
+  LearnerConfig& l = next.learner;
+  const LearnerConfig& n = loaded.learner;
+  l.batch_positives = n.batch_positives;
+  l.batch_negatives = n.batch_negatives;
+  l.max_iterations = n.max_iterations;
+  l.halt_on_stability = n.halt_on_stability;
+  l.stability_min_growth = n.stability_min_growth;
+  l.pace_negatives = n.pace_negatives;
+  l.pace_slack = n.pace_slack;
+  l.svm_c = n.svm_c;
+  l.svm_gamma = n.svm_gamma;
+  l.grid_search = n.grid_search;
+  return next;
 }
 
 namespace {
@@ -267,8 +308,8 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
           spdlog::info("SIGHUP: configuration reloaded, nothing changed");
         } else {
           if (!plan.applied.empty()) {
-            running.log = loaded.log;
-            running.status.log_interval_s = loaded.status.log_interval_s;
+            running = with_live_keys(running, loaded);
+            perception->reconfigure(running);
             spdlog::default_logger()->set_level(spdlog::level::from_str(running.log.level));
             log_interval = std::chrono::duration_cast<Clock::duration>(
                 std::chrono::duration<double>(running.status.log_interval_s));

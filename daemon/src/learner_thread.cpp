@@ -248,8 +248,31 @@ void LearnerThread::train_once() {
   stats_.halted = report.halted;
 }
 
+void LearnerThread::reconfigure(const LearnerOptions& options) {
+  {
+    std::lock_guard<std::mutex> lock(stop_mutex_);
+    reconfigure_ = options;
+  }
+  stop_cv_.notify_all();
+}
+
+void LearnerThread::apply_reconfigure() {
+  std::optional<LearnerOptions> next;
+  {
+    std::lock_guard<std::mutex> lock(stop_mutex_);
+    next.swap(reconfigure_);
+  }
+  if (!next || !learner_) return;
+  learner_->set_options(*next);
+  options_.learner = learner_->options();
+  spdlog::info("learner: reconfigured: batches +{} -{}, max_iterations {}, svm C {} gamma {}",
+               options_.learner.batch_positives, options_.learner.batch_negatives, options_.learner.max_iterations,
+               options_.learner.svm.c, options_.learner.svm.gamma);
+}
+
 void LearnerThread::run() {
   for (;;) {
+    apply_reconfigure();
     drain();
     bool stopping = false;
     {
@@ -264,7 +287,7 @@ void LearnerThread::run() {
     if (unsaved_samples_ >= options_.save_every_samples && std::chrono::steady_clock::now() >= save_retry_at_)
       save_state();
     std::unique_lock<std::mutex> lock(stop_mutex_);
-    stop_cv_.wait_for(lock, options_.poll_period, [this] { return stop_requested_; });
+    stop_cv_.wait_for(lock, options_.poll_period, [this] { return stop_requested_ || reconfigure_.has_value(); });
   }
   // Samples that arrived before stop: keep them (no training at stop: it could take seconds).
   take_remaining();

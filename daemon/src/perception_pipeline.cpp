@@ -61,7 +61,9 @@ PerceptionPipeline::~PerceptionPipeline() { stop(); }
 
 void PerceptionPipeline::start() {
   if (started_) return;
-  if (!output_config_.address.empty()) output_ = std::make_unique<JsonSender>(output_config_.address, output_config_.port);
+  output_ = std::make_unique<JsonSender>();  // its target may come and go (reconfigure)
+  output_->set_target(output_config_.address, output_config_.port);
+  output_detections_ = output_config_.detections;
   if (odometry_config_.enabled) {
     UdpSourceOptions udp;
     udp.bind_address = odometry_config_.bind_address;
@@ -192,6 +194,20 @@ void PerceptionPipeline::stop() {
   tracker_bell_.ring();
   if (tracker_thread_.joinable()) tracker_thread_.join();
   learner_.stop();
+}
+
+void PerceptionPipeline::reconfigure(const DaemonConfig& config) {
+  const PerceptionOptions next = perception_options(config);
+  {
+    std::lock_guard<std::mutex> lock(reconfigure_mutex_);
+    pending_labels_ = next.tracking.labels;
+    labels_pending_.store(true, std::memory_order_release);
+  }
+  tracker_bell_.ring();
+  learner_.reconfigure(next.learner.learner);
+  output_detections_ = config.output.detections;
+  if (output_) output_->set_target(config.output.address, config.output.port);
+  output_config_ = config.output;
 }
 
 void PerceptionPipeline::set_live_feed(LiveFeed* feed, std::size_t view_points) {
@@ -389,6 +405,11 @@ void PerceptionPipeline::tracker_loop() {
   };
   while (true) {
     tracker_heartbeat_ns_.store(steady_ns(), std::memory_order_relaxed);
+    if (labels_pending_.load(std::memory_order_acquire)) {  // a reload's thresholds
+      std::lock_guard<std::mutex> lock(reconfigure_mutex_);
+      stage.set_label_options(pending_labels_);
+      labels_pending_.store(false, std::memory_order_release);
+    }
     // Odometry first: it covers the frames that follow (the tracker interpolates the pose).
     Odometry odometry;
     while (odometry_.try_pop(odometry)) stage.add_odometry(odometry);
@@ -412,7 +433,7 @@ void PerceptionPipeline::tracker_loop() {
     // negatives go to the learner at once, they need no track.
     if (bundle != nullptr) {
       model_iteration = bundle->detection.model_iteration;
-      if (output_ && output_config_.detections)
+      if (output_->enabled() && output_detections_.load(std::memory_order_relaxed))
         output_->send(detections_json(bundle->detection.frame, bundle->detection.model_iteration));
       hand_over(bundle->detection.negatives);
       if (viewed) {
@@ -424,25 +445,25 @@ void PerceptionPipeline::tracker_loop() {
       frames_.pop();
     }
     if (legs != nullptr) {
-      if (output_ && output_config_.detections) output_->send(detections_json(*legs, model_iteration));
+      if (output_->enabled() && output_detections_.load(std::memory_order_relaxed)) output_->send(detections_json(*legs, model_iteration));
       if (viewed) view.add_detections(*legs);
       stage.add(std::move(*legs));
       leg_frames_.pop();
     }
     if (bodies != nullptr) {
-      if (output_ && output_config_.detections) output_->send(detections_json(*bodies, model_iteration));
+      if (output_->enabled() && output_detections_.load(std::memory_order_relaxed)) output_->send(detections_json(*bodies, model_iteration));
       if (viewed) view.add_detections(*bodies);
       stage.add(std::move(*bodies));
       body_frames_.pop();
     }
     const std::size_t tracked = stage.process_ready(out);
-    tracking_latency_.record(ms_since(started));
     hand_over(out.positives);
     account(out);
-    if (output_ && tracked > 0) output_->send(tracks_json(stage.tracker(), model_iteration));
+    if (output_->enabled() && tracked > 0) output_->send(tracks_json(stage.tracker(), model_iteration));
     view.add_trajectories(out.trajectories);
-    // Outside the tracking latency: the server thread serialises it (LiveFeed).
+    // Built here, serialised on the status server's thread (LiveFeed); counted in the latency.
     if (view_due) feed_->publish(view.build(stage.tracker(), model_iteration));
+    tracking_latency_.record(ms_since(started));
     part.frames_tracked += tracked;
     publish();
   }
@@ -511,7 +532,7 @@ PerceptionSnapshot PerceptionPipeline::snapshot() const {
     s.odometry_truncated = source.truncated;
     s.odometry_filtered = source.filtered;
   }
-  s.output_enabled = output_ != nullptr;
+  s.output_enabled = output_ && output_->enabled();
   if (output_) s.output = output_->counters();
   s.learner = learner_.stats();
   const std::shared_ptr<const Model> model = slot_.snapshot();

@@ -47,6 +47,25 @@ TEST(BatchLearnerTest, IterationIsDueOnlyWhenBothClassQuotasAreMet) {
   EXPECT_TRUE(learner.iteration_due());
 }
 
+TEST(BatchLearnerTest, NewOptionsTakeEffectAtOnceButTheStoreBoundsStay) {
+  BatchLearner learner(small_options());
+  std::mt19937 rng(2);
+  add_n(learner, 1, 10, rng);
+  add_n(learner, -1, 20, rng);
+  EXPECT_FALSE(learner.iteration_due());
+  LearnerOptions next = small_options();
+  next.batch_positives = 10;  // the batch already has its 10 positives: due now
+  next.svm.c = 2.0;
+  next.max_samples = 20;            // kept at 200: the store was filled under it
+  next.validation_per_class = 100;  // kept at 10
+  learner.set_options(next);
+  EXPECT_TRUE(learner.iteration_due());
+  EXPECT_EQ(learner.options().batch_positives, 10u);
+  EXPECT_DOUBLE_EQ(learner.options().svm.c, 2.0);
+  EXPECT_EQ(learner.options().max_samples, 200u);
+  EXPECT_EQ(learner.options().validation_per_class, 10u);
+}
+
 TEST(BatchLearnerTest, RetrainsOnAllSamplesSoFarAndCountsIterations) {
   LearnerOptions o = small_options();
   o.halt_on_stability = false;

@@ -119,6 +119,10 @@ class BatchLearner {
 
   const LearnerState& state() const { return state_; }
   const LearnerOptions& options() const { return options_; }
+  // New quotas, halting rule and SVM parameters from the next sample and training on (a live
+  // reload). The store's bounds (max_samples, validation_per_class) and the reservoir seed stay:
+  // the kept samples were chosen under them. A halted learner stays halted.
+  void set_options(const LearnerOptions& options);
 
  private:
   std::vector<double> validation_outputs(const Model& model) const;

@@ -23,13 +23,16 @@ struct RunOptions {
   std::vector<std::string> overrides;
 };
 
-// What a SIGHUP does with a new configuration: the keys applied while running (log.level,
-// status.log_interval_s) and those that need a restart (kept at their running values).
+// What a SIGHUP does with a new configuration (README "Reload"): the keys applied while running
+// (log.level, status.log_interval_s, labels.* but the mode, the learner's quotas, halting rule
+// and SVM parameters, output.*) and those that need a restart (kept at their running values).
 struct ReloadPlan {
   std::vector<std::string> applied;
   std::vector<std::string> need_restart;
 };
 ReloadPlan plan_reload(const DaemonConfig& running, const DaemonConfig& loaded);
+// `running` with the live keys of `loaded`: what motld runs with after the reload.
+DaemonConfig with_live_keys(const DaemonConfig& running, const DaemonConfig& loaded);
 
 // Runs until SIGINT or SIGTERM; SIGHUP reloads the configuration (plan_reload). Returns the process exit code: 0 after a clean stop, 1 when a
 // module cannot start (the reason is logged). Call from the main thread before any other thread

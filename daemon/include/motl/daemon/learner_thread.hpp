@@ -27,6 +27,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -92,8 +93,12 @@ class LearnerThread {
   // it stops; a daemon's stop() does not wait).
   void wait_until_idle();
   LearnerStats stats() const;
+  // Any thread: the learner takes these options (BatchLearner::set_options) before its next
+  // sample or training; a training in progress finishes with the old ones.
+  void reconfigure(const LearnerOptions& options);
 
  private:
+  void apply_reconfigure();
   void run();
   // Queue -> learner; stops at a due iteration unless called during a training.
   void drain(bool stop_when_due = true);
@@ -119,6 +124,7 @@ class LearnerThread {
   std::mutex stop_mutex_;
   std::condition_variable stop_cv_;
   bool stop_requested_ = false;
+  std::optional<LearnerOptions> reconfigure_;  // guarded by stop_mutex_
   int cancel_fd_ = -1;  // eventfd, readable once stop() was called: cancels a training
   std::thread thread_;
 };

@@ -120,6 +120,11 @@ class PerceptionPipeline {
   PerceptionPipeline(const PerceptionPipeline&) = delete;
   PerceptionPipeline& operator=(const PerceptionPipeline&) = delete;
 
+  // A reload's live keys (README "Reload"): the label generator's thresholds (not the mode), the
+  // learner's quotas, halting and SVM parameters, and the output target. Main thread, after
+  // start(); each thread takes its part at its next iteration.
+  void reconfigure(const DaemonConfig& config);
+
   // The live view's feed (README "Live view"): while it has viewers, the tracker thread builds
   // a ViewFrame per 3D frame and publishes it. Call before start(); the feed outlives stop().
   void set_live_feed(LiveFeed* feed, std::size_t view_points);
@@ -162,7 +167,11 @@ class PerceptionPipeline {
   OutputConfig output_config_;
   ModelSlot slot_;
   LearnerThread learner_;
-  std::unique_ptr<JsonSender> output_;
+  std::unique_ptr<JsonSender> output_;  // created by start(); its target may change
+  std::atomic<bool> output_detections_{false};
+  std::mutex reconfigure_mutex_;
+  LabelGeneratorOptions pending_labels_;  // guarded by reconfigure_mutex_
+  std::atomic<bool> labels_pending_{false};
   LiveFeed* feed_ = nullptr;
   std::size_t view_points_ = 4000;
   std::unique_ptr<UdpSource> odometry_source_;

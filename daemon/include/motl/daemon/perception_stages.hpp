@@ -99,6 +99,13 @@ class TrackingStage {
   const FrameMerger& merger() const { return merger_; }
   std::uint64_t ignored_frames() const { return ignored_frames_; }
   const TrackingStageOptions& options() const { return options_; }
+  // Thresholds for the trajectories that end from now on (a live reload); the label mode, which
+  // decides which detectors feed the tracker, stays.
+  void set_label_options(const LabelGeneratorOptions& labels) {
+    const LabelMode mode = options_.labels.mode;
+    options_.labels = labels;
+    options_.labels.mode = mode;
+  }
 
  private:
   void label_finished(TrackingOutput& out);
