@@ -14,6 +14,9 @@ void LatencyRecorder::record(double latency_ms) {
   }
   next_ = (next_ + 1) % window_;
   ++count_;
+  sum_ms_ += latency_ms;
+  const auto bucket = std::lower_bound(kLatencyBucketsMs.begin(), kLatencyBucketsMs.end(), latency_ms);
+  if (bucket != kLatencyBucketsMs.end()) ++buckets_[static_cast<std::size_t>(bucket - kLatencyBucketsMs.begin())];
 }
 
 LatencySummary LatencyRecorder::summary() const {
@@ -23,6 +26,9 @@ LatencySummary LatencyRecorder::summary() const {
     std::lock_guard<std::mutex> lock(mutex_);
     copy = samples_;
     s.count = count_;
+    s.sum_ms = sum_ms_;
+    std::uint64_t cumulative = 0;
+    for (std::size_t i = 0; i < buckets_.size(); ++i) s.buckets[i] = cumulative += buckets_[i];
   }
   if (copy.empty()) return s;
   std::sort(copy.begin(), copy.end());

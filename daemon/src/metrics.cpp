@@ -79,6 +79,19 @@ void latencies(Writer& w, const PerceptionSnapshot& p) {
   }
   w.family("motl_latency_max_seconds", "gauge", "Longest time per item of each stage over the last 1024 items.");
   for (const auto& [stage, l] : stages) w.sample(seconds(l->max_ms), {{"stage", stage}});
+  // The same times as a histogram over every item since the start, for rates and aggregation.
+  std::vector<std::string> bounds;
+  for (const double ms : kLatencyBucketsMs) bounds.push_back(fmt::format("{}", ms / 1000.0));
+  w.family("motl_stage_duration_seconds", "histogram",
+           "Time per item of each stage since the start (revolution_age: a revolution's last firing to its "
+           "detections).");
+  for (const auto& [stage, l] : stages) {
+    for (std::size_t i = 0; i < bounds.size(); ++i)
+      w.sample(static_cast<double>(l->buckets[i]), {{"stage", stage}, {"le", bounds[i]}}, "_bucket");
+    w.sample(static_cast<double>(l->count), {{"stage", stage}, {"le", "+Inf"}}, "_bucket");
+    w.sample(seconds(l->sum_ms), {{"stage", stage}}, "_sum");
+    w.sample(static_cast<double>(l->count), {{"stage", stage}}, "_count");
+  }
 }
 
 }  // namespace

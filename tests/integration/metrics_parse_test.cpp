@@ -30,7 +30,8 @@ problems = []
 expected = {"motl_revolutions": "counter", "motl_vlp16_datagrams": "counter", "motl_vlp16_drops": "counter",
             "motl_queue_depth": "gauge", "motl_queue_capacity": "gauge", "motl_health_state": "gauge",
             "motl_uptime_seconds": "gauge", "motl_latency_seconds": "summary", "motl_tracks_live": "gauge",
-            "motl_learner_samples": "counter", "motl_sensor_connected": "gauge"}
+            "motl_learner_samples": "counter", "motl_sensor_connected": "gauge",
+            "motl_stage_duration_seconds": "histogram"}
 for name, typ in expected.items():
     if name not in families:
         problems.append("missing " + name)
@@ -55,6 +56,18 @@ if value("motl_queue_capacity", queue="datagrams") != float(sys.argv[2]):
     problems.append("datagram queue capacity is not /status' %s" % sys.argv[2])
 if value("motl_vlp16_drops", reason="queue_full") is None:
     problems.append("no queue_full drop reason")
+# Each stage's histogram: cumulative buckets ending at +Inf = _count.
+for stage in ("detection", "tracking"):
+    samples = families["motl_stage_duration_seconds"].samples if "motl_stage_duration_seconds" in families else []
+    buckets = [(float(s.labels["le"]), s.value) for s in samples
+               if s.name.endswith("_bucket") and s.labels.get("stage") == stage]
+    counts = [s.value for s in samples if s.name.endswith("_count") and s.labels.get("stage") == stage]
+    if not buckets or not counts:
+        problems.append("no histogram for stage " + stage)
+        continue
+    values = [v for _, v in sorted(buckets)]
+    if values != sorted(values) or values[-1] != counts[0]:
+        problems.append("histogram of %s not cumulative to its count: %r %r" % (stage, buckets, counts))
 print("%d families" % len(families))
 for p in problems:
     print(p, file=sys.stderr)

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <string>
+#include <sstream>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -78,13 +79,45 @@ TEST_F(OutputSchemaTest, RunWritesTracksAndDetectionsThatFollowTheSchema) {
   EXPECT_GT(fused, 0u);
 
   // Without --detections: the tracks alone.
-  const fs::path only = dir_ / "only-tracks.jsonl";
+  const fs::path only = dir_ / "only-tracks.jsonl", csv = dir_ / "tracks.csv";
   ASSERT_EQ(run({MOTL_TOOL_PATH, "run", "--recording", (dir_ / "rec").string(), "--mode", "all", "--deterministic",
-                 "--quiet", "--tracks", only.string(), "--out", (dir_ / "run2").string()},
+                 "--quiet", "--tracks", only.string(), "--tracks-csv", csv.string(), "--out", (dir_ / "run2").string()},
                 "run2"),
             0);
   EXPECT_EQ(read_text(only).find("\"type\":\"detections\""), std::string::npos);
   EXPECT_NE(read_text(only).find("\"type\":\"tracks\""), std::string::npos);
+
+  // The CSV holds the same track states, one row each, in the same order.
+  std::vector<json> states;
+  {
+    std::ifstream lines_in(only);
+    for (std::string line; std::getline(lines_in, line);) {
+      const json doc = json::parse(line);
+      for (const json& t : doc["tracks"]) states.push_back({{"stamp_ns", doc["stamp_ns"]}, {"track", t}});
+    }
+  }
+  std::ifstream rows(csv);
+  std::string header;
+  std::getline(rows, header);
+  EXPECT_EQ(header, "stamp_ns,track_id,x_m,y_m,vx_mps,vy_mps,x_robot_m,y_robot_m,frame,model_iteration,"
+                    "updates_lidar3d,updates_legs2d,updates_upper_body_rgbd");
+  std::size_t n = 0;
+  for (std::string row; std::getline(rows, row); ++n) {
+    ASSERT_LT(n, states.size());
+    std::stringstream fields(row);
+    std::vector<std::string> f;
+    for (std::string v; std::getline(fields, v, ',');) f.push_back(v);
+    ASSERT_EQ(f.size(), 13u) << row;
+    const json& t = states[n]["track"];
+    EXPECT_EQ(std::stoll(f[0]), states[n]["stamp_ns"].get<long long>()) << row;
+    EXPECT_EQ(std::stoull(f[1]), t["id"].get<unsigned long long>()) << row;
+    EXPECT_NEAR(std::stod(f[2]), t["x"].get<double>(), 1e-3) << row;
+    EXPECT_NEAR(std::stod(f[7]), t["y_robot"].get<double>(), 1e-3) << row;
+    EXPECT_EQ(f[8], "odom");
+  }
+  EXPECT_EQ(n, states.size());
+  EXPECT_GT(n, 100u);
+  EXPECT_FALSE(fs::exists(csv.string() + ".tmp"));
 }
 
 // The same tracks as ROS messages (motl run --tracks-bag), as bayes_people_tracker publishes them:

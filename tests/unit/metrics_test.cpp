@@ -48,9 +48,9 @@ struct Filled {
 };
 
 // The metric name of a sample line, and of a family the samples may belong to (a summary's
-// _count and _sum belong to it).
+// _count and _sum, a histogram's _bucket, _count and _sum belong to it).
 std::string family_of(const std::string& sample_name, const std::set<std::string>& families) {
-  for (const char* suffix : {"_count", "_sum"}) {
+  for (const char* suffix : {"_count", "_sum", "_bucket"}) {
     const std::string s(suffix);
     if (sample_name.size() > s.size() && sample_name.compare(sample_name.size() - s.size(), s.size(), s) == 0) {
       const std::string base = sample_name.substr(0, sample_name.size() - s.size());
@@ -124,6 +124,32 @@ TEST(MetricsTest, ConvertsLatenciesFromMillisecondsToSeconds) {
   EXPECT_NE(text.find("\nmotl_latency_seconds{stage=\"detection\",quantile=\"0.99\"} 0.04\n"), std::string::npos);
   EXPECT_NE(text.find("\nmotl_latency_seconds_count{stage=\"detection\"} 100\n"), std::string::npos);
   EXPECT_NE(text.find("\nmotl_latency_max_seconds{stage=\"detection\"} 0.055\n"), std::string::npos);
+}
+
+TEST(MetricsTest, StageTimesAreACumulativeHistogramInSeconds) {
+  LatencyRecorder recorder;
+  for (const double ms : {0.1, 0.3, 3.0, 3.0, 40.0, 5000.0}) recorder.record(ms);
+  const LatencySummary l = recorder.summary();
+  EXPECT_EQ(l.count, 6u);
+  EXPECT_DOUBLE_EQ(l.sum_ms, 5046.4);
+  EXPECT_EQ(l.buckets[0], 1u);                       // <= 0.25 ms
+  EXPECT_EQ(l.buckets[1], 2u);                       // <= 0.5 ms
+  EXPECT_EQ(l.buckets[4], 4u);                       // <= 5 ms
+  EXPECT_EQ(l.buckets[7], 5u);                       // <= 50 ms
+  EXPECT_EQ(l.buckets[kLatencyBucketsMs.size() - 1], 5u);  // <= 1 s: not the 5 s one
+  PerceptionSnapshot p;
+  p.detection_latency = l;
+  const std::string text = metrics_text(Vlp16Snapshot{}, p, HealthState::kOk, 1.0);
+  EXPECT_NE(text.find("# TYPE motl_stage_duration_seconds histogram\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("\nmotl_stage_duration_seconds_bucket{stage=\"detection\",le=\"0.00025\"} 1\n"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("\nmotl_stage_duration_seconds_bucket{stage=\"detection\",le=\"0.05\"} 5\n"), std::string::npos);
+  EXPECT_NE(text.find("\nmotl_stage_duration_seconds_bucket{stage=\"detection\",le=\"+Inf\"} 6\n"), std::string::npos);
+  const std::string sum_line = "\nmotl_stage_duration_seconds_sum{stage=\"detection\"} ";
+  ASSERT_NE(text.find(sum_line), std::string::npos);
+  EXPECT_NEAR(std::stod(text.substr(text.find(sum_line) + sum_line.size())), 5.0464, 1e-9);  // 5046.4 ms
+  EXPECT_NE(text.find("\nmotl_stage_duration_seconds_count{stage=\"detection\"} 6\n"), std::string::npos);
 }
 
 TEST(MetricsTest, EscapesBackslashQuoteAndNewlineInLabelValues) {

@@ -67,6 +67,22 @@ void write_tracks(rosbag_io::BagWriter& bag, const Tracker& tracker) {
   bag.write_track_markers(rosbag_io::kDefaultTrackMarkersTopic, tracker.time_ns(), frame, markers);
 }
 
+// One row per track: the states of tracks_json, flat (the same frame names).
+void write_tracks_csv(std::ostream& out, const Tracker& tracker, std::int64_t model_iteration) {
+  const char* frame = tracker.uses_odometry() ? "odom" : "robot";
+  char row[512];
+  for (const TrackState& t : tracker.track_states()) {
+    std::snprintf(row, sizeof row, "%lld,%llu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%lld,%llu,%llu,%llu\n",
+                  static_cast<long long>(t.stamp_ns), static_cast<unsigned long long>(t.id), t.position_odom_m.x(),
+                  t.position_odom_m.y(), t.velocity_odom_mps.x(), t.velocity_odom_mps.y(), t.position_robot_m.x(),
+                  t.position_robot_m.y(), frame, static_cast<long long>(model_iteration),
+                  static_cast<unsigned long long>(t.updates_by_detector[0]),
+                  static_cast<unsigned long long>(t.updates_by_detector[1]),
+                  static_cast<unsigned long long>(t.updates_by_detector[2]));
+    out << row;
+  }
+}
+
 }  // namespace
 
 int cmd_run(int argc, char** argv) {
@@ -100,6 +116,11 @@ int cmd_run(int argc, char** argv) {
                      "write motld's output messages as JSON Lines (README \"Output\", schema "
                      "config/schema/motld-output.schema.json): the tracks after every tracked frame, for pandas "
                      "and the like");
+  std::string tracks_csv_file;
+  app.add_option("--tracks-csv", tracks_csv_file,
+                 "write every track after every tracked frame as one CSV row (stamp_ns, track_id, x_m, y_m, vx_mps, "
+                 "vy_mps in the odom frame, x_robot_m, y_robot_m, frame, model_iteration, updates per detector), "
+                 "for pandas.read_csv");
   std::string tracks_bag;
   CLI::Option* tracks_bag_option = app.add_option(
       "--tracks-bag", tracks_bag,
@@ -146,15 +167,23 @@ int cmd_run(int argc, char** argv) {
   // The messages go to FILE.tmp, renamed when the run is complete.
   std::ofstream tracks;
   std::unique_ptr<rosbag_io::BagWriter> bag_out;
+  std::ofstream tracks_csv;
+  if (!tracks_csv_file.empty()) {
+    tracks_csv.open(tracks_csv_file + ".tmp", std::ios::binary | std::ios::trunc);
+    if (!tracks_csv) throw std::runtime_error(tracks_csv_file + ".tmp: cannot create");
+    tracks_csv << "stamp_ns,track_id,x_m,y_m,vx_mps,vy_mps,x_robot_m,y_robot_m,frame,model_iteration,"
+                  "updates_lidar3d,updates_legs2d,updates_upper_body_rgbd\n";
+  }
   if (!tracks_file.empty()) {
     tracks.open(tracks_file + ".tmp", std::ios::binary | std::ios::trunc);
     if (!tracks) throw std::runtime_error(tracks_file + ".tmp: cannot create");
   }
   if (!tracks_bag.empty()) bag_out = std::make_unique<rosbag_io::BagWriter>(tracks_bag + ".tmp");
-  if (tracks || bag_out) {
+  if (tracks || bag_out || tracks_csv) {
     options.on_tracks = [&](const Tracker& tracker, std::int64_t model_iteration) {
       if (tracks) tracks << daemon::tracks_json(tracker, model_iteration) << '\n';
       if (bag_out) write_tracks(*bag_out, tracker);
+      if (tracks_csv) write_tracks_csv(tracks_csv, tracker, model_iteration);
     };
   }
   if (with_detections) {
@@ -173,6 +202,11 @@ int cmd_run(int argc, char** argv) {
     tracks.close();
     if (!tracks) throw std::runtime_error(tracks_file + ".tmp: write failed");
     std::filesystem::rename(tracks_file + ".tmp", tracks_file);
+  }
+  if (!tracks_csv_file.empty()) {
+    tracks_csv.close();
+    if (!tracks_csv) throw std::runtime_error(tracks_csv_file + ".tmp: write failed");
+    std::filesystem::rename(tracks_csv_file + ".tmp", tracks_csv_file);
   }
   if (bag_out) {
     bag_out->close();
