@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "motl/daemon/status_server.hpp"
+#include "loopback_client.hpp"
 
 namespace motl::daemon {
 namespace {
@@ -195,18 +196,8 @@ TEST(ViewPageTest, IsServedWholeAndNeedsNothingFromElsewhere) {
 // /live on real sockets.
 
 int open_stream(std::uint16_t port, int rcvbuf = 0) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  if (rcvbuf > 0) ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(port);
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  timeval timeout{5, 0};
-  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  const int fd = test::connect_to(port, rcvbuf);
+  if (fd < 0) return -1;
   const std::string request = "GET /live HTTP/1.1\r\nHost: x\r\nAccept: text/event-stream\r\n\r\n";
   ::send(fd, request.data(), request.size(), MSG_NOSIGNAL);
   return fd;
@@ -384,20 +375,7 @@ TEST(StatusServerQueryTest, AnEndpointSeesTheQueryAndCanAnswer404) {
   StatusServer server(options, [] { return std::string("{}"); }, endpoints);
   server.start();
   auto get = [&](const std::string& target) {
-    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(server.port());
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) return std::string();
-    timeval timeout{5, 0};
-    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
-    const std::string request = "GET " + target + " HTTP/1.1\r\nHost: x\r\n\r\n";
-    ::send(fd, request.data(), request.size(), MSG_NOSIGNAL);
-    std::string response;
-    for (std::string part = read_some(fd); !part.empty(); part = read_some(fd)) response += part;
-    ::close(fd);
-    return response;
+    return test::exchange(server.port(), "GET " + target + " HTTP/1.1\r\nHost: x\r\n\r\n");
   };
   const std::string found = get("/frame?i=1");
   EXPECT_EQ(found.rfind("HTTP/1.1 200", 0), 0u) << found;

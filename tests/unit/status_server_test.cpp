@@ -17,43 +17,13 @@
 
 #include "motl/daemon/http_request.hpp"
 #include "motl/daemon/status_report.hpp"
+#include "loopback_client.hpp"
 
 namespace motl::daemon {
 namespace {
 
-int connect_to(std::uint16_t port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(port);
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  timeval timeout{5, 0};
-  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
-  return fd;
-}
-
-// Sends `request` on a fresh connection and reads the response until the server closes it.
-std::string exchange(std::uint16_t port, const std::string& request) {
-  const int fd = connect_to(port);
-  if (fd < 0) return "connect failed";
-  if (::send(fd, request.data(), request.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(request.size())) {
-    ::close(fd);
-    return "send failed";
-  }
-  std::string response;
-  char buffer[4096];
-  for (;;) {
-    const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
-    if (n <= 0) break;
-    response.append(buffer, static_cast<std::size_t>(n));
-  }
-  ::close(fd);
-  return response;
-}
+using test::connect_to;
+using test::exchange;
 
 std::string body_of(const std::string& response) {
   const std::size_t end = response.find("\r\n\r\n");

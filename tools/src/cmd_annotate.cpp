@@ -131,13 +131,9 @@ int cmd_annotate(int argc, char** argv) {
     return 0;
   }
 
-  daemon::DaemonConfig config;
-  try {
-    config = daemon::load_config(config_file, overrides);
-  } catch (const daemon::ConfigError& e) {
-    std::fprintf(stderr, "motl annotate: configuration error: %s\n", e.what());
-    return 2;
-  }
+  const std::optional<daemon::DaemonConfig> loaded = command_config("annotate", config_file, overrides);
+  if (!loaded) return 2;
+  const daemon::DaemonConfig& config = *loaded;
   fs::create_directories(fs::path(out) / "frames");
   if (!bag.empty()) {
     const BagTopics topics = topic_options.topics(config.bag);

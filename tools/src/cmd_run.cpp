@@ -139,13 +139,10 @@ int cmd_run(int argc, char** argv) {
     return app.exit(e);
   }
   if (!mode.empty()) overrides.push_back("labels.mode=" + mode);
-  daemon::DaemonConfig config;
-  try {
-    config = daemon::load_config(config_file.empty() ? std::nullopt : std::optional<std::string>(config_file), overrides);
-  } catch (const daemon::ConfigError& e) {
-    std::fprintf(stderr, "motl run: configuration error: %s\n", e.what());
-    return 2;
-  }
+  const std::optional<daemon::DaemonConfig> loaded =
+      command_config("run", config_file.empty() ? std::nullopt : std::optional<std::string>(config_file), overrides);
+  if (!loaded) return 2;
+  const daemon::DaemonConfig& config = *loaded;
   if (!bag.empty()) {
     const BagTopics topics = topic_options.topics(config.bag);
     recording = (std::filesystem::path(out) / "bag-recording").string();

@@ -96,13 +96,10 @@ int cmd_view(int argc, char** argv) {
     return app.exit(e);
   }
   if (!mode.empty()) overrides.push_back("labels.mode=" + mode);
-  daemon::DaemonConfig config;
-  try {
-    config = daemon::load_config(config_file.empty() ? std::nullopt : std::optional<std::string>(config_file), overrides);
-  } catch (const daemon::ConfigError& e) {
-    std::fprintf(stderr, "motl view: configuration error: %s\n", e.what());
-    return 2;
-  }
+  const std::optional<daemon::DaemonConfig> loaded =
+      command_config("view", config_file.empty() ? std::nullopt : std::optional<std::string>(config_file), overrides);
+  if (!loaded) return 2;
+  const daemon::DaemonConfig& config = *loaded;
   // A temporary directory for the run's learner state (and a bag's recording), removed at the end.
   std::string pattern = (std::filesystem::temp_directory_path() / "motl-view-XXXXXX").string();
   if (::mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("cannot create a temporary directory");

@@ -9,6 +9,16 @@
 
 namespace motl::tools {
 
+std::optional<daemon::DaemonConfig> command_config(const char* command, const std::optional<std::string>& file,
+                                                   const std::vector<std::string>& overrides) {
+  try {
+    return daemon::load_config(file, overrides);
+  } catch (const daemon::ConfigError& e) {
+    std::fprintf(stderr, "motl %s: configuration error: %s\n", command, e.what());
+    return std::nullopt;
+  }
+}
+
 bool ConfigArgs::take(int argc, char** argv, int& i) {
   const std::string arg = argv[i];
   if (arg != "--config" && arg != "--set") return false;

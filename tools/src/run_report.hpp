@@ -19,6 +19,11 @@ struct ConfigArgs {
   bool take(int argc, char** argv, int& i);
 };
 
+// The configuration a command runs with (defaults, FILE, the --set overrides); on a bad one,
+// prints "motl COMMAND: configuration error: ..." and returns nothing (the command exits 2).
+std::optional<daemon::DaemonConfig> command_config(const char* command, const std::optional<std::string>& file,
+                                                   const std::vector<std::string>& overrides);
+
 // Recordings of the simulator carry their scene: unless the configuration moves a sensor from
 // its built-in default pose (detection.sensor_*, hokuyo.mount_*), the scene's mount of that
 // sensor is used. Returns true when it did so for either.
