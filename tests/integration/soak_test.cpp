@@ -7,7 +7,10 @@
 //   hostile odometry far-future, far-past and absurd odometry messages (one used to poison the buffer)
 //   broken state dir the state directory becomes a file (disk gone), then comes back
 //   slowloris        more idle /status connections than the cap, sending a byte at a time
-//   (the Hokuyo streams over the simulator's pty throughout; motld learns in 3d+2d)
+//   Hokuyo unplug    the simulator drops the pty client once (a USB cable pulled and put back)
+//   camera unplug    the Xtion is gone for 2 s (the simulator's OpenNI2 plugin socket)
+//   (the Hokuyo streams over the simulator's pty and the Xtion through the real libOpenNI2 and
+//   MOTL's driver plugin throughout; motld learns in the "all" mode)
 //   SIGKILL          motld killed at an arbitrary moment (saves run every 50 samples, so often
 //                    mid-save), then restarted on the same state directory
 // After each fault, tracking must go on within a bound (frames tracked and tracks born grow), no
@@ -179,10 +182,14 @@ class Soak {
                                                    "learner.batch_positives=50", "learner.batch_negatives=50",
                                                    "learner.max_iterations=100000", "learner.halt_on_stability=false",
                                                    "learner.save_every_samples=20", "status.client_timeout_s=1",
-                                                   // The Hokuyo on the simulator's pty, teaching in 3d+2d.
+                                                   // The Hokuyo on the simulator's pty and the Xtion on
+                                                   // its plugin socket, teaching in "all".
                                                    "hokuyo.enabled=true", "hokuyo.address=serial:" + tty(),
                                                    "hokuyo.mount_x_m=0.25", "hokuyo.reconnect_min_s=0.2",
-                                                   "hokuyo.reconnect_max_s=1", "labels.mode=3d+2d"});
+                                                   "hokuyo.reconnect_max_s=1", "xtion.enabled=true",
+                                                   "xtion.uri=motl-sim://xtion" + camera(), "xtion.reconnect_min_s=0.1",
+                                                   "xtion.reconnect_max_s=0.5", "xtion.frame_timeout_s=0.5",
+                                                   "labels.mode=all"});
     for (std::size_t i = 0; i + 1 < args.size(); ++i)
       if (args[i + 1].rfind("vlp16.position_port=", 0) == 0) args[i + 1] = "vlp16.position_port=" + std::to_string(position_port_);
     pid = spawn(args, dir_ / (name + ".out"), dir_ / (name + ".err"));
@@ -196,6 +203,7 @@ class Soak {
   }
   std::string status() const { return http_get(status_port, "/status"); }
   std::string tty() const { return (dir_ / "ttyACM0").string(); }
+  std::string camera() const { return (dir_ / "xtion.sock").string(); }
   long long tracking(const std::string& key) const {
     const std::string s = status();
     const std::size_t at = s.find("\"tracking\":", s.find("\"perception\":"));
@@ -227,7 +235,11 @@ TEST(SoakTest, KeepsTrackingThroughFieldFaultsWithoutLossLeaksOrCorruption) {
                            "--seed", "5", "--duration", std::to_string(2 * seconds + 120), "--live",
                            "127.0.0.1:" + std::to_string(proxy.data_port()), "--position-port",
                            std::to_string(soak.position_port_), "--odom-port", std::to_string(proxy.odometry_port()),
-                           "--hokuyo", "pty:" + soak.tty(), "--quiet"},
+                           "--hokuyo", "pty:" + soak.tty(), "--xtion", "--xtion-socket", soak.camera(),
+                           // Data time, about wall time at this pace: the camera goes a quarter
+                           // into the run, the Hokuyo's cable a third in; both before the SIGKILL.
+                           "--xtion-fault", "unplug=" + std::to_string(30 * seconds / 4), "--hokuyo-fault",
+                           "disconnect=" + std::to_string(40 * seconds / 3), "--quiet"},
                           dir / "sim.out", dir / "sim.err");
   ASSERT_GT(sim, 0);
   const std::shared_ptr<void> stop_sim(nullptr, [sim](void*) {
@@ -336,6 +348,20 @@ TEST(SoakTest, KeepsTrackingThroughFieldFaultsWithoutLossLeaksOrCorruption) {
     EXPECT_EQ(json_number(before, "stamp_past", odometry), 1) << before;
     EXPECT_EQ(json_number(before, "implausible", odometry), 1) << before;
     EXPECT_GE(json_number(before, "refused", before.find("\"status_server\":")), 1) << before;
+    // Both unplugs were seen and recovered from: each sensor reconnected and streams again.
+    const std::size_t hokuyo = before.find("\"hokuyo\":", before.find("\"perception\":"));
+    const std::size_t xtion = before.find("\"xtion\":", before.find("\"perception\":"));
+    EXPECT_GE(json_number(before, "reconnects", hokuyo), 1) << before.substr(hokuyo, 500);
+    EXPECT_GE(json_number(before, "reconnects", xtion), 1) << before.substr(xtion, 500);
+    EXPECT_TRUE(poll_until(
+        [&] {
+          const std::string now = soak.status();
+          const std::size_t p = now.find("\"perception\":");
+          return now.find("\"state\":\"streaming\"", now.find("\"hokuyo\":", p)) != std::string::npos &&
+                 now.find("\"state\":\"streaming\"", now.find("\"xtion\":", p)) != std::string::npos;
+        },
+        bound))
+        << soak.status();
   }
   ::kill(soak.pid, SIGKILL);
   wait_for(soak.pid, std::chrono::seconds(10));
@@ -368,6 +394,10 @@ TEST(SoakTest, KeepsTrackingThroughFieldFaultsWithoutLossLeaksOrCorruption) {
   EXPECT_GT(json_number(s, "connects", hokuyo), 0) << s.substr(hokuyo, 400);
   EXPECT_GT(json_number(s, "scans", hokuyo), 100) << s.substr(hokuyo, 400);
   EXPECT_GT(json_number(s, "detections", s.find("\"legs\":", perception)), 0) << s;
+  // ... and the camera through OpenNI2, its frames through the upper-body detector.
+  const std::size_t xtion = s.find("\"xtion\":", perception);
+  EXPECT_GT(json_number(s, "connects", xtion), 0) << s.substr(xtion, 400);
+  EXPECT_GT(json_number(s, "frames", xtion), 100) << s.substr(xtion, 400);
   // Memory levels off after the restart.
   ASSERT_GE(rss.size(), 4u);
   const long early = *std::max_element(rss.begin(), rss.begin() + static_cast<std::ptrdiff_t>(rss.size() / 2));
