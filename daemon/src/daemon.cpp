@@ -161,8 +161,8 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
 
   // Module 1: the learning loop (detection, tracking, labelling, learner), the consumer of
   // module 2, so it starts first and stops last.
+  LiveFeed feed;  // pipeline -> status server: the live view's frames; outlives both
   std::unique_ptr<PerceptionPipeline> perception;
-  LiveFeed feed;  // pipeline -> status server: the live view's frames
   try {
     perception = std::make_unique<PerceptionPipeline>(config, config.state_dir);
     if (config.status.max_viewers > 0) perception->set_live_feed(&feed, config.status.view_points);

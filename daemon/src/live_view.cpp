@@ -59,6 +59,11 @@ void ViewFrameBuilder::add_detections(const DetectionFrame& frame) {
   if (i < latest_.size()) latest_[i] = frame;
 }
 
+void ViewFrameBuilder::clear_detections() {
+  for (DetectionFrame& f : latest_) f = DetectionFrame{};
+  points_.clear();
+}
+
 void ViewFrameBuilder::add_trajectories(const std::vector<TrajectoryDiagnostics>& trajectories) {
   for (const TrajectoryDiagnostics& t : trajectories) {
     trajectories_.push_back({t.track_id, t.decision, t.reason, t.probability, t.samples});

@@ -395,6 +395,7 @@ void PerceptionPipeline::tracker_loop() {
   };
   std::int64_t model_iteration = -1;  // of the newest 3D frame
   ViewFrameBuilder view(view_sensors(options_, hokuyo_ != nullptr, xtion_ != nullptr));
+  bool was_viewed = false;
   auto publish = [this, &part, &stage] {
     part.tracker = stage.tracker().counters();
     part.live_tracks = stage.tracker().tracks().size();
@@ -428,6 +429,8 @@ void PerceptionPipeline::tracker_loop() {
     const Clock::time_point started = Clock::now();
     TrackingOutput out;
     const bool viewed = feed_ != nullptr && feed_->wanted();
+    if (viewed && !was_viewed) view.clear_detections();  // none kept from an earlier viewer
+    was_viewed = viewed;
     bool view_due = false;  // a 3D frame came: the live view gets a frame
     // Every frame goes through the merger (stamp order across the detectors); the 3D frame's
     // negatives go to the learner at once, they need no track.

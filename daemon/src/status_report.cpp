@@ -80,9 +80,9 @@ std::string health_json(const HealthReport& report) {
 std::string status_server_json(const StatusServerStats& s) {
   return fmt::format("{{\"connections\":{},\"requests\":{},\"refused\":{},\"timed_out\":{},\"accept_errors\":{},"
                      "\"viewers\":{},\"viewers_total\":{},\"viewers_cut\":{},\"view_frames_sent\":{},"
-                     "\"view_frames_dropped\":{}}}",
+                     "\"view_frames_dropped\":{},\"view_frames_superseded\":{}}}",
                      s.connections, s.requests, s.refused, s.timed_out, s.accept_errors, s.viewers, s.viewers_total,
-                     s.viewers_cut, s.frames_sent, s.frames_dropped);
+                     s.viewers_cut, s.frames_sent, s.frames_dropped, s.frames_superseded);
 }
 
 std::string status_json(const DaemonInfo& info, double uptime_s, double revolution_rate_hz, const Vlp16Snapshot& s,

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <mutex>
 #include <set>
 #include <stdexcept>
 #include <thread>
@@ -48,14 +49,10 @@ http::response<http::string_body> error_response(http::status status) {
 class StreamSession;
 
 struct StatusServer::Impl {
+  // Declared before `io`: sessions still queued in it when it is destroyed count themselves out.
   StatusServerOptions options;
   Handler handler;
   Endpoints endpoints;
-  asio::io_context io;
-  tcp::acceptor acceptor{io};
-  asio::steady_timer accept_timer{io};
-  std::thread thread;
-  std::uint16_t port = 0;
   // io thread only:
   std::size_t live = 0;
   std::chrono::milliseconds accept_backoff{0};
@@ -64,8 +61,19 @@ struct StatusServer::Impl {
   std::atomic<std::size_t> connections{0};
   // /live viewers (io thread only), and their counters (any thread).
   std::set<std::shared_ptr<StreamSession>> streams;
-  std::atomic<std::uint64_t> viewers_total{0}, viewers_cut{0}, frames_offered{0}, frames_sent{0}, frames_dropped{0};
+  std::atomic<std::uint64_t> viewers_total{0}, viewers_cut{0}, frames_offered{0}, frames_sent{0}, frames_dropped{0},
+      frames_superseded{0};
   std::atomic<std::size_t> viewers{0};
+  // The newest published frame, and whether a broadcast of it is queued: at most one is, so a
+  // server thread that falls behind holds one frame, not a backlog.
+  std::mutex latest_mutex;
+  std::shared_ptr<const ViewFrame> latest;
+  bool broadcast_queued = false;  // guarded by latest_mutex
+  asio::io_context io;
+  tcp::acceptor acceptor{io};
+  asio::steady_timer accept_timer{io};
+  std::thread thread;
+  std::uint16_t port = 0;
 
   void accept();
   void broadcast(const std::shared_ptr<const ViewFrame>& frame);
@@ -357,16 +365,29 @@ StatusServer::~StatusServer() { stop(); }
 void StatusServer::start() {
   if (impl_->thread.joinable()) return;
   impl_->accept();
-  if (impl_->options.feed != nullptr) {
-    Impl* impl = impl_.get();
-    impl->options.feed->connect([impl](std::shared_ptr<const ViewFrame> frame) {
-      asio::post(impl->io, [impl, frame = std::move(frame)] { impl->broadcast(frame); });
-    });
-  }
   impl_->thread = std::thread([this] {
     set_thread_name("motl-status");
     impl_->io.run();
   });
+  if (impl_->options.feed != nullptr) {  // connected once the thread runs, disconnected by stop()
+    Impl* impl = impl_.get();
+    impl->options.feed->connect([impl](std::shared_ptr<const ViewFrame> frame) {
+      std::lock_guard<std::mutex> lock(impl->latest_mutex);
+      if (impl->latest) impl->frames_superseded.fetch_add(1, std::memory_order_relaxed);
+      impl->latest = std::move(frame);  // a frame not yet broadcast is replaced
+      if (impl->broadcast_queued) return;
+      impl->broadcast_queued = true;
+      asio::post(impl->io, [impl] {
+        std::shared_ptr<const ViewFrame> next;
+        {
+          std::lock_guard<std::mutex> guard(impl->latest_mutex);
+          next = std::move(impl->latest);
+          impl->broadcast_queued = false;
+        }
+        if (next) impl->broadcast(next);
+      });
+    });
+  }
 }
 
 void StatusServer::stop() {
@@ -400,6 +421,7 @@ StatusServerStats StatusServer::stats() const {
   s.frames_offered = impl_->frames_offered.load(std::memory_order_relaxed);
   s.frames_sent = impl_->frames_sent.load(std::memory_order_relaxed);
   s.frames_dropped = impl_->frames_dropped.load(std::memory_order_relaxed);
+  s.frames_superseded = impl_->frames_superseded.load(std::memory_order_relaxed);
   return s;
 }
 

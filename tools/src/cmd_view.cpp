@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include <charconv>
+#include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
@@ -18,6 +20,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "bag_recording.hpp"
@@ -54,6 +57,12 @@ std::vector<daemon::ViewTruth> truth_people(const LabelledRevolution& labelled, 
   return out;
 }
 
+// Ctrl-C or SIGTERM: the run stops at the next revolution (its temporary directory removed), the
+// serving ends.
+volatile std::sig_atomic_t g_interrupted = 0;
+extern "C" void on_interrupt(int) { g_interrupted = 1; }
+struct Interrupted {};
+
 // "i=17" -> 17; anything else throws std::out_of_range (the server answers 404).
 std::size_t frame_index(std::string_view query, std::size_t frames) {
   if (query.substr(0, 2) != "i=") throw std::out_of_range("no frame index");
@@ -72,7 +81,7 @@ int cmd_view(int argc, char** argv) {
   BagTopicOptions topic_options;
   bool deterministic = false, quiet = false;
   std::uint16_t port = 9469;
-  std::size_t points = 2000;
+  std::size_t points = 2000, max_frames = 6000;
   CLI::App app(kDescription, "motl view");
   CLI::Option* recording_option =
       app.add_option("--recording", recording, "recording directory")->check(CLI::ExistingDirectory);
@@ -87,6 +96,10 @@ int cmd_view(int argc, char** argv) {
   app.add_option("--port", port, "HTTP port to serve the page on; 0 = a free one (printed)")->capture_default_str();
   app.add_option("--bind", bind, "address to serve on; keep it on localhost unless you mean it")->capture_default_str();
   app.add_option("--points", points, "VLP-16 points kept per revolution")->check(CLI::Range(100, 30000))->capture_default_str();
+  app.add_option("--max-frames", max_frames,
+                 "frames kept (memory: about 40 KB each); a longer run keeps every 2nd, 4th, ... revolution")
+      ->check(CLI::Range(10, 1000000))
+      ->capture_default_str();
   app.add_option("--ready-file", ready_file, "write port=N to this file once serving (for scripts)");
   app.add_flag("--quiet", quiet, "no progress bar");
   try {
@@ -96,6 +109,11 @@ int cmd_view(int argc, char** argv) {
     return app.exit(e);
   }
   if (!mode.empty()) overrides.push_back("labels.mode=" + mode);
+  struct sigaction interrupt {};
+  interrupt.sa_handler = on_interrupt;
+  sigemptyset(&interrupt.sa_mask);
+  sigaction(SIGINT, &interrupt, nullptr);
+  sigaction(SIGTERM, &interrupt, nullptr);
   const std::optional<daemon::DaemonConfig> loaded =
       command_config("view", config_file.empty() ? std::nullopt : std::optional<std::string>(config_file), overrides);
   if (!loaded) return 2;
@@ -130,12 +148,14 @@ int cmd_view(int argc, char** argv) {
   const bool bodies = uses_detector(label_mode, DetectorId::kUpperBodyRgbd);
   daemon::ViewFrameBuilder builder(daemon::view_sensors(options.perception, legs, bodies));
   std::vector<std::string> frames;
-  std::size_t frame_bytes = 0;
+  std::size_t frame_bytes = 0, stride = 1, revolution = 0;  // every stride-th revolution is kept
   options.on_detections = [&](const DetectionFrame& frame, std::int64_t) { builder.add_detections(frame); };
   options.on_revolution_tracked = [&](const LabelledRevolution& labelled, const Tracker& tracker,
                                       const std::vector<TrajectoryDiagnostics>& ended, std::int64_t model_iteration) {
-    builder.set_points(daemon::decimate_points(labelled.revolution.points, points, sensor_to_robot));
+    if (g_interrupted) throw Interrupted{};
     builder.add_trajectories(ended);
+    if (revolution++ % stride != 0) return;
+    builder.set_points(daemon::decimate_points(labelled.revolution.points, points, sensor_to_robot));
     daemon::ViewFrame frame = builder.build(tracker, model_iteration);
     if (labelled.labelled()) {
       frame.has_truth = true;
@@ -143,8 +163,25 @@ int cmd_view(int argc, char** argv) {
     }
     frames.push_back(daemon::view_frame_json(frame));
     frame_bytes += frames.back().size();
+    if (frames.size() < max_frames) return;
+    // Full: keep every other frame from here on, and every other one kept so far.
+    std::vector<std::string> kept;
+    frame_bytes = 0;
+    for (std::size_t i = 0; i < frames.size(); i += 2) {
+      frame_bytes += frames[i].size();
+      kept.push_back(std::move(frames[i]));
+    }
+    frames = std::move(kept);
+    stride *= 2;
   };
-  const OfflineRunResult result = run_recording(recording, options);
+  OfflineRunResult result;
+  try {
+    if (g_interrupted) throw Interrupted{};
+    result = run_recording(recording, options);
+  } catch (const Interrupted&) {
+    std::fprintf(stderr, "%smotl view: interrupted\n", quiet ? "" : "\n");
+    return 130;
+  }
   if (frames.empty()) {
     std::fprintf(stderr, "motl view: %s has no revolutions\n", recording.c_str());
     return 1;
@@ -174,17 +211,12 @@ int cmd_view(int argc, char** argv) {
   endpoints["/view/frame"] = {"application/json", nullptr, [&frames](std::string_view query) {
                                 return frames[frame_index(query, frames.size())];
                               }};
-  // Blocked before the server's thread exists, so only sigwait below sees them.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   daemon::StatusServer server(server_options, [status_text = status.dump()] { return status_text; }, endpoints);
   server.start();
-  std::printf("motl view: %zu frames (%.1f MB), %llu revolutions, model iteration %u%s; open http://%s:%u/ "
+  std::printf("motl view: %zu frames (%.1f MB, one every %zu revolutions), %llu revolutions, model iteration %u%s; open http://%s:%u/ "
               "(Ctrl-C stops)\n",
-              frames.size(), static_cast<double>(frame_bytes) / 1e6, static_cast<unsigned long long>(result.revolutions),
+              frames.size(), static_cast<double>(frame_bytes) / 1e6, stride,
+              static_cast<unsigned long long>(result.revolutions),
               result.final_iteration, result.has_truth ? ", with the ground truth" : "", bind.c_str(),
               static_cast<unsigned>(server.port()));
   std::fflush(stdout);
@@ -193,8 +225,7 @@ int cmd_view(int argc, char** argv) {
     std::ofstream(tmp) << "port=" << server.port() << '\n';
     std::filesystem::rename(tmp, ready_file);
   }
-  int received = 0;
-  sigwait(&signals, &received);
+  while (!g_interrupted) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   server.stop();
   if (!ready_file.empty()) std::filesystem::remove(ready_file);
   std::printf("motl view: stopped\n");

@@ -117,6 +117,8 @@ class ViewFrameBuilder {
   // A detection frame as it enters the tracker: the newest of each detector is drawn.
   void add_detections(const DetectionFrame& frame);
   void add_trajectories(const std::vector<TrajectoryDiagnostics>& trajectories);
+  // Forgets the detections and points kept so far (the view had no viewer for a while).
+  void clear_detections();
   // The frame at the tracker's time: points and detections moved into the odom frame with the
   // tracker's robot pose.
   ViewFrame build(const Tracker& tracker, std::int64_t model_iteration);

@@ -9,7 +9,7 @@
 //
 // With a LiveFeed, GET /live is a server-sent-events stream (README "Live view"): one `data:`
 // line of view_frame_json per published frame, serialised once on the server thread for all
-// viewers. Each viewer has a bounded buffer: one frame being written and one waiting; a newer
+// viewers; at most one published frame waits for that thread (a newer one replaces it). Each viewer has a bounded buffer: one frame being written and one waiting; a newer
 // frame replaces the waiting one (counted as dropped for that viewer), so a slow browser loses
 // frames for itself and never holds up the pipeline or the other viewers. A viewer whose write
 // has not finished within stream_write_timeout, or whose connection closes, is cut. At most
@@ -53,6 +53,8 @@ struct StatusServerStats {
   std::uint64_t frames_offered = 0; // frames handed to viewers' buffers (one per viewer)
   std::uint64_t frames_sent = 0;    // frames written to viewers (one per viewer)
   std::uint64_t frames_dropped = 0; // replaced in a slow viewer's buffer before being written
+  std::uint64_t frames_superseded = 0;  // published, replaced by a newer one before the server
+                                        // thread broadcast it (that thread fell behind)
 };
 
 class StatusServer {
