@@ -128,6 +128,26 @@ TEST(LiveViewBrowserTest, MotlViewServesAnOfflineRunWithTheGroundTruthAndScrubs)
   const int status = wait_for(view, std::chrono::seconds(20));
   EXPECT_TRUE(status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0) << read_text(dir / "view.err");
   EXPECT_FALSE(fs::exists(ready));
+
+  // A run longer than --max-frames keeps every 2nd, 4th, ... revolution, never more frames.
+  const fs::path capped_ready = dir / "capped.ready";
+  const pid_t capped = spawn({MOTL_TOOL_PATH, "view", "--recording", (dir / "rec").string(), "--port", "0",
+                              "--max-frames", "50", "--ready-file", capped_ready.string(), "--quiet"},
+                             dir / "capped.out", dir / "capped.err");
+  ASSERT_TRUE(poll_until([&] { return fs::exists(capped_ready); }, std::chrono::seconds(120)))
+      << read_text(dir / "capped.err");
+  const std::uint16_t capped_port = static_cast<std::uint16_t>(std::stoi(read_key_values(capped_ready).at("port")));
+  const json capped_info = json::parse(http_get(capped_port, "/view/info"), nullptr, false);
+  ASSERT_TRUE(capped_info.is_object());
+  EXPECT_LE(capped_info["frames"].get<int>(), 50);
+  EXPECT_GE(capped_info["frames"].get<int>(), 25);
+  // Frames stay in revolution order, evenly spaced.
+  const int second = json::parse(http_get(capped_port, "/view/frame?i=1"))["seq"].get<int>();
+  EXPECT_GT(second, 1);
+  EXPECT_EQ(json::parse(http_get(capped_port, "/view/frame?i=2"))["seq"].get<int>(), 2 * second - 1);
+  ::kill(capped, SIGTERM);
+  const int capped_status = wait_for(capped, std::chrono::seconds(20));
+  EXPECT_TRUE(capped_status != -1 && WIFEXITED(capped_status) && WEXITSTATUS(capped_status) == 0);
   if (!::testing::Test::HasFailure()) fs::remove_all(dir);
 }
 

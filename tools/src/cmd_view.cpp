@@ -157,6 +157,7 @@ int cmd_view(int argc, char** argv) {
     if (revolution++ % stride != 0) return;
     builder.set_points(daemon::decimate_points(labelled.revolution.points, points, sensor_to_robot));
     daemon::ViewFrame frame = builder.build(tracker, model_iteration);
+    frame.seq = revolution;  // offline: the revolution's number, from 1
     if (labelled.labelled()) {
       frame.has_truth = true;
       frame.truth = truth_people(labelled, sensor_to_robot, frame.robot);
