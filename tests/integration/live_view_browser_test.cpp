@@ -5,8 +5,10 @@
 // Each test saves a screenshot in the build tree (test-artifacts/), the one the README shows.
 
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 
+#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -36,6 +38,47 @@ json run_browser(const std::string& url, const fs::path& dir, const std::string&
                   fs::copy_options::overwrite_existing);
   }
   return state;
+}
+
+// The events GET /live sends for `seconds`, one JSON document per line into `out`; how many.
+int record_stream(std::uint16_t port, const fs::path& out, int seconds) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(port);
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) return -1;
+  timeval timeout{1, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  const std::string request = "GET /live HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+  ::send(fd, request.data(), request.size(), MSG_NOSIGNAL);
+  std::string bytes;
+  char buffer[65536];
+  for (const auto until = Clock::now() + std::chrono::seconds(seconds); Clock::now() < until;) {
+    const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
+    if (n == 0) break;
+    if (n > 0) bytes.append(buffer, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  std::ofstream lines(out);
+  int events = 0;
+  for (std::size_t at = bytes.find("\ndata: "); at != std::string::npos; at = bytes.find("\ndata: ", at + 1)) {
+    const std::size_t end = bytes.find('\n', at + 7);
+    if (end == std::string::npos) break;  // cut mid-event at the end
+    lines << bytes.substr(at + 7, end - at - 7) << '\n';
+    ++events;
+  }
+  return events;
+}
+
+// Every line of `file` valid under config/schema/motld-view.schema.json (Debian's jsonschema).
+void expect_valid_frames(const fs::path& file, const fs::path& dir, int lines) {
+  EXPECT_EQ(run_logged({"/usr/bin/python3", kSource + "/tests/integration/validate_json_lines.py",
+                        kSource + "/config/schema/motld-view.schema.json", file.string()},
+                       dir, "schema", std::chrono::seconds(120)),
+            0)
+      << read_text(dir / "schema.out") << read_text(dir / "schema.err");
+  EXPECT_EQ(read_text(dir / "schema.out"), std::to_string(lines) + " valid\n");
 }
 
 TEST(LiveViewBrowserTest, MotldFedBySimLiveShowsTracksInTheBrowserAndCutsTheStreamWhenItGoes) {
@@ -77,6 +120,10 @@ TEST(LiveViewBrowserTest, MotldFedBySimLiveShowsTracksInTheBrowserAndCutsTheStre
   }, std::chrono::seconds(20))) << s;
   EXPECT_GE(json_number(s, "viewers_total"), 1);
   EXPECT_GE(json_number(s, "view_frames_sent"), 40);
+  // The stream's frames follow the documented schema.
+  const int events = record_stream(status, dir / "live.jsonl", 3);
+  EXPECT_GE(events, 10);
+  expect_valid_frames(dir / "live.jsonl", dir, events);
 
   ::kill(sim, SIGTERM);
   wait_for(sim, std::chrono::seconds(20));
@@ -112,6 +159,12 @@ TEST(LiveViewBrowserTest, MotlViewServesAnOfflineRunWithTheGroundTruthAndScrubs)
   EXPECT_EQ(json::parse(http_get(p, "/view/frame?i=0"))["seq"], 1);
   EXPECT_EQ(http_get(p, "/view/frame?i=" + std::to_string(frames)), "{\"error\":\"Not Found\"}\n");
   EXPECT_EQ(http_get(p, "/view/frame?i=x"), "{\"error\":\"Not Found\"}\n");
+  {
+    std::ofstream lines(dir / "frames.jsonl");
+    for (int i = 0; i < frames; i += 20) lines << http_get(p, "/view/frame?i=" + std::to_string(i)) << '\n';
+  }
+  expect_valid_frames(dir / "frames.jsonl", dir, (frames + 19) / 20);
+  EXPECT_TRUE(json::parse(http_get(p, "/view/frame?i=" + std::to_string(frames - 1))).contains("truth"));
 
   int code = -1;
   const json page = run_browser("http://127.0.0.1:" + port + "/", dir, "motl-view",
