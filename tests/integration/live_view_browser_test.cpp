@@ -142,6 +142,13 @@ TEST(LiveViewBrowserTest, MotlViewServesAnOfflineRunWithTheGroundTruthAndScrubs)
                        dir, "sim"),
             0)
       << read_text(dir / "sim.err");
+  // Bad command lines exit 2 with the reason, as every motl command.
+  EXPECT_EQ(run_logged({MOTL_TOOL_PATH, "view"}, dir, "no-args"), 2);
+  EXPECT_NE(read_text(dir / "no-args.err").find("--recording or --bag is required"), std::string::npos)
+      << read_text(dir / "no-args.err");
+  EXPECT_EQ(run_logged({MOTL_TOOL_PATH, "view", "--recording", (dir / "missing").string()}, dir, "missing"), 2);
+  EXPECT_EQ(run_logged({MOTL_TOOL_PATH, "view", "--recording", (dir / "rec").string(), "--points", "5"}, dir, "points"), 2);
+  EXPECT_EQ(run_logged({MOTL_TOOL_PATH, "view", "--help"}, dir, "help"), 0);
   const fs::path ready = dir / "view.ready";
   const pid_t view = spawn({MOTL_TOOL_PATH, "view", "--recording", (dir / "rec").string(), "--port", "0",
                             "--ready-file", ready.string(), "--quiet"},

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "bag_recording.hpp"
+#include "cli_exit.hpp"
 #include "commands.hpp"
 #include "evaluation.hpp"
 #include "run_report.hpp"
@@ -101,7 +102,7 @@ int cmd_annotate(int argc, char** argv) {
     app.parse(argc, argv);
     if (export_cmd->parsed() && recording.empty() && bag.empty()) throw CLI::RequiredError("--recording or --bag");
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return cli_exit(app, e);
   }
   if (lcas_cmd->parsed()) {
     std::size_t unlabelled = 0;

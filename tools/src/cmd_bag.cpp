@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "bag_recording.hpp"
+#include "cli_exit.hpp"
 #include "commands.hpp"
 #include "motl/daemon/config.hpp"
 #include "offline_run.hpp"
@@ -94,7 +95,7 @@ int cmd_bag(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return cli_exit(app, e);
   }
   if (info_cmd->parsed()) return info(bag);
   if (import_cmd->parsed()) {

@@ -15,6 +15,7 @@
 #include <CLI/CLI.hpp>
 
 #include "bag_recording.hpp"
+#include "cli_exit.hpp"
 #include "commands.hpp"
 #include "evaluation.hpp"
 #include "motl/core/label_generator.hpp"
@@ -214,7 +215,7 @@ int cmd_eval(int argc, char** argv) {
     if (!test_bag.empty() && annotations_path.empty())
       throw CLI::ValidationError("--test-bag", "a bag has no ground truth: give its --test-annotations");
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return cli_exit(app, e);
   }
   baseline_options.positives = baseline_options.negatives = baseline_samples;
   baseline_options.any_negatives = baseline_negatives == "both";

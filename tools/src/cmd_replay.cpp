@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "bag_recording.hpp"
+#include "cli_exit.hpp"
 #include "commands.hpp"
 #include "motl/drivers/odometry_codec.hpp"
 #include "motl/drivers/scip_codec.hpp"
@@ -160,11 +161,8 @@ std::optional<int> parse(int argc, char** argv, ReplayArgs& a) {
       if (a.position_port > 65535)
         throw std::invalid_argument("PORT + 5940 is not a port; give --position-port explicitly");
     }
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
+    return cli_exit(app, e);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "motl replay: %s\nRun with --help for more information.\n", e.what());
     return 2;

@@ -17,6 +17,7 @@
 #include "bag_recording.hpp"
 #include "motl/daemon/perception_stages.hpp"
 #include "motl/drivers/ros_bag.hpp"
+#include "cli_exit.hpp"
 #include "commands.hpp"
 #include "motl/core/svm_model.hpp"
 #include "motl/daemon/config.hpp"
@@ -136,7 +137,7 @@ int cmd_run(int argc, char** argv) {
     if (with_detections && tracks_option->count() == 0 && tracks_bag_option->count() == 0)
       throw CLI::RequiresError("--detections", "--tracks or --tracks-bag");
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return cli_exit(app, e);
   }
   if (!mode.empty()) overrides.push_back("labels.mode=" + mode);
   const std::optional<daemon::DaemonConfig> loaded =

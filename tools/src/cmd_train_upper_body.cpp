@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_exit.hpp"
 #include "commands.hpp"
 #include "run_report.hpp"
 #include "depth_frames.hpp"
@@ -81,7 +82,7 @@ int cmd_train_upper_body(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return cli_exit(app, e);
   }
   if (a.test_scene.empty()) a.test_scene = a.scene;
   // Before minutes of rendering: the output must be writable.

@@ -25,6 +25,7 @@
 
 #include "bag_recording.hpp"
 #include "cluster_truth.hpp"
+#include "cli_exit.hpp"
 #include "commands.hpp"
 #include "motl/core/svm_model.hpp"
 #include "motl/daemon/config.hpp"
@@ -106,7 +107,7 @@ int cmd_view(int argc, char** argv) {
     app.parse(argc, argv);
     if (recording.empty() && bag.empty()) throw CLI::RequiredError("--recording or --bag");
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return cli_exit(app, e);
   }
   if (!mode.empty()) overrides.push_back("labels.mode=" + mode);
   struct sigaction interrupt {};
