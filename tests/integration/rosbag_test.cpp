@@ -739,9 +739,11 @@ TEST_F(RosbagTest, TopicsComeFromTheConfiguration) {
 TEST_F(RosbagTest, ABagIsReplayedAsLiveUdp) {
   const fs::path bag = dir_ / "replay.bag";
   ASSERT_EQ(run({kPython, fixture(), "write", bag.string()}, "write-replay"), 0) << read_text(dir_ / "write-replay.err");
-  Receiver data, odometry;
+  Receiver data, odometry, position;
+  // The position port explicitly: an ephemeral data port + 5940 (the default) may not be a port.
   ASSERT_EQ(run({MOTL_TOOL_PATH, "replay", "--bag", bag.string(), "--to", "127.0.0.1:" + std::to_string(data.port),
-                 "--odom-port", std::to_string(odometry.port), "--quiet"},
+                 "--position-port", std::to_string(position.port), "--odom-port", std::to_string(odometry.port),
+                 "--quiet"},
                 "replay-bag"),
             0)
       << read_text(dir_ / "replay-bag.err");

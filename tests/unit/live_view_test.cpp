@@ -293,7 +293,8 @@ TEST_F(LiveStreamTest, ASlowViewerDropsFramesForItselfOnlyAndAStuckOneIsCut) {
     std::size_t scanned = 0, events = 0;
     while (reading) {
       bytes += read_some(fast);
-      for (std::size_t at = bytes.find("data: {", scanned); at != std::string::npos; at = bytes.find("data: {", at + 1)) {
+      // A whole event: its end (the JSON has no newline; an event ends with a blank line).
+      for (std::size_t at = bytes.find("}\n\n", scanned); at != std::string::npos; at = bytes.find("}\n\n", at + 1)) {
         ++events;
         scanned = at + 1;
       }
@@ -317,11 +318,16 @@ TEST_F(LiveStreamTest, ASlowViewerDropsFramesForItselfOnlyAndAStuckOneIsCut) {
   // It never reads: its write does not finish, and it is cut at the deadline.
   EXPECT_TRUE(poll_until([&] { return server_->stats().viewers_cut == 1; }, 20s));
   EXPECT_TRUE(poll_until([&] { return feed_.viewers() == 1; }));
+  // The fast viewer's last write completes (its handler runs) a moment after its bytes arrive.
+  const auto all = static_cast<std::uint64_t>(frames);
+  EXPECT_TRUE(poll_until([&] {
+    const StatusServerStats now = server_->stats();
+    return now.frames_sent >= all && now.frames_sent + now.frames_dropped + 2 >= now.frames_offered;
+  }));
   const StatusServerStats s = server_->stats();
   EXPECT_GT(s.frames_dropped, 0u);
   // Accounting for the slow viewer: every frame offered to it was written, replaced (dropped),
   // or was one of the at most two (being written, waiting) it held when it was cut.
-  const auto all = static_cast<std::uint64_t>(frames);
   ASSERT_GE(s.frames_offered, all);
   ASSERT_GE(s.frames_sent, all);
   const std::uint64_t slow_offered = s.frames_offered - all, slow_sent = s.frames_sent - all;
