@@ -60,6 +60,7 @@ struct ReplayArgs {
   std::string input;
   std::string bag;  // a ROS1 bag instead of input
   BagTopicOptions topics;
+  BagTopics bag_topics;  // resolved by parse()
   std::string host;
   int data_port = 0;
   int position_port = -1;  // -1: data_port + kPositionPortOffset
@@ -161,6 +162,8 @@ std::optional<int> parse(int argc, char** argv, ReplayArgs& a) {
       if (a.position_port > 65535)
         throw std::invalid_argument("PORT + 5940 is not a port; give --position-port explicitly");
     }
+    // Now, while `app` and its options (which BagTopicOptions asks) still exist.
+    a.bag_topics = a.topics.topics();
   } catch (const CLI::ParseError& e) {
     return cli_exit(app, e);
   } catch (const std::exception& e) {
@@ -267,7 +270,7 @@ int cmd_replay(int argc, char** argv) {
     std::string pattern = (std::filesystem::temp_directory_path() / "motl-replay-bag-XXXXXX").string();
     if (::mkdtemp(pattern.data()) == nullptr) throw std::runtime_error(std::string("mkdtemp: ") + std::strerror(errno));
     imported.path = pattern;
-    const BagTopics topics = args.topics.topics();
+    const BagTopics& topics = args.bag_topics;
     const BagImport r = import_bag(args.bag, imported.path, topics, args.quiet);
     if (!args.quiet) std::fprintf(stderr, "motl replay: %s\n", describe(r, args.bag, topics, imported.path).c_str());
     args.input = imported.path;
