@@ -75,6 +75,11 @@ struct StatusServer::Impl {
   std::thread thread;
   std::uint16_t port = 0;
 
+  // A session opens (+1) or closes (-1): the count the cap and /status read. io thread only.
+  void count_connection(int delta) {
+    live = delta > 0 ? live + 1 : live - 1;
+    connections.store(live, std::memory_order_relaxed);
+  }
   void accept();
   void broadcast(const std::shared_ptr<const ViewFrame>& frame);
   void add_stream(const std::shared_ptr<StreamSession>& stream);
@@ -90,12 +95,10 @@ class StreamSession : public std::enable_shared_from_this<StreamSession> {
  public:
   StreamSession(tcp::socket socket, StatusServer::Impl& server)
       : socket_(std::move(socket)), deadline_(socket_.get_executor()), server_(server) {
-    ++server_.live;
-    server_.connections.store(server_.live, std::memory_order_relaxed);
+    server_.count_connection(+1);
   }
   ~StreamSession() {
-    --server_.live;
-    server_.connections.store(server_.live, std::memory_order_relaxed);
+    server_.count_connection(-1);
   }
 
   void start() {
@@ -199,12 +202,10 @@ namespace {
 class Session : public std::enable_shared_from_this<Session> {
  public:
   Session(tcp::socket socket, StatusServer::Impl& server) : stream_(std::move(socket)), server_(server) {
-    ++server_.live;
-    server_.connections.store(server_.live, std::memory_order_relaxed);
+    server_.count_connection(+1);
   }
   ~Session() {
-    --server_.live;
-    server_.connections.store(server_.live, std::memory_order_relaxed);
+    server_.count_connection(-1);
   }
 
   void run() {
