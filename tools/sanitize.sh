@@ -62,7 +62,9 @@ if [ "$variant" != tsan ]; then
   rm -rf build-asan/sanitizer-reports
   mkdir -p build-asan/sanitizer-reports
   # log_path: a report of a motld or motl that a test started is not lost in its stderr.
+  # LSAN_OPTIONS: the leaks of Debian's libraries, each named with its reason in tools/lsan.supp.
   ASAN_OPTIONS="detect_leaks=1:log_path=$PWD/build-asan/sanitizer-reports/asan" \
+    LSAN_OPTIONS="suppressions=$PWD/tools/lsan.supp:print_suppressions=0" \
     UBSAN_OPTIONS="print_stacktrace=1:log_path=$PWD/build-asan/sanitizer-reports/ubsan" \
     ctest --test-dir build-asan --output-on-failure --no-tests=error -j"$jobs" -LE soak \
     ${exclude:+-E "$exclude"} || failed=1

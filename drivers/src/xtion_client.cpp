@@ -4,6 +4,8 @@
 #include "motl/drivers/xtion_client.hpp"
 #include "motl/drivers/thread_name.hpp"
 
+#include <dlfcn.h>
+#include <link.h>
 #include <time.h>
 
 #include <OpenNI.h>
@@ -14,6 +16,7 @@
 #include <cstring>
 #include <mutex>
 #include <stdexcept>
+#include <string>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -42,6 +45,29 @@ TimeNs realtime_ns() {
 
 std::mutex g_openni_mutex;
 int g_openni_sessions = 0;
+
+// Keeps every OpenNI2 driver plugin that initialize() has loaded in memory for the rest of the
+// process. Debian's libOniFile allocates objects in its static initialisers and never frees them,
+// and libOpenNI2 unloads its drivers at shutdown(), so each shutdown and initialize (a test's
+// sessions one after another, or a camera coming back once nothing held a session) leaked those
+// objects again: xtion_client_test's 16 sessions leaked 182 KB, 7.8 KB with the drivers pinned.
+// And LeakSanitizer, finding allocations of a module that is gone, could not name it. Pinned, a
+// driver's initialisers run once per process, and leak reports name the driver (tools/lsan.supp
+// suppresses Debian's, by name).
+void pin_openni_drivers() {
+  std::vector<std::string> drivers;
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, std::size_t, void* out) {
+        if (info->dlpi_name != nullptr && std::strstr(info->dlpi_name, "/OpenNI2/Drivers/") != nullptr) {
+          static_cast<std::vector<std::string>*>(out)->emplace_back(info->dlpi_name);
+        }
+        return 0;
+      },
+      &drivers);
+  // RTLD_NOLOAD with RTLD_NODELETE marks a loaded object as never to be unloaded (glibc, dlopen(3));
+  // the reference it takes is never given back, on purpose.
+  for (const std::string& path : drivers) (void)dlopen(path.c_str(), RTLD_LAZY | RTLD_NOLOAD | RTLD_NODELETE);
+}
 
 // A thread for OpenNI calls that never ends. Debian's libOpenNI2 keeps an error buffer for every
 // thread that has called it, and a thread calling it for the first time looks for the buffers
@@ -234,6 +260,7 @@ OpenNiSession::OpenNiSession() {
   if (g_openni_sessions == 0 && openni::OpenNI::initialize() != openni::STATUS_OK) {
     throw std::runtime_error(std::string("OpenNI2 cannot initialise: ") + openni::OpenNI::getExtendedError());
   }
+  if (g_openni_sessions == 0) pin_openni_drivers();
   ++g_openni_sessions;
 }
 
