@@ -5,12 +5,15 @@
 #   tsan: build-tsan, ThreadSanitizer, the threaded tests: the `integration` label plus
 #         learner_thread_test, spsc_queue_test, vlp16_pipeline_test, model_slot_test and
 #         status_server_test.
-# Both RelWithDebInfo. Reports of every process (the tests and the motld/motl they start) are
-# also written to build-*/sanitizer-reports/ and listed at the end. Exits 1 when a test fails
-# or any report was written.
-# SANITIZE_EXCLUDE=REGEX leaves out the tests it matches (ctest -E): daemon_replay_test and
-# learning_loop_test hold motld to real-time budgets (zero drops at 10x and 1x) that a
-# sanitized build may not meet on a small machine; they fail with counted drops, not reports.
+# Both -O1 -g1 (line tables: every report has file and line; at -O2 -g the ASan + UBSan build
+# took three times as long: status_server.cpp alone 281 s against 87 s). Reports of every process
+# (the tests and the motld/motl they start) are also written to build-*/sanitizer-reports/ and
+# listed at the end. Exits 1 when a test fails or any report was written.
+# Leaks inside Debian's libraries are suppressed by tools/lsan.supp, each with its reason.
+# Left out of both, by gtest filter: MultisensorTest.ATenTimesFasterReplayGivesTheRecordedSpeeds,
+# which replays at ten times the sensors' rate and needs the throughput of an optimised build
+# (it runs in every Release ctest).
+# SANITIZE_EXCLUDE=REGEX leaves out the tests it matches (ctest -E).
 # MOTL_BUILD_LOCK=FILE runs the configure and build steps under `flock FILE` (shared machines).
 # Usage: tools/sanitize.sh [asan|tsan|all]   (default all)
 set -eu
@@ -28,10 +31,11 @@ locked() {
   if [ -n "${MOTL_BUILD_LOCK:-}" ]; then flock "$MOTL_BUILD_LOCK" "$@"; else "$@"; fi
 }
 
-# configure BUILD_DIR FLAGS: RelWithDebInfo with FLAGS on every compile and link. The queue's
-# and the slot's own TSan test targets are off: they cannot be mixed with these flags.
+# configure BUILD_DIR FLAGS: -O1 -g1 with FLAGS on every compile and link. The queue's and the
+# slot's own TSan test targets are off: they cannot be mixed with these flags.
 configure() {
   locked cmake -S . -B "$1" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMOTL_SANITIZE_THREAD=OFF \
+    -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
     -DCMAKE_C_FLAGS="$2" -DCMAKE_CXX_FLAGS="$2" -DCMAKE_EXE_LINKER_FLAGS="$2" \
     -DCMAKE_SHARED_LINKER_FLAGS="$2" >/dev/null
 }
@@ -52,6 +56,8 @@ reports() {
 }
 
 failed=0
+# gtest cases left out (see above); every other case of their programs runs.
+export GTEST_FILTER="-MultisensorTest.ATenTimesFasterReplayGivesTheRecordedSpeeds"
 
 if [ "$variant" != tsan ]; then
   # No vptr check: it probes the object's memory through a pipe, so while a test has exhausted

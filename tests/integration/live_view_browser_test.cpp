@@ -40,8 +40,22 @@ json run_browser(const std::string& url, const fs::path& dir, const std::string&
   return state;
 }
 
-// The events GET /live sends for `seconds`, one JSON document per line into `out`; how many.
-int record_stream(std::uint16_t port, const fs::path& out, int seconds) {
+// Writes the JSON of every whole event in `bytes` (an SSE stream) as one line; returns how many.
+int write_events(const std::string& bytes, std::ofstream& lines) {
+  int events = 0;
+  for (std::size_t at = bytes.find("\ndata: "); at != std::string::npos; at = bytes.find("\ndata: ", at + 1)) {
+    const std::size_t end = bytes.find('\n', at + 7);
+    if (end == std::string::npos) break;  // cut mid-event at the end
+    lines << bytes.substr(at + 7, end - at - 7) << '\n';
+    ++events;
+  }
+  return events;
+}
+
+// Reads GET /live until `wanted` whole events have arrived or `deadline` has passed (a loaded
+// machine, or a sanitized build, delivers fewer than the 10 a second of a quiet one), writes
+// each event's JSON as one line of `out`, and returns how many there were.
+int record_stream(std::uint16_t port, const fs::path& out, int wanted, std::chrono::seconds deadline) {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in a{};
   a.sin_family = AF_INET;
@@ -54,21 +68,19 @@ int record_stream(std::uint16_t port, const fs::path& out, int seconds) {
   ::send(fd, request.data(), request.size(), MSG_NOSIGNAL);
   std::string bytes;
   char buffer[65536];
-  for (const auto until = Clock::now() + std::chrono::seconds(seconds); Clock::now() < until;) {
+  // Blank lines so far: the stream's `retry:` line ends with one, then every event.
+  int blank = 0;
+  for (const auto until = Clock::now() + deadline; Clock::now() < until && blank <= wanted;) {
     const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
     if (n == 0) break;
-    if (n > 0) bytes.append(buffer, static_cast<std::size_t>(n));
+    if (n <= 0) continue;
+    const std::size_t from = bytes.empty() ? 0 : bytes.size() - 1;  // a blank line across two reads
+    bytes.append(buffer, static_cast<std::size_t>(n));
+    for (std::size_t at = bytes.find("\n\n", from); at != std::string::npos; at = bytes.find("\n\n", at + 2)) ++blank;
   }
   ::close(fd);
   std::ofstream lines(out);
-  int events = 0;
-  for (std::size_t at = bytes.find("\ndata: "); at != std::string::npos; at = bytes.find("\ndata: ", at + 1)) {
-    const std::size_t end = bytes.find('\n', at + 7);
-    if (end == std::string::npos) break;  // cut mid-event at the end
-    lines << bytes.substr(at + 7, end - at - 7) << '\n';
-    ++events;
-  }
-  return events;
+  return write_events(bytes, lines);
 }
 
 // Every line of `file` valid under config/schema/motld-view.schema.json (Debian's jsonschema).
@@ -121,8 +133,8 @@ TEST(LiveViewBrowserTest, MotldFedBySimLiveShowsTracksInTheBrowserAndCutsTheStre
   EXPECT_GE(json_number(s, "viewers_total"), 1);
   EXPECT_GE(json_number(s, "view_frames_sent"), 40);
   // The stream's frames follow the documented schema.
-  const int events = record_stream(status, dir / "live.jsonl", 3);
-  EXPECT_GE(events, 10);
+  const int events = record_stream(status, dir / "live.jsonl", 30, std::chrono::seconds(60));
+  EXPECT_GE(events, 30);
   expect_valid_frames(dir / "live.jsonl", dir, events);
 
   ::kill(sim, SIGTERM);
