@@ -1,15 +1,15 @@
 #!/bin/sh
 # The test suite under sanitizers (README "Fuzzing and sanitizers"), with the default compiler:
 #   asan: build-asan, AddressSanitizer + UndefinedBehaviorSanitizer (UB is fatal), every ctest
-#         test except the `soak` label;
-#   tsan: build-tsan, ThreadSanitizer, the threaded tests: the `integration` label plus
-#         learner_thread_test, spsc_queue_test, vlp16_pipeline_test, model_slot_test and
-#         status_server_test.
+#         test except the `soak` label and package_test (it packs and inspects files, it runs
+#         no program of ours);
+#   tsan: build-tsan, ThreadSanitizer, the threaded tests (tsan_tests below).
 # Both -O1 -g1 (line tables: every report has file and line; at -O2 -g the ASan + UBSan build
 # took three times as long: status_server.cpp alone 281 s against 87 s). Reports of every process
 # (the tests and the motld/motl they start) are also written to build-*/sanitizer-reports/ and
 # listed at the end. Exits 1 when a test fails or any report was written.
-# Leaks inside Debian's libraries are suppressed by tools/lsan.supp, each with its reason.
+# Leaks inside Debian's libraries are suppressed by tools/lsan.supp, TSan's reports inside
+# libOpenNI2 by tools/tsan.supp, each with its reason.
 # Left out of both, by gtest filter: MultisensorTest.ATenTimesFasterReplayGivesTheRecordedSpeeds,
 # which replays at ten times the sensors' rate and needs the throughput of an optimised build
 # (it runs in every Release ctest).
@@ -25,7 +25,17 @@ case "$variant" in
 esac
 jobs="$(nproc)"
 exclude="${SANITIZE_EXCLUDE:-}"
-tsan_tests="learner_thread_test spsc_queue_test vlp16_pipeline_test model_slot_test status_server_test"
+# The tests whose processes run threads of ours side by side: the queues, the doorbell, the model
+# slot, the learner thread, the pipeline, the status server and live view, the sensor clients, and
+# every test of motld as a process. The offline tools' tests (rosbag, annotations, output schema,
+# determinism, package) are left out: their one other thread is the learner thread, tested here
+# alone and inside motld, and under TSan they would cost more than the rest together. So is
+# multisensor_test: three sensors at real time are more than a TSan build processes on two cores
+# (its counts of fused frames fall short); its threads are those of the motld tests here.
+tsan_tests="doorbell_test spsc_queue_test model_slot_test learner_thread_test vlp16_pipeline_test
+  status_server_test live_view_test daemon_output_test hokuyo_client_test xtion_client_test
+  daemon_replay_test learning_loop_test motld_fault_test motld_stop_test motld_reload_test
+  metrics_parse_test motl_replay_test live_view_browser_test"
 
 locked() {
   if [ -n "${MOTL_BUILD_LOCK:-}" ]; then flock "$MOTL_BUILD_LOCK" "$@"; else "$@"; fi
@@ -73,31 +83,21 @@ if [ "$variant" != tsan ]; then
     LSAN_OPTIONS="suppressions=$PWD/tools/lsan.supp:print_suppressions=0" \
     UBSAN_OPTIONS="print_stacktrace=1:log_path=$PWD/build-asan/sanitizer-reports/ubsan" \
     ctest --test-dir build-asan --output-on-failure --no-tests=error -j"$jobs" -LE soak \
-    ${exclude:+-E "$exclude"} || failed=1
+    -E "^package_test\$${exclude:+|$exclude}" || failed=1
   reports build-asan || failed=1
 fi
 
 if [ "$variant" != asan ]; then
   configure build-tsan "-fsanitize=thread -fno-omit-frame-pointer"
   # Only what the selected tests need: the test programs and what they run (a test made with
-  # motl_test has its target's name and depends on the motld and motl it starts). Integration
-  # tests that are not programs of this build (package_test: a script around cpack) test no
-  # threads of ours and are left out.
-  targets=$(cmake --build build-tsan --target help | sed -n 's/^\.\.\. \([^ ]*\).*/\1/p')
-  integration=""
-  for test in $(ctest --test-dir build-tsan -N -L integration | sed -n 's/^ *Test *#[0-9]*: *//p'); do
-    if echo "$targets" | grep -qx "$test"; then
-      integration="$integration $test"
-    else
-      echo "sanitize: tsan: $test is not a program of this build, not run"
-    fi
-  done
+  # motl_test has its target's name and depends on the motld and motl it starts).
   # shellcheck disable=SC2086
-  locked cmake --build build-tsan -j"$jobs" --target $tsan_tests $integration
+  locked cmake --build build-tsan -j"$jobs" --target $tsan_tests
   rm -rf build-tsan/sanitizer-reports
   mkdir -p build-tsan/sanitizer-reports
-  selected=$(echo $tsan_tests $integration | tr ' ' '|')
-  TSAN_OPTIONS="second_deadlock_stack=1:log_path=$PWD/build-tsan/sanitizer-reports/tsan" \
+  selected=$(echo $tsan_tests | tr ' ' '|')
+  # The reports inside Debian's libOpenNI2, each named with its reason in tools/tsan.supp.
+  TSAN_OPTIONS="second_deadlock_stack=1:suppressions=$PWD/tools/tsan.supp:log_path=$PWD/build-tsan/sanitizer-reports/tsan" \
     ctest --test-dir build-tsan --output-on-failure --no-tests=error -j"$jobs" -R "^($selected)\$" \
     ${exclude:+-E "$exclude"} || failed=1
   reports build-tsan || failed=1
