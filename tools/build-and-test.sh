@@ -4,8 +4,9 @@
 # (tools/fuzz.sh, its own clang build in build-fuzz); then, when SANITIZE names them, the tests
 # again under the sanitizers (asan: ASan + UBSan, tsan: TSan on the threaded tests, all: both;
 # tools/sanitize.sh, its builds in build-asan and build-tsan). README "Fuzzing and sanitizers".
-# FUZZ_SECONDS=0 leaves the fuzzing out. SANITIZE defaults to none: under ASan a training child
-# (fork without exec in the multithreaded motld) was once seen stuck (motld_stop_test).
+# FUZZ_SECONDS=0 leaves the fuzzing out. SANITIZE defaults to none: under ASan, motld's training
+# child (fork without exec in the multithreaded daemon) can spin forever on a sanitizer-runtime
+# lock held by another thread at the fork (README "Fuzzing and sanitizers").
 set -eu
 cd "$(dirname "$0")/.."
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
