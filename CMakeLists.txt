@@ -40,6 +40,7 @@ find_package(Boost 1.74 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
 pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
 # PCL only inside a few core/ .cpp files (the clustering oracle); its headers are slow to compile.
 find_package(PCL 1.12 REQUIRED COMPONENTS common search kdtree segmentation)

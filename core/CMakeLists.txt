@@ -27,6 +27,7 @@ add_library(motl_core STATIC
   src/model_codec.cpp
   src/batch_learner.cpp
   src/learner_state_codec.cpp
+  src/training_request_codec.cpp
   src/leg_features.cpp
   src/leg_classifier.cpp
   src/leg_forest_training.cpp

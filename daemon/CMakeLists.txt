@@ -34,6 +34,18 @@ set_source_files_properties(src/leg_model_file.cpp PROPERTIES COMPILE_DEFINITION
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/legs ${PROJECT_SOURCE_DIR}/config/upper_body
         DESTINATION ${CMAKE_INSTALL_DATADIR}/motl)
 
+# motl-train: the learner's training process (training_process.hpp), started by motld with
+# posix_spawn. Installed in libexec/motl; motld finds it there relative to its own bin/, or in
+# the build tree it was built in.
+add_executable(motl-train src/motl_train_main.cpp)
+target_link_libraries(motl-train PRIVATE motl_core CLI11::CLI11)
+motl_warnings(motl-train)
+install(TARGETS motl-train RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/motl)
+add_dependencies(motl_daemon motl-train)
+file(RELATIVE_PATH MOTL_TRAINER_FROM_BINDIR ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBEXECDIR}/motl)
+set_source_files_properties(src/training_process.cpp PROPERTIES COMPILE_DEFINITIONS
+  "MOTL_TRAINER_FROM_BINDIR=\"${MOTL_TRAINER_FROM_BINDIR}\";MOTL_BUILD_TRAINER=\"$<TARGET_FILE:motl-train>\";MOTL_INSTALLED_TRAINER=\"${CMAKE_INSTALL_FULL_LIBEXECDIR}/motl/motl-train\"")
+
 add_executable(motld src/motld_main.cpp)
 target_link_libraries(motld PRIVATE motl_daemon)
 motl_use_openni2(motld)

@@ -77,7 +77,6 @@ add_executable(motl
 )
 target_link_libraries(motl PRIVATE motl_tools_common motl_sim motl_sim_oni motl_drivers motl_daemon motl_rosbag)
 motl_use_openni2(motl)
-find_package(CLI11 REQUIRED)
 target_link_libraries(motl PRIVATE CLI11::CLI11)
 motl_warnings(motl)
 install(TARGETS motl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

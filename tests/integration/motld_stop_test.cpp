@@ -4,11 +4,12 @@
 // the test hook learner.test_training_hold_s makes that training last an hour. motld must exit 0
 // well before the test's generous bound, keep every sample, keep the previous model file as it
 // was, and the next start must train the abandoned iteration. Run idle and beside eight busy
-// processes (more runnable threads than the two cores of the CI machine).
+// processes (more runnable threads than the two cores of the CI machine) for the stops.
 
 #include <signal.h>
 
 #include <cstdio>
+#include <optional>
 
 #include <gtest/gtest.h>
 
@@ -109,8 +110,8 @@ class MotldStopTest : public ::testing::Test {
   void stop_abandon_and_resume(int busy) {
     const fs::path state_dir = dir_ / "state";
     seed_due_store(state_dir);
-    BusyProcesses load(busy);
-    ASSERT_EQ(load.size(), static_cast<std::size_t>(busy));
+    std::optional<BusyProcesses> load(busy);
+    ASSERT_EQ(load->size(), static_cast<std::size_t>(busy));
 
     // 1. Stop during the first training: nothing trained, nothing lost.
     int stopped = stop_during_training(start("first", 3600), "first");
@@ -123,7 +124,10 @@ class MotldStopTest : public ::testing::Test {
     EXPECT_EQ(saved.state->negatives.size(), kBatch);
     EXPECT_EQ(saved.state->batch_positives, kBatch);  // still due
 
-    // 2. The next start trains the abandoned iteration from the saved store.
+    // 2. The next start trains the abandoned iteration from the saved store. Without the load:
+    // beside eight busy processes a SCHED_IDLE training gets a few thousandths of a core, so
+    // how long it takes says how fast the machine is, not whether the resume works.
+    load.reset();
     const std::uint16_t port = start("second", 0);
     std::string status;
     ASSERT_TRUE(poll_until(
@@ -140,8 +144,9 @@ class MotldStopTest : public ::testing::Test {
     const std::vector<std::uint8_t> model = read_whole_file(state_dir / motl::daemon::kModelFileName);
     ASSERT_EQ(load_latest_model(state_dir).model->iteration(), 1U);
 
-    // 3. With a model on disk: stop during the second iteration's training; the model file is
-    // the first iteration's, byte for byte, and it is the one the next start loads.
+    // 3. With a model on disk (and the load again): stop during the second iteration's training;
+    // the model file is the first iteration's, byte for byte, and it is the one the next start loads.
+    load.emplace(busy);
     saved = load_learner_state(state_dir);
     ASSERT_TRUE(saved.state.has_value());
     saved.state->batch_positives = saved.state->batch_negatives = kBatch;

@@ -15,7 +15,7 @@ fail() { echo "package_test: FAIL: $*" >&2; exit 1; }
 (cd "$build" && cpack -G DEB -B "$work/out" >"$work/cpack.log" 2>&1) || { cat "$work/cpack.log" >&2; fail "cpack"; }
 deb=$(ls "$work"/out/motl_*.deb) || fail "no .deb produced"
 dpkg-deb -c "$deb" | awk '{print $6}' | sed 's|^\./|/|' >"$work/files"
-for path in "$prefix/bin/motld" "$prefix/bin/motl" "$prefix/lib/systemd/system/motld.service" \
+for path in "$prefix/bin/motld" "$prefix/bin/motl" "$prefix/libexec/motl/motl-train" "$prefix/lib/systemd/system/motld.service" \
             "$prefix/lib/sysctl.d/90-motl-udp.conf" "$sysconfdir/motl/motld.yaml" \
             "$prefix/share/motl/scenes/atrium.yaml" "$prefix/share/doc/motl/README.md"; do
   grep -qx "$path" "$work/files" || fail "$path is not in the package"

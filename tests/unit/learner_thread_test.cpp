@@ -1,5 +1,6 @@
 #include <cerrno>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -8,6 +9,7 @@
 #include <netinet/in.h>
 #include <sys/eventfd.h>
 #include <sys/socket.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
@@ -280,13 +282,13 @@ TEST(TrainingProcessTest, ACancelKillsTheChildWhateverItIsDoing) {
   ::close(cancel);
 }
 
-// A training child that outlives a crashed motld must not keep its UDP ports: it closes every
-// inherited descriptor. Here the parent closes its socket while the child trains, and the port
+// A training process that outlives a crashed motld must not keep its UDP ports: it inherits no
+// descriptor but stdin, stdout and stderr. Here the parent closes its socket while the child trains, and the port
 // must be free at once.
 TEST(TrainingProcessTest, TheChildHoldsNoneOfTheParentsDescriptors) {
   const int cancel = ::eventfd(0, EFD_CLOEXEC);
   ASSERT_GE(cancel, 0);
-  const int socket_fd = ::socket(AF_INET, SOCK_DGRAM, 0);  // not CLOEXEC: fork keeps it
+  const int socket_fd = ::socket(AF_INET, SOCK_DGRAM, 0);  // not CLOEXEC: an exec would keep it
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
@@ -306,6 +308,60 @@ TEST(TrainingProcessTest, TheChildHoldsNoneOfTheParentsDescriptors) {
   ASSERT_EQ(::write(cancel, &one, sizeof one), static_cast<ssize_t>(sizeof one));
   trainer.join();
   EXPECT_EQ(result.outcome, ChildTrainingResult::Outcome::kCancelled);
+  ::close(cancel);
+}
+
+TEST(TrainingProcessTest, AMissingTrainerIsAClearFailureNotAHang) {
+  const int cancel = ::eventfd(0, EFD_CLOEXEC);
+  ASSERT_GE(cancel, 0);
+  ChildTrainingOptions missing;
+  missing.trainer = "/nonexistent/motl-train";
+  const ChildTrainingResult result = train_in_child(test::toy_samples(20, 65), SvmOptions{}, 1, missing, cancel);
+  EXPECT_EQ(result.outcome, ChildTrainingResult::Outcome::kFailed);
+  EXPECT_NE(result.error.find("/nonexistent/motl-train is missing"), std::string::npos) << result.error;
+  ::close(cancel);
+}
+
+// The trainer itself, as motld runs it: a request that is not one gets an error reply naming
+// the problem (and exit 0: it answered), never a model and never a crash.
+TEST(TrainingProcessTest, TheTrainerAnswersAnUnreadableRequestWithAnError) {
+  const std::string trainer = default_trainer_path();
+  ASSERT_EQ(::access(trainer.c_str(), X_OK), 0) << trainer;
+  const fs::path dir = fs::temp_directory_path() / ("motl_trainer_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  {
+    std::ofstream garbage(dir / "request");
+    garbage << "MOTLJOB not really a request";
+  }
+  const std::string command =
+      "'" + trainer + "' < '" + (dir / "request").string() + "' > '" + (dir / "reply").string() + "'";
+  const int status = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  std::ifstream in(dir / "reply");
+  const std::string reply((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(reply.empty());
+  EXPECT_EQ(reply[0], 'E');
+  EXPECT_NE(reply.find("training request"), std::string::npos) << reply;
+  fs::remove_all(dir);
+}
+
+// Trainings are processes of their own: two at once in one process give the same models as one
+// after the other (no shared rand(), no shared state).
+TEST(TrainingProcessTest, TwoTrainingsAtOnceGiveTheSameModelsAsOneAfterTheOther) {
+  const int cancel = ::eventfd(0, EFD_CLOEXEC);
+  ASSERT_GE(cancel, 0);
+  const std::vector<Sample> a = test::toy_samples(100, 66);
+  const std::vector<Sample> b = test::toy_samples(100, 67);
+  ChildTrainingResult ra, rb;
+  std::thread ta([&] { ra = train_in_child(a, SvmOptions{}, 1, ChildTrainingOptions{}, cancel); });
+  std::thread tb([&] { rb = train_in_child(b, SvmOptions{}, 2, ChildTrainingOptions{}, cancel); });
+  ta.join();
+  tb.join();
+  ASSERT_EQ(ra.outcome, ChildTrainingResult::Outcome::kTrained) << ra.error;
+  ASSERT_EQ(rb.outcome, ChildTrainingResult::Outcome::kTrained) << rb.error;
+  EXPECT_EQ(serialize(*ra.model), serialize(train_svm(a, SvmOptions{}, 1)));
+  EXPECT_EQ(serialize(*rb.model), serialize(train_svm(b, SvmOptions{}, 2)));
   ::close(cancel);
 }
 

@@ -9,6 +9,7 @@
 #include "learning_test_data.hpp"
 #include "motl/core/model_codec.hpp"
 #include "motl/core/svm_training.hpp"
+#include "motl/core/training_request_codec.hpp"
 
 namespace motl {
 namespace {
@@ -107,6 +108,71 @@ TEST(ModelCodecTest, RefusesAbsurdCountsAndInvalidModelsEvenWithValidChecksums) 
   std::memcpy(gamma.data() + 40 + 24, &nan, 8);
   reseal_payload(gamma);
   EXPECT_THROW(deserialize(gamma), ModelFormatError);
+}
+
+// The request motld hands its training process (training_request_codec.hpp): what crosses is
+// exactly what train_svm reads, and every damage is refused with a reason.
+TEST(TrainingRequestCodecTest, RoundTripsTheSamplesInOrderAndEveryOption) {
+  const std::vector<Sample> samples = test::toy_samples(30, 22);
+  SvmOptions svm;
+  svm.c = 2.5;
+  svm.gamma = 0.125;
+  svm.eps = 1e-4;
+  svm.shrinking = true;
+  svm.random_seed = 77;
+  svm.grid.enabled = true;
+  svm.grid.folds = 3;
+  svm.grid.log2_gamma_step = -1.0;
+  const std::vector<std::uint8_t> bytes = serialize_training_request(samples, svm, 9);
+  const TrainingRequest q = deserialize_training_request(bytes);
+  EXPECT_EQ(q.iteration, 9U);
+  ASSERT_EQ(q.samples.size(), samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    EXPECT_EQ(q.samples[i].label, samples[i].label);
+    EXPECT_EQ(q.samples[i].features, samples[i].features);
+  }
+  EXPECT_EQ(q.svm.c, 2.5);
+  EXPECT_EQ(q.svm.gamma, 0.125);
+  EXPECT_EQ(q.svm.eps, 1e-4);
+  EXPECT_TRUE(q.svm.shrinking);
+  EXPECT_EQ(q.svm.random_seed, 77U);
+  EXPECT_TRUE(q.svm.grid.enabled);
+  EXPECT_EQ(q.svm.grid.folds, 3);
+  EXPECT_EQ(q.svm.grid.log2_gamma_step, -1.0);
+  EXPECT_EQ(serialize_training_request(q.samples, q.svm, q.iteration), bytes);
+}
+
+TEST(TrainingRequestCodecTest, RefusesTruncationFlippedBytesAndBadSamples) {
+  const std::vector<Sample> samples = test::toy_samples(4, 23);
+  const std::vector<std::uint8_t> bytes = serialize_training_request(samples, SvmOptions{}, 1);
+  for (std::size_t size = 0; size < bytes.size(); ++size) {
+    const std::vector<std::uint8_t> cut(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(size));
+    EXPECT_THROW(deserialize_training_request(cut), TrainingRequestFormatError) << size;
+  }
+  for (std::size_t i = 0; i < bytes.size(); ++i) {
+    std::vector<std::uint8_t> flipped = bytes;
+    flipped[i] ^= 0x40;
+    EXPECT_THROW(deserialize_training_request(flipped), TrainingRequestFormatError) << i;
+  }
+  // Valid checksums around invalid content: a label of 0, a NaN feature, a negative C.
+  const auto refused = [](std::vector<Sample> s, SvmOptions o, const char* why) {
+    std::vector<std::uint8_t> b = serialize_training_request(s, o, 1);
+    try {
+      deserialize_training_request(b);
+      ADD_FAILURE() << "accepted: " << why;
+    } catch (const TrainingRequestFormatError& e) {
+      EXPECT_NE(std::string(e.what()).find("refused"), std::string::npos) << e.what();
+    }
+  };
+  std::vector<Sample> bad = samples;
+  bad[2].label = 0;
+  refused(bad, SvmOptions{}, "label 0");
+  bad = samples;
+  bad[3].features[5] = std::numeric_limits<float>::quiet_NaN();
+  refused(bad, SvmOptions{}, "NaN feature");
+  SvmOptions negative;
+  negative.c = -1.0;
+  refused(samples, negative, "negative C");
 }
 
 }  // namespace
