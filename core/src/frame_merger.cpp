@@ -14,7 +14,7 @@ bool FrameMerger::add(DetectionFrame frame) {
     return false;
   }
   // A detector's own frames come in order; one that steps back (a clock reset upstream) is
-  // queued behind its predecessors, where it waits until they are released.
+  // queued behind its predecessors, and is late if one of them was released after it.
   ++counters_.added[d];
   if (!newest_any_) {
     // Expected detectors start out as if they had just sent a frame before this one.
@@ -26,6 +26,16 @@ bool FrameMerger::add(DetectionFrame frame) {
   if (!newest_any_ || frame.stamp_ns > *newest_any_) newest_any_ = frame.stamp_ns;
   queues_[d].push_back(std::move(frame));
   return true;
+}
+
+void FrameMerger::drop_late_fronts() {
+  if (!released_any_) return;
+  for (std::size_t d = 0; d < kDetectorCount; ++d) {
+    while (!queues_[d].empty() && queues_[d].front().stamp_ns < last_released_ns_) {
+      queues_[d].pop_front();
+      ++counters_.late[d];
+    }
+  }
 }
 
 int FrameMerger::oldest() const {
@@ -50,6 +60,7 @@ DetectionFrame FrameMerger::take(int detector) {
 }
 
 std::optional<DetectionFrame> FrameMerger::pop() {
+  drop_late_fronts();
   const int d = oldest();
   if (d < 0) return std::nullopt;
   const TimeNs stamp = queues_[static_cast<std::size_t>(d)].front().stamp_ns;
@@ -69,6 +80,7 @@ std::optional<DetectionFrame> FrameMerger::pop() {
 }
 
 std::optional<DetectionFrame> FrameMerger::pop_any() {
+  drop_late_fronts();
   const int d = oldest();
   if (d < 0) return std::nullopt;
   return take(d);

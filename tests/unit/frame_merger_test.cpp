@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <vector>
 
 namespace motl {
@@ -119,6 +120,26 @@ TEST(FrameMergerTest, AnExpectedDetectorHoldsBackFromTheStartUntilItGoesQuiet) {
   const std::vector<TimeNs> released = drain(m);
   ASSERT_FALSE(released.empty());
   EXPECT_EQ(released.back(), 1500);
+  EXPECT_EQ(m.queued(), 0u);
+}
+
+// A detector whose own stamps step back (its frame 400 queued behind its 500): once 500 is
+// released, 400 can only be late. It is counted, never released, and the order holds.
+TEST(FrameMergerTest, AFrameBehindAReleasedPredecessorOfItsOwnIsLateNotReleased) {
+  FrameMergerOptions o;
+  o.reorder_window_ns = 250 * kNsPerMs;
+  FrameMerger m(o);
+  m.add(frame(DetectorId::kLidar3d, 500));
+  m.add(frame(DetectorId::kLidar3d, 400));
+  m.add(frame(DetectorId::kLidar3d, 600));
+  for (TimeNs t = 450; t <= 700; t += 25) m.add(frame(DetectorId::kLegs2d, t));
+  std::vector<TimeNs> released = drain(m);
+  while (auto f = m.pop_any()) released.push_back(f->stamp_ns / kNsPerMs);
+  for (std::size_t i = 1; i < released.size(); ++i) EXPECT_LE(released[i - 1], released[i]) << i;
+  EXPECT_EQ(std::count(released.begin(), released.end(), 400), 0);
+  EXPECT_EQ(std::count(released.begin(), released.end(), 600), 2);  // the 3D frame and the legs'
+  EXPECT_EQ(m.counters().late[static_cast<std::size_t>(DetectorId::kLidar3d)], 1u);
+  EXPECT_EQ(m.counters().released + 1, m.counters().added[0] + m.counters().added[1] + m.counters().added[2]);
   EXPECT_EQ(m.queued(), 0u);
 }
 

@@ -14,8 +14,11 @@
 // seen; one that has gone quiet (Hokuyo unplugged, camera off) holds nothing back, so the others
 // then pass without delay. An `expected` detector that has sent nothing yet counts as active
 // from the first frame of any detector on (so the slower pipeline's first frames at startup are
-// not late); one that is not expected and has never sent holds nothing back. A frame stamped before the last released one is late: it is refused
-// and counted (the tracker would drop it anyway, and releasing it would break the order).
+// not late); one that is not expected and has never sent holds nothing back. A frame stamped
+// before the last released one is late: it is refused and counted (the tracker would drop it
+// anyway, and releasing it would break the order). That includes a frame of a detector whose
+// own stamps stepped back, queued behind a predecessor that was released after it: it is
+// counted as late when it reaches the front, never released.
 //
 // Time is the frames' own (data time), never a clock: the same input gives the same order.
 // Thread-compatible: owned by the tracker thread.
@@ -42,7 +45,7 @@ struct FrameMergerOptions {
 
 struct FrameMergerCounters {
   std::array<std::uint64_t, kDetectorCount> added{};
-  std::array<std::uint64_t, kDetectorCount> late{};       // refused: before the last released
+  std::array<std::uint64_t, kDetectorCount> late{};       // refused or discarded: before the last released
   std::array<std::uint64_t, kDetectorCount> overflow{};   // released early: queue bound
   std::uint64_t released = 0;
 };
@@ -52,6 +55,7 @@ class FrameMerger {
   explicit FrameMerger(FrameMergerOptions options = {});
 
   // Queues a frame; false (counted as late) when it is older than the last frame released.
+  // pop() and pop_any() never return a frame older than one they returned before.
   bool add(DetectionFrame frame);
   // The next frame in stamp order if one may be released now.
   std::optional<DetectionFrame> pop();
@@ -63,6 +67,8 @@ class FrameMerger {
   const FrameMergerCounters& counters() const { return counters_; }
 
  private:
+  // Discards (and counts as late) queue fronts stamped before the last released frame.
+  void drop_late_fronts();
   // The queue whose front is oldest (ties: lower detector id first), or -1 when all are empty.
   int oldest() const;
   DetectionFrame take(int detector);
