@@ -4,9 +4,8 @@
 # (tools/fuzz.sh, its own clang build in build-fuzz); then, when SANITIZE names them, the tests
 # again under the sanitizers (asan: ASan + UBSan, tsan: TSan on the threaded tests, all: both;
 # tools/sanitize.sh, its builds in build-asan and build-tsan). README "Fuzzing and sanitizers".
-# FUZZ_SECONDS=0 leaves the fuzzing out. SANITIZE defaults to none: under ASan, motld's training
-# child (fork without exec in the multithreaded daemon) can spin forever on a sanitizer-runtime
-# lock held by another thread at the fork (README "Fuzzing and sanitizers").
+# FUZZ_SECONDS=0 leaves the fuzzing out. SANITIZE defaults to all (what CI runs); none leaves the
+# sanitizers out.
 set -eu
 cd "$(dirname "$0")/.."
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
@@ -14,7 +13,7 @@ cmake --build build -j"$(nproc)"
 ctest --test-dir build --output-on-failure --no-tests=error -j"$(nproc)"
 fuzz_seconds="${FUZZ_SECONDS:-5}"
 [ "$fuzz_seconds" = 0 ] || tools/fuzz.sh "$fuzz_seconds"
-sanitize="${SANITIZE:-none}"
+sanitize="${SANITIZE:-all}"
 case "$sanitize" in
   none) ;;
   asan | tsan | all) tools/sanitize.sh "$sanitize" ;;
