@@ -71,11 +71,13 @@ motl_fuzz_target(NAME fuzz_upper_body SOURCE upper_body_fuzz.cpp LIBS motl_core)
 motl_fuzz_target(NAME fuzz_laser_scans SOURCE laser_scans_fuzz.cpp LIBS motl_core)
 motl_fuzz_target(NAME fuzz_depth_frames SOURCE depth_frames_fuzz.cpp LIBS motl_core)
 motl_fuzz_target(NAME fuzz_revolutions SOURCE revolutions_fuzz.cpp LIBS motl_core)
+motl_fuzz_target(NAME fuzz_training_request SOURCE training_request_fuzz.cpp LIBS motl_core)
 # The codec targets recompute the envelope's CRC-32s with core's private binary_codec.hpp.
 target_include_directories(fuzz_model PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_include_directories(fuzz_sample_store PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_include_directories(fuzz_leg_model PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_include_directories(fuzz_upper_body PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+target_include_directories(fuzz_training_request PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 
 # The seed generator (make_seeds.cpp): an ordinary program, run by tools/fuzz.sh.
 add_executable(motl_fuzz_seeds make_seeds.cpp)

@@ -33,6 +33,7 @@
 #include "motl/core/revolution_codec.hpp"
 #include "motl/core/upper_body_template.hpp"
 #include "motl/core/model_codec.hpp"
+#include "motl/core/training_request_codec.hpp"
 #include "motl/core/svm_training.hpp"
 #include "motl/daemon/config.hpp"
 #include "motl/drivers/odometry_codec.hpp"
@@ -375,6 +376,19 @@ void codec_seeds(const fs::path& out) {
   state.validation = motl::test::toy_samples(2, 4);
   state.stability = {0.12, 0.25};
   write_file(out / "sample_store" / "two_iterations.bin", motl::serialize_learner_state(state));
+
+  // Training requests: a small one with the defaults, one with grid search and other options.
+  write_file(out / "training_request" / "toy8.bin",
+             motl::serialize_training_request(motl::test::toy_samples(8, 5), motl::SvmOptions{}, 1));
+  motl::SvmOptions grid;
+  grid.c = 2.0;
+  grid.gamma = 0.5;
+  grid.shrinking = true;
+  grid.random_seed = 9;
+  grid.grid.enabled = true;
+  grid.grid.folds = 3;
+  write_file(out / "training_request" / "grid3.bin",
+             motl::serialize_training_request(motl::test::toy_samples(3, 6), grid, 7));
 }
 
 // Hokuyo streams: the handshake replies and ME and MD scans as a UTM-30LX sends them (the
@@ -546,7 +560,7 @@ int main(int argc, char** argv) {
     const fs::path source = argv[1], out = argv[2];
     for (const char* target : {"vlp16_stream", "pcap_frame", "pcap_file", "odometry", "model", "sample_store",
                                "config", "http_request", "hokuyo_stream", "leg_model", "upper_body", "laser_scans",
-                               "depth_frames", "revolutions"}) {
+                               "depth_frames", "revolutions", "training_request"}) {
       fs::create_directories(out / target);
     }
     packet_seeds(source / "tests" / "data", out);

@@ -66,7 +66,10 @@ TEST(Vlp16DumpTest, RefusesTheHdl32eCaptureNamingTheProduct) {
 TEST(Vlp16DumpTest, BadArgumentsAndMissingFilesFailClearly) {
   const ToolRun none = run("vlp16-dump");
   EXPECT_EQ(none.status, 2);
-  EXPECT_NE(none.out.find("usage"), std::string::npos);
+  EXPECT_NE(none.out.find("file is required"), std::string::npos) << none.out;
+  const ToolRun port = run("vlp16-dump --port 70000 " + kData + "/vlp16_real_84packets.pcap");
+  EXPECT_EQ(port.status, 2);
+  EXPECT_NE(port.out.find("--port"), std::string::npos) << port.out;
   const ToolRun missing = run("vlp16-dump no-such.pcap");
   EXPECT_EQ(missing.status, 1);
   EXPECT_NE(missing.out.find("no-such.pcap"), std::string::npos) << missing.out;

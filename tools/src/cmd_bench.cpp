@@ -1,11 +1,10 @@
 // `motl bench STAGE [--seconds S] [--seed N] [--scene FILE] [--repetitions N]`
 
-#include <cstdio>
-#include <cstdlib>
-#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "bench.hpp"
+#include "cli_exit.hpp"
 #include "commands.hpp"
 #include "labelled_revolutions.hpp"
 
@@ -30,63 +29,45 @@ constexpr Stage kStages[] = {
     {"tracker", bench_tracker, "tracker with both LiDARs at full rate (3D 10 Hz, legs 40 Hz): median, p99"},
 };
 
-void usage(std::FILE* out) {
-  std::fprintf(out,
-               "usage: motl bench STAGE [--seconds S] [--seed N] [--scene FILE] [--repetitions N]\n\n"
-               "Runs one stage's benchmark on revolutions (legs: Hokuyo scans) of the simulated atrium\n"
-               "(rendered in memory) and prints its figures. Stages:\n");
-  for (const Stage& s : kStages) std::fprintf(out, "  %-11s %s\n", s.name, s.summary);
-  std::fprintf(out,
-               "\n  --seconds S       simulated seconds of input (default 10)\n"
-               "  --seed N          scene seed (default 1)\n"
-               "  --scene FILE      scene file (default: atrium)\n"
-               "  --repetitions N   timing repetitions, medians reported (default 3)\n");
+std::string stage_list() {
+  std::string text = "Stages:\n";
+  for (const Stage& s : kStages) {
+    std::string line = "  " + std::string(s.name);
+    line.resize(14, ' ');
+    text += line + s.summary + "\n";
+  }
+  return text;
 }
 
 }  // namespace
 
 int cmd_bench(int argc, char** argv) {
-  if (argc < 2) {
-    usage(stderr);
-    return 2;
-  }
-  const std::string name = argv[1];
-  if (name == "--help" || name == "-h") {
-    usage(stdout);
-    return 0;
-  }
   BenchOptions options;
   options.scene = default_scene_path("atrium");
+  std::string name;
+  std::vector<std::string> names;
+  for (const Stage& s : kStages) names.emplace_back(s.name);
+  CLI::App app(
+      "Runs one stage's benchmark on revolutions (legs: Hokuyo scans) of the simulated atrium (rendered in "
+      "memory) and prints its figures.",
+      "motl bench");
+  app.footer(stage_list());
+  app.add_option("stage", name, "the stage to measure (below)")->required()->check(CLI::IsMember(names));
+  app.add_option("--seconds", options.seconds, "simulated seconds of input (default 10)")
+      ->check(CLI::Range(0.001, 1e6));
+  app.add_option("--seed", options.seed, "scene seed (default 1)");
+  app.add_option("--scene", options.scene, "scene file (default: atrium)")->check(CLI::ExistingFile);
+  app.add_option("--repetitions", options.repetitions, "timing repetitions, medians reported (default 3)")
+      ->check(CLI::Range(1, 1000));
   try {
-    for (int i = 2; i < argc; ++i) {
-      const std::string arg = argv[i];
-      if (i + 1 >= argc) throw std::invalid_argument("missing value after '" + arg + "'");
-      const std::string value = argv[++i];
-      if (arg == "--seconds") {
-        options.seconds = std::stod(value);
-        if (!(options.seconds > 0.0)) throw std::invalid_argument("--seconds must be positive");
-      } else if (arg == "--seed") {
-        options.seed = std::stoull(value);
-      } else if (arg == "--scene") {
-        options.scene = value;
-      } else if (arg == "--repetitions") {
-        options.repetitions = std::stoi(value);
-        if (options.repetitions < 1) throw std::invalid_argument("--repetitions must be at least 1");
-      } else {
-        throw std::invalid_argument("unexpected argument '" + arg + "'");
-      }
-    }
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "motl bench: %s\n\n", e.what());
-    usage(stderr);
-    return 2;
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli_exit(app, e);
   }
   for (const Stage& s : kStages) {
     if (name == s.name) return s.run(options);
   }
-  std::fprintf(stderr, "motl bench: unknown stage '%s'\n\n", name.c_str());
-  usage(stderr);
-  return 2;
+  return 2;  // unreachable: IsMember checked the name
 }
 
 }  // namespace motl::tools

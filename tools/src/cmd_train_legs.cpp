@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_exit.hpp"
 #include "commands.hpp"
 #include "run_report.hpp"
 #include "leg_evaluation.hpp"
@@ -20,10 +21,7 @@
 namespace motl::tools {
 namespace {
 
-constexpr const char* kUsage =
-    "usage: motl train-legs --recording DIR [--recording DIR]... --out FILE [--seed N]\n"
-    "                       [--test DIR]... [--every N] [--quiet]\n"
-    "\n"
+constexpr const char* kDescription =
     "Trains the 2D leg detector's classifier, a random forest as the ROS leg_detector's (100 trees,\n"
     "depth 8, 20 samples to split, 5 random features per split, Gini, balanced classes), on simulated\n"
     "recordings (`motl sim` writes hokuyo.scip, hokuyo_hits.bin and truth.jsonl). Every scan is decoded\n"
@@ -34,16 +32,9 @@ constexpr const char* kUsage =
     "Prints the training-set composition, accuracy / precision / recall of the segments on the\n"
     "training and the held-out scans, and the detector's precision / recall of people on the held-out\n"
     "scans (a detection within 0.5 m of a person the scan hit; recall over people with a leg of >= 5\n"
-    "returns). Progress goes to stderr.\n"
-    "\n"
-    "  --recording DIR   a training recording (repeatable)\n"
-    "  --out FILE        the model file to write (through FILE.tmp and a rename)\n"
-    "  --seed N          the forest's random seed (default 1)\n"
-    "  --test DIR        a held-out recording (repeatable); without any, every fifth 10-s block of\n"
-    "                    scans of each training recording is held out instead\n"
-    "  --every N         use every N-th scan (default 1; consecutive scans 25 ms apart are alike)\n"
-    "  --quiet           no progress on stderr\n";
+    "returns). Progress goes to stderr.";
 
+// Without --test, every fifth block of 10 s of scans is held out.
 constexpr std::uint64_t kBlockScans = 400;  // 10 s at 40 Hz
 bool held_out_block(std::uint64_t scan_index) { return (scan_index / kBlockScans) % 5 == 4; }
 
@@ -199,39 +190,21 @@ int train(const Args& args) {
 
 int cmd_train_legs(int argc, char** argv) {
   Args args;
+  CLI::App app(kDescription, "motl train-legs");
+  app.add_option("--recording", args.recordings, "a training recording (repeatable)")->required()->check(CLI::ExistingDirectory);
+  app.add_option("--out", args.out, "the model file to write (through FILE.tmp and a rename)")->required();
+  app.add_option("--seed", args.seed, "the forest's random seed (default 1)");
+  app.add_option("--test", args.tests,
+                 "a held-out recording (repeatable); without any, every fifth 10-s block of scans of each "
+                 "training recording is held out instead")
+      ->check(CLI::ExistingDirectory);
+  app.add_option("--every", args.every, "use every N-th scan (default 1; consecutive scans 25 ms apart are alike)")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1000000}));
+  app.add_flag("--quiet", args.quiet, "no progress on stderr");
   try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string arg = argv[i];
-      if (arg == "--help" || arg == "-h") {
-        std::fputs(kUsage, stdout);
-        return 0;
-      }
-      if (arg == "--quiet") {
-        args.quiet = true;
-        continue;
-      }
-      if (i + 1 >= argc) throw std::invalid_argument("missing value after '" + arg + "'");
-      const std::string value = argv[++i];
-      if (arg == "--recording") {
-        args.recordings.push_back(value);
-      } else if (arg == "--test") {
-        args.tests.push_back(value);
-      } else if (arg == "--out") {
-        args.out = value;
-      } else if (arg == "--seed") {
-        args.seed = std::stoull(value);
-      } else if (arg == "--every") {
-        args.every = std::stoull(value);
-        if (args.every == 0) throw std::invalid_argument("--every must be at least 1");
-      } else {
-        throw std::invalid_argument("unexpected argument '" + arg + "'");
-      }
-    }
-    if (args.recordings.empty()) throw std::invalid_argument("no --recording");
-    if (args.out.empty()) throw std::invalid_argument("no --out");
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "motl train-legs: %s\n\n%s", e.what(), kUsage);
-    return 2;
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli_exit(app, e);
   }
   return train(args);
 }

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_exit.hpp"
 #include "commands.hpp"
 #include "motl/drivers/pcap_source.hpp"
 #include "motl/drivers/vlp16_stream.hpp"
@@ -15,21 +16,14 @@ namespace motl::tools {
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: motl vlp16-dump FILE.pcap [--summary] [--port N] [--position-port N] [--cut-azimuth DEG]\n"
-    "\n"
+constexpr const char* kDescription =
     "Decodes the VLP-16 packets of a pcap file and prints every point as CSV:\n"
     "  revolution,laser,return,azimuth_deg,distance_m,intensity,x,y,z,stamp_ns\n"
     "return: 0 strongest, 1 last, 2 strongest and last (dual mode, one point for both).\n"
-    "x, y, z in metres in the sensor frame (x forward, y left, z up); stamp_ns is host time.\n"
-    "\n"
-    "  --summary           print packets, revolutions, points, product, return mode and errors instead\n"
-    "  --port N            data port (default 2368; 0 = any port, packets told apart by size)\n"
-    "  --position-port N   position packet port (default 8308)\n"
-    "  --cut-azimuth DEG   azimuth where a revolution ends (default 180, the rear)\n"
-    "\n"
+    "x, y, z in metres in the sensor frame (x forward, y left, z up); stamp_ns is host time.";
+constexpr const char* kFooter =
     "Exit status: 0 when VLP-16 data was decoded, 1 when none was (for example a capture of a\n"
-    "sensor that is not of the VLP-16 family), 2 on bad arguments.\n";
+    "sensor that is not of the VLP-16 family, or a file that cannot be read), 2 on bad arguments.";
 
 const char* return_mode_name(std::uint8_t mode) {
   switch (mode) {
@@ -48,46 +42,28 @@ void print_revolution(const Revolution& revolution) {
   }
 }
 
-std::uint16_t parse_port(const char* text) {
-  char* end = nullptr;
-  const long value = std::strtol(text, &end, 10);
-  if (end == text || *end != '\0' || value < 0 || value > 65535) {
-    throw std::invalid_argument(std::string("not a port number: '") + text + "'");
-  }
-  return static_cast<std::uint16_t>(value);
-}
-
 }  // namespace
 
 int cmd_vlp16_dump(int argc, char** argv) {
   std::string path;
   bool summary = false;
   vlp16::StreamOptions options;
+  CLI::App app(kDescription, "motl vlp16-dump");
+  app.footer(kFooter);
+  app.add_option("file", path, "the pcap file (FILE.pcap)")->required();
+  app.add_flag("--summary", summary,
+               "print packets, revolutions, points, product, return mode and errors instead");
+  app.add_option("--port", options.data_port, "data port (default 2368; 0 = any port, packets told apart by size)")
+      ->check(CLI::Range(0, 65535));
+  app.add_option("--position-port", options.position_port, "position packet port (default 8308)")
+      ->check(CLI::Range(0, 65535));
+  app.add_option("--cut-azimuth", options.assembler.cut_azimuth_deg,
+                 "azimuth where a revolution ends, degrees (default 180, the rear)")
+      ->check(CLI::Range(0.0, 360.0));
   try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string arg = argv[i];
-      const bool has_value = i + 1 < argc;
-      if (arg == "--help" || arg == "-h") {
-        std::fputs(kUsage, stdout);
-        return 0;
-      } else if (arg == "--summary") {
-        summary = true;
-      } else if (arg == "--port" && has_value) {
-        options.data_port = parse_port(argv[++i]);
-      } else if (arg == "--position-port" && has_value) {
-        options.position_port = parse_port(argv[++i]);
-      } else if (arg == "--cut-azimuth" && has_value) {
-        options.assembler.cut_azimuth_deg = std::stod(argv[++i]);
-      } else if (!arg.empty() && arg[0] != '-' && path.empty()) {
-        path = arg;
-      } else {
-        throw std::invalid_argument("unexpected argument '" + arg + "'");
-      }
-    }
-    if (path.empty()) throw std::invalid_argument("no pcap file given");
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "motl vlp16-dump: %s\n\n%s", e.what(), kUsage);
-    return 2;
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli_exit(app, e);
   }
 
   PcapSource source({path, {}});
