@@ -39,6 +39,7 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/legs ${PROJECT_SOURCE_DIR}/config
 # the build tree it was built in.
 add_executable(motl-train src/motl_train_main.cpp)
 target_link_libraries(motl-train PRIVATE motl_core CLI11::CLI11)
+target_include_directories(motl-train PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 motl_warnings(motl-train)
 install(TARGETS motl-train RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/motl)
 add_dependencies(motl_daemon motl-train)

@@ -30,6 +30,7 @@
 #include "motl/core/svm_model.hpp"
 #include "motl/core/svm_training.hpp"
 #include "motl/core/training_request_codec.hpp"
+#include "motl/daemon/fd_io.hpp"
 
 namespace {
 
@@ -49,17 +50,6 @@ std::string read_all(int fd, std::vector<std::uint8_t>& out) {
     if (out.size() + static_cast<std::size_t>(n) > kMaxRequestBytes) return "more than 1 GiB";
     out.insert(out.end(), buffer, buffer + n);
   }
-}
-
-bool write_all(int fd, const std::uint8_t* data, std::size_t size) {
-  while (size > 0) {
-    const ssize_t n = ::write(fd, data, size);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    data += n;
-    size -= static_cast<std::size_t>(n);
-  }
-  return true;
 }
 
 void lower_priority() {
@@ -114,5 +104,5 @@ int main(int argc, char** argv) {
       reply = error_reply(e.what());
     }
   }
-  return write_all(STDOUT_FILENO, reply.data(), reply.size()) ? 0 : 4;
+  return motl::daemon::write_all(STDOUT_FILENO, reply.data(), reply.size()) ? 0 : 4;
 }

@@ -15,6 +15,7 @@
 
 #include "motl/core/model_codec.hpp"
 #include "motl/core/training_request_codec.hpp"
+#include "motl/daemon/fd_io.hpp"
 
 extern char** environ;
 
@@ -24,17 +25,6 @@ namespace {
 // Reply on the pipe: one tag byte, then the serialised model (kModelTag) or an error text.
 constexpr std::uint8_t kModelTag = 'M';
 constexpr std::uint8_t kErrorTag = 'E';
-
-bool write_all(int fd, const std::uint8_t* data, std::size_t size) {
-  while (size > 0) {
-    const ssize_t n = ::write(fd, data, size);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    data += n;
-    size -= static_cast<std::size_t>(n);
-  }
-  return true;
-}
 
 void reap(pid_t pid, int* status) {
   while (::waitpid(pid, status, 0) < 0 && errno == EINTR) {
