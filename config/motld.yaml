@@ -73,6 +73,7 @@ labels:
   # human_min_speed_mps: 0.3
   # human_max_speed_mps: 1.8
   # human_min_in_range_fraction: 0.5
+  # human_min_height_m: 1.5        # P-expert: as tall as a walking adult where the beams tell
   # static_negatives: false      # N-expert negatives from static trajectories
 
 learner:

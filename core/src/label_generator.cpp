@@ -71,8 +71,22 @@ const char* to_string(DecisionReason reason) {
     case DecisionReason::kNoStaticDetection: return "no_static_detection";
     case DecisionReason::kLowProbability: return "low_probability";
     case DecisionReason::kNotHumanMotion: return "not_human_motion";
+    case DecisionReason::kTooShort: return "too_short";
   }
   return "unknown";
+}
+
+int provably_short(const Box3& box, const Eigen::Vector2d& position_robot_m, const HumanExpertOptions& human) {
+  if (!(human.min_height_m > 0.0) || !(box.max_m.z() > box.min_m.z())) return -1;
+  const double d = (position_robot_m - Eigen::Vector2d(human.sensor_x_m, human.sensor_y_m)).norm();
+  if (!(d >= 0.5)) return -1;
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  const double top_deg = std::atan2(static_cast<double>(box.max_m.z()) - human.sensor_z_m, d) / kDeg;
+  const double k = std::round((top_deg - human.beam_min_deg) / human.beam_step_deg);
+  const double above_deg = human.beam_min_deg + (k + 1.0) * human.beam_step_deg;
+  if (!std::isfinite(above_deg) || above_deg > human.beam_max_deg + 1e-9) return -1;
+  const double above_z = human.sensor_z_m + d * std::tan(std::max(above_deg, human.beam_min_deg) * kDeg);
+  return above_z < human.min_height_m - human.height_margin_m ? 1 : 0;
 }
 
 TrajectoryMotion trajectory_motion(const Track& track, const HumanExpertOptions& human) {
@@ -88,6 +102,11 @@ TrajectoryMotion trajectory_motion(const Track& track, const HumanExpertOptions&
     speed_sum += speed;
     variance_sum += h[i].position_variance_m2;
     in_range += speed >= human.min_speed_mps && speed <= human.max_speed_mps ? 1 : 0;
+    if (h[i].detector == DetectorId::kLidar3d) {
+      const int short_frame = provably_short(h[i].box, h[i].position_robot_m, human);
+      if (short_frame >= 0) ++m.height_frames;
+      if (short_frame == 1) ++m.short_frames;
+    }
   }
   const auto n = static_cast<double>(h.size());
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
@@ -174,7 +193,11 @@ TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOption
   const bool confident = d.probabilities_used > 0 && d.probability >= options.sigma_t;  // Eq. 4
 
   d.motion = trajectory_motion(track, options.human);
-  const bool moving = moves_like_person(d.motion, options.human);
+  const bool too_short = options.human.min_height_m > 0.0 && d.motion.height_frames > 0 &&
+                         d.motion.short_share() > options.human.max_short_share;
+  const bool moving = moves_like_person(d.motion, options.human) && !too_short;
+  const DecisionReason not_moving =
+      too_short && moves_like_person(d.motion, options.human) ? DecisionReason::kTooShort : DecisionReason::kNotHumanMotion;
   auto decide = [&](TrajectoryDecision decision, DecisionReason reason) {
     d.decision = decision;
     d.reason = reason;
@@ -182,7 +205,7 @@ TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOption
   if (options.mode == LabelMode::k3dOnly) {
     if (!classifier) {
       moving ? decide(TrajectoryDecision::kHuman, DecisionReason::kMotion)
-             : decide(TrajectoryDecision::kRejected, DecisionReason::kNotHumanMotion);
+             : decide(TrajectoryDecision::kRejected, not_moving);
     } else if (confident && !options.require_motion) {
       decide(TrajectoryDecision::kHuman, DecisionReason::kProbability);
     } else if (moving) {
@@ -190,7 +213,8 @@ TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOption
           ? decide(TrajectoryDecision::kHuman, DecisionReason::kMotionNotVetoed)
           : decide(TrajectoryDecision::kRejected, DecisionReason::kVetoed);
     } else {
-      decide(TrajectoryDecision::kRejected, DecisionReason::kLowProbability);
+      decide(TrajectoryDecision::kRejected,
+             not_moving == DecisionReason::kTooShort ? DecisionReason::kTooShort : DecisionReason::kLowProbability);
     }
   } else if (static_detections < std::max<std::size_t>(options.min_static_detections, 1) ||
              static_cast<double>(static_detections) <

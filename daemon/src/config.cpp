@@ -333,6 +333,8 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("human_max_speed_mps", l.human_max_speed_mps, &check_positive<double>);
     v.field("human_min_in_range_fraction", l.human_min_in_range_fraction, &check_fraction);
     v.field("human_min_extent_m", l.human_min_extent_m, &check_non_negative);
+    v.field("human_min_height_m", l.human_min_height_m, &check_non_negative);
+    v.field("human_max_short_share", l.human_max_short_share, &check_fraction);
     v.field("min_static_detections", l.min_static_detections, &check_sample_count_or_zero);
     v.field("min_static_share", l.min_static_share, &check_fraction);
     v.field("evidence", l.evidence, &check_evidence);

@@ -31,11 +31,19 @@ LabelMode parse_label_mode(const std::string& text) {
   throw std::invalid_argument("unknown mode '" + text + "' (expected 3d-only, 3d+2d, 3d+rgbd or all)");
 }
 
+void set_vlp16_mount(PerceptionOptions& options, const Eigen::Isometry3f& sensor_to_robot) {
+  options.detection.detection.height.sensor_to_robot = sensor_to_robot;
+  HumanExpertOptions& human = options.tracking.labels.human;
+  human.sensor_x_m = sensor_to_robot.translation().x();
+  human.sensor_y_m = sensor_to_robot.translation().y();
+  human.sensor_z_m = sensor_to_robot.translation().z();
+}
+
 PerceptionOptions perception_options(const DaemonConfig& config) {
   PerceptionOptions o;
   const DetectionConfig& d = config.detection;
   HeightFilterOptions& h = o.detection.detection.height;
-  h.sensor_to_robot = mounting_pose(d);
+  set_vlp16_mount(o, mounting_pose(d));  // the height filter and the P-expert's height test
   h.z_min_m = static_cast<float>(d.z_min_m);
   h.z_max_m = static_cast<float>(d.z_max_m);
   h.min_range_m = static_cast<float>(d.min_range_m);
@@ -147,6 +155,8 @@ PerceptionOptions perception_options(const DaemonConfig& config) {
   labels.human.max_speed_mps = l.human_max_speed_mps;
   labels.human.min_in_range_fraction = l.human_min_in_range_fraction;
   labels.human.min_extent_m = l.human_min_extent_m;
+  labels.human.min_height_m = l.human_min_height_m;
+  labels.human.max_short_share = l.human_max_short_share;
   labels.min_static_detections = l.min_static_detections;
   labels.min_static_share = l.min_static_share;
   labels.evidence = l.evidence == "sum" ? EvidenceRule::kSum : EvidenceRule::kMean;

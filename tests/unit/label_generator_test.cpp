@@ -24,6 +24,7 @@ LabelGeneratorOptions paper() {
   o.sampling.interval_s = 0.0;
   o.sampling.max_samples = 0;
   o.human.min_extent_m = 0.0;
+  o.human.min_height_m = 0.0;
   o.min_static_detections = 1;
   o.min_static_share = 0.0;
   return o;
@@ -333,6 +334,79 @@ TEST(LabelGeneratorTest, ATrajectoryGivesAtMostOneSampleASecondAndABoundedNumber
   EXPECT_GE(capped.samples.back().stamp_ns, kT0 + 9 * kNsPerS);
   o.sampling = {0.0, 0};
   EXPECT_EQ(label_trajectory(scripted(12.0, {0.8, 0.0}, -1.0), o).samples.size(), 121u);
+}
+
+// The VLP-16 at 0.85 m on the robot's centre (the atrium's mount, less its 0.1 m forward).
+HumanExpertOptions vlp16_at_85cm() {
+  HumanExpertOptions h;
+  h.sensor_z_m = 0.85;
+  return h;
+}
+
+Box3 box_with_top(double top_m) {
+  Box3 b;
+  b.min_m = Eigen::Vector3f(-0.25f, -0.25f, 0.2f);
+  b.max_m = Eigen::Vector3f(0.25f, 0.25f, static_cast<float>(top_m));
+  return b;
+}
+
+TEST(LabelGeneratorTest, TheBeamAboveAClustersTopTellsWhetherItCanBeAsTallAsAnAdult) {
+  const HumanExpertOptions h = vlp16_at_85cm();
+  const Eigen::Vector2d at5(5.0, 0.0);
+  // A trolley's top (1.0 m) at 5 m is hit by the +1 degree beam; the +3 degree beam passes at
+  // 0.85 + 5 tan 3° = 1.11 m, well under 1.5 − 0.05: provably shorter than an adult.
+  EXPECT_EQ(provably_short(box_with_top(1.0), at5, h), 1);
+  // A 1.7 m person: the top beam is +9° (1.64 m), the next +11° passes at 1.82 m: may be tall.
+  EXPECT_EQ(provably_short(box_with_top(1.64), at5, h), 0);
+  // A scrubber's seat back (1.35 m) hit by +5° (1.29 m): the next, +7°, passes at 1.46 m, not
+  // below 1.45: the beams cannot tell it from an adult at this range.
+  EXPECT_EQ(provably_short(box_with_top(1.287), at5, h), 0);
+  // The same object at 10 m: +1° hits it at 1.02 m, +3° passes at 1.37 m: provably short.
+  EXPECT_EQ(provably_short(box_with_top(1.02), Eigen::Vector2d(0.0, -10.0), h), 1);
+  // No beam above the top (+15° is the highest), no box height, at the sensor, or off: no say.
+  EXPECT_EQ(provably_short(box_with_top(0.85 + 2.0 * std::tan(15.0 * 3.14159265358979 / 180.0)),
+                           Eigen::Vector2d(2.0, 0.0), h), -1);
+  EXPECT_EQ(provably_short(Box3{}, at5, h), -1);
+  EXPECT_EQ(provably_short(box_with_top(1.0), Eigen::Vector2d(0.1, 0.1), h), -1);
+  HumanExpertOptions off = h;
+  off.min_height_m = 0.0;
+  EXPECT_EQ(provably_short(box_with_top(1.0), at5, off), -1);
+  // The sensor's place counts: 5 m from a sensor 1 m forward is 6 m from the robot's centre.
+  HumanExpertOptions forward = h;
+  forward.sensor_x_m = 1.0;
+  EXPECT_EQ(provably_short(box_with_top(1.0), Eigen::Vector2d(6.0, 0.0), forward), 1);
+}
+
+// A walk at 1 m/s from 5 m in front of the robot whose clusters all have `top_m`.
+Track walk_with_top(double top_m) {
+  Track t = scripted(6.0, {0.0, 1.0}, -1.0);
+  for (TrackObservation& o : t.history) {
+    o.position_robot_m = Eigen::Vector2d(5.0, o.filtered_position_m.y());
+    o.box = box_with_top(top_m);
+  }
+  return t;
+}
+
+TEST(LabelGeneratorTest, SomethingPushedAtWalkingSpeedButShorterThanAnAdultIsNoPerson) {
+  LabelGeneratorOptions o;
+  o.human = vlp16_at_85cm();
+  const TrajectoryLabels trolley = label_trajectory(walk_with_top(1.0), o);
+  EXPECT_EQ(trolley.diagnostics.decision, TrajectoryDecision::kRejected);
+  EXPECT_EQ(trolley.diagnostics.reason, DecisionReason::kTooShort);
+  EXPECT_GT(trolley.diagnostics.motion.height_frames, 50u);
+  EXPECT_GT(trolley.diagnostics.motion.short_share(), 0.9);
+  EXPECT_TRUE(trolley.samples.empty());
+  const TrajectoryLabels person = label_trajectory(walk_with_top(1.64), o);
+  EXPECT_EQ(person.diagnostics.decision, TrajectoryDecision::kHuman);
+  EXPECT_EQ(person.diagnostics.reason, DecisionReason::kMotion);
+  EXPECT_EQ(person.diagnostics.motion.short_frames, 0u);
+  // With a classifier the short walk is still no person, and says why.
+  Track classified = walk_with_top(1.0);
+  for (TrackObservation& obs : classified.history) obs.probability = 0.9;
+  EXPECT_EQ(label_trajectory(classified, o).diagnostics.reason, DecisionReason::kTooShort);
+  // The paper's P-expert (the test off) takes the trolley for a person.
+  o.human.min_height_m = 0.0;
+  EXPECT_EQ(label_trajectory(walk_with_top(1.0), o).diagnostics.decision, TrajectoryDecision::kHuman);
 }
 
 }  // namespace

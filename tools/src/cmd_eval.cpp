@@ -21,6 +21,7 @@
 #include "motl/core/label_generator.hpp"
 #include "motl/daemon/config.hpp"
 #include "motl/daemon/perception_config.hpp"
+#include "motl/sim/object_class.hpp"
 #include "run_report.hpp"
 #include "plot.hpp"
 
@@ -37,7 +38,8 @@ constexpr const char* kDescription =
     "classifier on the pipeline's clusters.\n"
     "Writes to --out: results.csv and results.md (mode, iteration, samples, wrong positive labels, AP and\n"
     "clustering recall against the strict box of all of a person's returns and against the box of the returns that\n"
-    "survive the height filter; the offline baselines; the perfect classifier), recall.csv (clustering recall by\n"
+    "survive the height filter; the offline baselines; the perfect classifier; what each iteration's wrong positive\n"
+    "labels were, by the class most of their points hit), recall.csv (clustering recall by\n"
     "posture, group and range band, the share of people whose surviving points are human-sized, and why the others\n"
     "are missed), pr_online_<mode>.csv and pr_offline.csv (precision-recall of each mode's final online classifier\n"
     "and of the offline one), ap.svg/.png and pr.svg/.png. The same inputs give the same numbers.";
@@ -82,6 +84,41 @@ double recall_at_half(const Score& s) {
 }
 
 // "Which of the paper's observations hold here" (Yan et al. 2018 §V, Figs. 5 and 6).
+// What the wrong positive labels were at each mode's iterations, by the class most of each
+// cluster's points hit (simulator truth; nothing without it).
+std::string wrong_positives_md(const std::vector<ModeRun>& runs) {
+  using sim::ObjectClass;
+  const std::pair<const char*, std::vector<ObjectClass>> columns[] = {
+      {"furniture", {ObjectClass::kFurniture}},
+      {"trolley", {ObjectClass::kTrolley}},
+      {"cleaning machine", {ObjectClass::kCleaningMachine}},
+      {"wall, pillar", {ObjectClass::kWall, ObjectClass::kPillar}},
+      {"clutter", {ObjectClass::kClutter}},
+      {"other", {ObjectClass::kNone, ObjectClass::kFloor, ObjectClass::kCeiling}},
+  };
+  std::string md =
+      "\nWhat the wrong positive labels were: the class most of each cluster's points hit, and how many of them "
+      "overlap a person's box (a sitter on a bench, a trolley's pusher).\n\n| mode | iteration | wrong positives";
+  for (const auto& c : columns) md += std::string(" | ") + c.first;
+  md += " | overlapping a person |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  bool any = false;
+  for (const ModeRun& m : runs) {
+    if (!m.result.has_truth) continue;
+    for (const IterationRecord& r : m.result.iterations) {
+      any = true;
+      md += std::string("| ") + to_string(m.mode) + " | " + std::to_string(r.iteration) + " | " +
+            std::to_string(r.wrong_positives);
+      for (const auto& c : columns) {
+        std::size_t n = 0;
+        for (const ObjectClass k : c.second) n += r.wrong_positive_classes[static_cast<std::size_t>(k)];
+        md += " | " + std::to_string(n);
+      }
+      md += " | " + std::to_string(r.wrong_positives_touching_person) + " |\n";
+    }
+  }
+  return any ? md : std::string();
+}
+
 std::string observations(const std::vector<ModeRun>& runs, const Score* offline) {
   auto find = [&](LabelMode mode) -> const ModeRun* {
     for (const ModeRun& r : runs) {
@@ -413,6 +450,7 @@ int cmd_eval(int argc, char** argv) {
   }
 
   md += misses_md;
+  md += wrong_positives_md(runs);
   md += observations(runs, offline ? &*offline : nullptr);
 
   write_file(dir / "results.csv", csv);

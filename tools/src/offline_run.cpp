@@ -53,20 +53,36 @@ using Clock = std::chrono::steady_clock;
 // What each cluster that became a sample really was.
 class LabelAudit {
  public:
-  void record(std::uint64_t cluster_id, bool person) { person_[cluster_id] = person; }
+  void record(std::uint64_t cluster_id, const ClusterTruth& truth) {
+    truth_[cluster_id] = {truth.majority_class, truth.best_person != 0};
+  }
   // Counts wrong labels among `samples` (+1 on a non-person, -1 on a person).
   std::size_t wrong(const std::vector<Sample>& samples, std::int8_t label) const {
     std::size_t n = 0;
     for (const Sample& s : samples) {
-      const auto it = person_.find(s.cluster_id);
-      if (it == person_.end()) continue;
-      if ((label > 0) != it->second) ++n;
+      const auto it = truth_.find(s.cluster_id);
+      if (it == truth_.end()) continue;
+      if ((label > 0) != (it->second.cls == sim::ObjectClass::kPerson)) ++n;
     }
     return n;
   }
+  // The wrong positives among `positives` by class, and those overlapping a person.
+  void describe_wrong_positives(const std::vector<Sample>& positives, IterationRecord& record) const {
+    for (const Sample& s : positives) {
+      const auto it = truth_.find(s.cluster_id);
+      if (it == truth_.end() || it->second.cls == sim::ObjectClass::kPerson) continue;
+      const auto c = static_cast<std::size_t>(it->second.cls);
+      ++record.wrong_positive_classes[std::min(c, record.wrong_positive_classes.size() - 1)];
+      if (it->second.touches_person) ++record.wrong_positives_touching_person;
+    }
+  }
 
  private:
-  std::unordered_map<std::uint64_t, bool> person_;
+  struct Truth {
+    sim::ObjectClass cls = sim::ObjectClass::kNone;
+    bool touches_person = false;
+  };
+  std::unordered_map<std::uint64_t, Truth> truth_;
 };
 
 void print_progress(double fraction, const OfflineRunResult& r) {
@@ -184,6 +200,7 @@ OfflineRunResult run_recording(const std::string& recording_dir, const OfflineRu
       record.negatives = learner.state().negatives.size();
       record.wrong_positives = audit.wrong(learner.state().positives, 1);
       record.wrong_negatives = audit.wrong(learner.state().negatives, -1);
+      audit.describe_wrong_positives(learner.state().positives, record);
       record.stability = report.stability;
       record.training_s = std::chrono::duration<double>(Clock::now() - started).count();
       record.recording_s = static_cast<double>(now_ns - first_ns) / 1e9;
@@ -213,7 +230,7 @@ OfflineRunResult run_recording(const std::string& recording_dir, const OfflineRu
       const auto& clusters = detection.clusters();
       for (std::size_t i = 0; i < clusters.size(); ++i) {
         const ClusterTruth truth = cluster_truth(labelled, clusters[i].point_indices, people);
-        audit.record(detection.first_cluster_id() + i, truth.majority_class == sim::ObjectClass::kPerson);
+        audit.record(detection.first_cluster_id() + i, truth);
       }
     }
     daemon::TrackingOutput tracked;

@@ -10,6 +10,7 @@
 // When the recording has ground truth (vlp16_hits.bin), every sample's cluster is audited: a
 // positive whose cluster mostly hit something other than a person is a wrong label.
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -50,6 +51,10 @@ struct IterationRecord {
   std::size_t negatives = 0;
   std::size_t wrong_positives = 0;     // positives whose cluster was not a person (with truth)
   std::size_t wrong_negatives = 0;     // negatives whose cluster was a person (with truth)
+  // The wrong positives by what most of their cluster's points hit (sim::ObjectClass values), and
+  // how many of them overlap a person's box (a sitter on a bench, a trolley's pusher).
+  std::array<std::size_t, 16> wrong_positive_classes{};
+  std::size_t wrong_positives_touching_person = 0;
   double stability = 0.0;
   double training_s = 0.0;
   double recording_s = 0.0;            // recording time at which the iteration was due

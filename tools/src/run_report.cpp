@@ -67,7 +67,7 @@ bool use_recording_mount(const std::string& recording_dir, const daemon::DaemonC
   if (!default_pose) return used;
   const std::optional<Eigen::Isometry3f> mount = recording_mount(recording_dir);
   if (!mount) return used;
-  options.detection.detection.height.sensor_to_robot = *mount;
+  daemon::set_vlp16_mount(options, *mount);
   return true;
 }
 

@@ -85,6 +85,26 @@ struct HumanExpertOptions {  // P-expert
   // jitter by centimetres a frame, which adds up to metres of "path" at ~0.3 m/s). 0 = the
   // paper's test.
   double min_extent_m = 1.0;
+  // And it must be as tall as a walking adult where the 3D LiDAR can tell. In a frame whose
+  // cluster top (box max z) was hit by beam k at horizontal range d from the sensor, the beam
+  // above, k + 1, passes the object at z = h + d·tan(θ_k + Δθ); when that is below
+  // min_height_m − height_margin_m, that beam would have hit a walking adult and did not: the
+  // object is provably shorter. A trajectory with more than max_short_share of such frames, among
+  // the frames where the test decides (a beam above the top exists), does not move like a
+  // person: a trolley (~1 m) pushed or a ride-on scrubber (~1.35 m) driven at walking speed,
+  // which the motion test alone lets through. Beyond ~15 m the beams are too far apart to
+  // tell, so far frames rarely count as short. 0 = off (the paper's test). The beams and the
+  // sensor's place are the VLP-16's on a level mount (sensor_*); frames whose box has no height
+  // are not judged.
+  double min_height_m = 1.5;
+  double height_margin_m = 0.05;
+  double max_short_share = 0.3;
+  double sensor_x_m = 0.0;  // the 3D LiDAR in the robot frame
+  double sensor_y_m = 0.0;
+  double sensor_z_m = 0.8;
+  double beam_min_deg = -15.0;  // the VLP-16: 16 beams, -15..+15 degrees, 2 degrees apart
+  double beam_max_deg = 15.0;
+  double beam_step_deg = 2.0;
 };
 
 // N-expert: a trajectory that stays in place. The IROS 2017 thresholds (path <= 0.2 m, mean
@@ -162,6 +182,7 @@ enum class DecisionReason : std::uint8_t {
   kNoStaticDetection,  // multisensor: never seen by a static detector
   kLowProbability,
   kNotHumanMotion,
+  kTooShort,           // 3D-only: moved like a person but was provably shorter than one
 };
 const char* to_string(DecisionReason reason);
 
@@ -172,6 +193,11 @@ struct TrajectoryMotion {
   double in_range_fraction = 0.0;   // of detections with speed in the P-expert's range
   double mean_variance_m2 = 0.0;    // mean var(x) + var(y)
   double duration_s = 0.0;
+  // HumanExpertOptions::min_height_m: 3D frames the height test decides, and those of them in
+  // which the object was provably shorter than a walking adult.
+  std::size_t height_frames = 0;
+  std::size_t short_frames = 0;
+  double short_share() const { return height_frames ? static_cast<double>(short_frames) / static_cast<double>(height_frames) : 0.0; }
 };
 
 struct TrajectoryDiagnostics {
@@ -198,6 +224,10 @@ struct TrajectoryLabels {
 
 // The motion statistics of the P/N-experts over a track's history.
 TrajectoryMotion trajectory_motion(const Track& track, const HumanExpertOptions& human);
+// The height test of HumanExpertOptions for one 3D frame: 1 when the object was provably shorter
+// than min_height_m, 0 when it may be as tall, -1 when the test cannot decide (no beam above its
+// top, no box height, at the sensor, or the test is off).
+int provably_short(const Box3& box, const Eigen::Vector2d& position_robot_m, const HumanExpertOptions& human);
 bool moves_like_person(const TrajectoryMotion& motion, const HumanExpertOptions& options);
 bool is_static_trajectory(const TrajectoryMotion& motion, const StaticExpertOptions& options);
 // The clusters `sampling` keeps of `clusters` (in history order, stamps non-decreasing).

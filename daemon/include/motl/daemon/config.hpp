@@ -98,6 +98,8 @@ struct LabelsConfig {
   double human_min_path_m = 3.0, human_min_speed_mps = 0.3, human_max_speed_mps = 1.8;
   double human_min_in_range_fraction = 0.5;
   double human_min_extent_m = 1.0;             // 0: the paper's P-expert
+  double human_min_height_m = 1.5;             // P-expert: as tall as a walking adult; 0: off
+  double human_max_short_share = 0.3;          // ... the share of provably shorter frames allowed
   std::uint32_t min_static_detections = 10;    // multisensor: static-detector detections needed
   double min_static_share = 0.2;               // ... and their share of the trajectory's detections
   std::string evidence = "mean";               // mean | sum (the paper's product over every detection)

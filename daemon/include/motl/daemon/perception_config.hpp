@@ -26,6 +26,10 @@ struct PerceptionOptions {
 
 PerceptionOptions perception_options(const DaemonConfig& config);
 
+// Places the VLP-16 on the robot: the height filter's transform and the P-expert's height test
+// (HumanExpertOptions::sensor_*) follow the same mount.
+void set_vlp16_mount(PerceptionOptions& options, const Eigen::Isometry3f& sensor_to_robot);
+
 // "3d-only" -> LabelMode::k3dOnly, ... Throws std::invalid_argument on other text.
 LabelMode parse_label_mode(const std::string& text);
 
