@@ -36,6 +36,7 @@ detection:
   # sensor_yaw_deg: 0
   # z_min_m: 0.2                 # height filter, robot frame: ground and ceiling removal
   # z_max_m: 2.0
+  # above_band_m: 2.0            # points above z_max_m looked at over each cluster (structure test)
   # min_range_m: 0.4             # nearer points are the robot itself
   # max_range_m: 40              # the outer ring of the adaptive clustering
   # tolerance_step_m: 0.1        # ring i clusters with tolerance (i+1)·step
@@ -74,6 +75,7 @@ labels:
   # human_max_speed_mps: 1.8
   # human_min_in_range_fraction: 0.5
   # human_min_height_m: 1.5        # P-expert: as tall as a walking adult where the beams tell
+  # human_max_structure_share: 0.2 # ... and not a fragment of a wall that goes on up
   # static_negatives: false      # N-expert negatives from static trajectories
 
 learner:

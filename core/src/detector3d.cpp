@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 namespace motl {
@@ -32,11 +33,50 @@ AdaptiveClusteringOptions clustering_for(const Detection3dOptions& o) {
 
 }  // namespace
 
+constexpr float kAboveCellM = 0.25f;
+
 Detector3d::Detector3d(Detection3dOptions options)
     : options_(std::move(options)),
       clusterer_(clustering_for(options_)),
       splitter_(options_.split),
-      map_(options_.map) {}
+      map_(options_.map) {
+  const float reach = std::clamp(options_.height.max_range_m, 1.0f, 200.0f);
+  above_half_cells_ = static_cast<int>(std::ceil(reach / kAboveCellM)) + 1;
+  const auto side = static_cast<std::size_t>(2 * above_half_cells_ + 1);
+  if (options_.height.above_band_m > 0.0f) above_lowest_.assign(side * side, std::numeric_limits<float>::infinity());
+}
+
+void Detector3d::grid_points_above() {
+  for (const std::uint32_t c : above_touched_) above_lowest_[c] = std::numeric_limits<float>::infinity();
+  above_touched_.clear();
+  if (above_lowest_.empty()) return;
+  const int h = above_half_cells_;
+  const auto side = static_cast<std::uint32_t>(2 * h + 1);
+  for (const Eigen::Vector3f& p : filtered_.above_m) {
+    const int cx = static_cast<int>(std::floor(p.x() / kAboveCellM)) + h;
+    const int cy = static_cast<int>(std::floor(p.y() / kAboveCellM)) + h;
+    if (cx < 0 || cy < 0 || cx >= 2 * h + 1 || cy >= 2 * h + 1) continue;
+    const std::uint32_t c = static_cast<std::uint32_t>(cy) * side + static_cast<std::uint32_t>(cx);
+    if (std::isinf(above_lowest_[c])) above_touched_.push_back(c);
+    above_lowest_[c] = std::min(above_lowest_[c], p.z());
+  }
+}
+
+float Detector3d::lowest_above(const Box3& box) const {
+  float lowest = std::numeric_limits<float>::infinity();
+  if (above_touched_.empty()) return lowest;
+  const int h = above_half_cells_;
+  const int x0 = std::max(0, static_cast<int>(std::floor(box.min_m.x() / kAboveCellM)) + h);
+  const int y0 = std::max(0, static_cast<int>(std::floor(box.min_m.y() / kAboveCellM)) + h);
+  const int x1 = std::min(2 * h, static_cast<int>(std::floor(box.max_m.x() / kAboveCellM)) + h);
+  const int y1 = std::min(2 * h, static_cast<int>(std::floor(box.max_m.y() / kAboveCellM)) + h);
+  const auto side = static_cast<std::size_t>(2 * h + 1);
+  for (int y = y0; y <= y1; ++y) {
+    for (int x = x0; x <= x1; ++x)
+      lowest = std::min(lowest, above_lowest_[static_cast<std::size_t>(y) * side + static_cast<std::size_t>(x)]);
+  }
+  return lowest;
+}
 
 void Detector3d::emit(const std::uint32_t* members, std::size_t count, bool has_head) {
   if (used_ == out_.size()) out_.emplace_back();
@@ -59,6 +99,8 @@ void Detector3d::emit(const std::uint32_t* members, std::size_t count, bool has_
   // Box and the human volume filter.
   cluster.box = bounding_box(gathered_robot_m_.data(), n);
   cluster.human_sized = is_human_sized(cluster.box, options_.volume);
+  cluster.above_gap_m = cluster.human_sized ? lowest_above(cluster.box) - cluster.box.max_m.z()
+                                            : std::numeric_limits<float>::infinity();
   // The 61-D features (Yan et al. 2017, Table I).
   cluster.features =
       compute_features(ClusterPoints{gathered_robot_m_.data(), gathered_range_m_.data(), gathered_intensity_.data(), n});
@@ -73,6 +115,7 @@ void Detector3d::emit(const std::uint32_t* members, std::size_t count, bool has_
 const std::vector<Cluster3d>& Detector3d::detect(const Revolution& revolution, const RevolutionPose* pose) {
   // Ground, ceiling and self removal (robot frame).
   filter_height(revolution, options_.height, filtered_);
+  grid_points_above();
   used_ = 0;
   if (options_.segmentation == Segmentation::kAdaptive) {
     // Adaptive clustering: 14 nested rings, tolerance growing with range.

@@ -10,6 +10,7 @@ void FilteredCloud::clear() {
   robot_m.clear();
   range_m.clear();
   intensity.clear();
+  above_m.clear();
 }
 
 void filter_height(const Revolution& revolution, const HeightFilterOptions& options, FilteredCloud& out) {
@@ -18,6 +19,7 @@ void filter_height(const Revolution& revolution, const HeightFilterOptions& opti
   const float max_sq = options.max_range_m * options.max_range_m;
   const Eigen::Matrix3f rotation = options.sensor_to_robot.linear();
   const Eigen::Vector3f translation = options.sensor_to_robot.translation();
+  const float above_max_m = options.z_max_m + options.above_band_m;
   for (std::size_t i = 0; i < revolution.points.size(); ++i) {
     const LidarPoint& point = revolution.points[i];
     const Eigen::Vector3f p(point.x_m, point.y_m, point.z_m);
@@ -25,7 +27,10 @@ void filter_height(const Revolution& revolution, const HeightFilterOptions& opti
     // Written so that NaN fails every test.
     if (!(d2 >= min_sq && d2 <= max_sq) || !std::isfinite(d2)) continue;
     const Eigen::Vector3f q = rotation * p + translation;
-    if (!(q.z() >= options.z_min_m && q.z() <= options.z_max_m)) continue;
+    if (!(q.z() >= options.z_min_m && q.z() <= options.z_max_m)) {
+      if (q.z() > options.z_max_m && q.z() <= above_max_m) out.above_m.push_back(q);
+      continue;
+    }
     out.index.push_back(static_cast<std::uint32_t>(i));
     out.sensor_m.push_back(p);
     out.robot_m.push_back(q);

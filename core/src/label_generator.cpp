@@ -72,21 +72,48 @@ const char* to_string(DecisionReason reason) {
     case DecisionReason::kLowProbability: return "low_probability";
     case DecisionReason::kNotHumanMotion: return "not_human_motion";
     case DecisionReason::kTooShort: return "too_short";
+    case DecisionReason::kStructure: return "structure";
   }
   return "unknown";
 }
 
-int provably_short(const Box3& box, const Eigen::Vector2d& position_robot_m, const HumanExpertOptions& human) {
-  if (!(human.min_height_m > 0.0) || !(box.max_m.z() > box.min_m.z())) return -1;
-  const double d = (position_robot_m - Eigen::Vector2d(human.sensor_x_m, human.sensor_y_m)).norm();
-  if (!(d >= 0.5)) return -1;
-  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+// The beam (index from beam_min_deg) that hit a box's top at horizontal range d, and d; false
+// when the box has no height or sits at the sensor.
+bool top_beam(const Box3& box, const Eigen::Vector2d& position_robot_m, const HumanExpertOptions& human, double& k,
+              double& d) {
+  if (!(box.max_m.z() > box.min_m.z()) || !(human.beam_step_deg > 0.0)) return false;
+  d = (position_robot_m - Eigen::Vector2d(human.sensor_x_m, human.sensor_y_m)).norm();
+  if (!(d >= 0.5)) return false;
   const double top_deg = std::atan2(static_cast<double>(box.max_m.z()) - human.sensor_z_m, d) / kDeg;
-  const double k = std::round((top_deg - human.beam_min_deg) / human.beam_step_deg);
-  const double above_deg = human.beam_min_deg + (k + 1.0) * human.beam_step_deg;
-  if (!std::isfinite(above_deg) || above_deg > human.beam_max_deg + 1e-9) return -1;
-  const double above_z = human.sensor_z_m + d * std::tan(std::max(above_deg, human.beam_min_deg) * kDeg);
-  return above_z < human.min_height_m - human.height_margin_m ? 1 : 0;
+  k = std::round((top_deg - human.beam_min_deg) / human.beam_step_deg);
+  return std::isfinite(k);
+}
+
+// Where beam k passes at range d.
+double beam_z(double k, double d, const HumanExpertOptions& human) {
+  const double deg = std::clamp(human.beam_min_deg + k * human.beam_step_deg, -89.0, 89.0);
+  return human.sensor_z_m + d * std::tan(deg * kDeg);
+}
+
+}  // namespace
+
+int provably_short(const Box3& box, const Eigen::Vector2d& position_robot_m, const HumanExpertOptions& human) {
+  double k = 0.0, d = 0.0;
+  if (!(human.min_height_m > 0.0) || !top_beam(box, position_robot_m, human, k, d)) return -1;
+  if (human.beam_min_deg + (k + 1.0) * human.beam_step_deg > human.beam_max_deg + 1e-9) return -1;
+  return beam_z(k + 1.0, d, human) < human.min_height_m - human.height_margin_m ? 1 : 0;
+}
+
+bool structure_above(const Box3& box, const Eigen::Vector2d& position_robot_m, float above_gap_m,
+                     const HumanExpertOptions& human) {
+  double k = 0.0, d = 0.0;
+  if (!std::isfinite(above_gap_m) || !top_beam(box, position_robot_m, human, k, d)) return false;
+  const double step_m = beam_z(k + 1.0, d, human) - beam_z(k, d, human);
+  return above_gap_m <= 1.5 * step_m;
 }
 
 TrajectoryMotion trajectory_motion(const Track& track, const HumanExpertOptions& human) {
@@ -106,6 +133,8 @@ TrajectoryMotion trajectory_motion(const Track& track, const HumanExpertOptions&
       const int short_frame = provably_short(h[i].box, h[i].position_robot_m, human);
       if (short_frame >= 0) ++m.height_frames;
       if (short_frame == 1) ++m.short_frames;
+      ++m.lidar_frames;
+      if (structure_above(h[i].box, h[i].position_robot_m, h[i].above_gap_m, human)) ++m.structure_frames;
     }
   }
   const auto n = static_cast<double>(h.size());
@@ -195,9 +224,14 @@ TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOption
   d.motion = trajectory_motion(track, options.human);
   const bool too_short = options.human.min_height_m > 0.0 && d.motion.height_frames > 0 &&
                          d.motion.short_share() > options.human.max_short_share;
-  const bool moving = moves_like_person(d.motion, options.human) && !too_short;
-  const DecisionReason not_moving =
-      too_short && moves_like_person(d.motion, options.human) ? DecisionReason::kTooShort : DecisionReason::kNotHumanMotion;
+  const bool structure = options.human.max_structure_share > 0.0 && d.motion.lidar_frames > 0 &&
+                         d.motion.structure_share() > options.human.max_structure_share;
+  const bool walks = moves_like_person(d.motion, options.human);
+  const bool moving = walks && !too_short && !structure;
+  const DecisionReason not_moving = !walks     ? DecisionReason::kNotHumanMotion
+                                    : too_short ? DecisionReason::kTooShort
+                                    : structure ? DecisionReason::kStructure
+                                                : DecisionReason::kNotHumanMotion;
   auto decide = [&](TrajectoryDecision decision, DecisionReason reason) {
     d.decision = decision;
     d.reason = reason;
@@ -214,7 +248,7 @@ TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOption
           : decide(TrajectoryDecision::kRejected, DecisionReason::kVetoed);
     } else {
       decide(TrajectoryDecision::kRejected,
-             not_moving == DecisionReason::kTooShort ? DecisionReason::kTooShort : DecisionReason::kLowProbability);
+             not_moving == DecisionReason::kNotHumanMotion ? DecisionReason::kLowProbability : not_moving);
     }
   } else if (static_detections < std::max<std::size_t>(options.min_static_detections, 1) ||
              static_cast<double>(static_detections) <

@@ -237,6 +237,7 @@ void Tracker::record(Track& t, const Candidate& c, const Eigen::Vector2d& positi
   if (lidar) {
     o.features = c.detection.features;
     o.box = c.detection.box;
+    o.above_gap_m = c.detection.above_gap_m;
   }
   t.history.push_back(std::move(o));
   while (t.history.size() > std::max<std::size_t>(options_.max_history_entries, 1)) {

@@ -274,6 +274,7 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("sensor_yaw_deg", d.sensor_yaw_deg, &check_angle);
     v.field("z_min_m", d.z_min_m, &check_offset_m);
     v.field("z_max_m", d.z_max_m, &check_offset_m);
+    v.field("above_band_m", d.above_band_m, &check_static_margin_m);
     v.field("min_range_m", d.min_range_m, &check_min_range_m);
     v.field("max_range_m", d.max_range_m, &check_max_range_m);
     v.field("tolerance_step_m", d.tolerance_step_m, &check_tolerance_step_m);
@@ -335,6 +336,7 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("human_min_extent_m", l.human_min_extent_m, &check_non_negative);
     v.field("human_min_height_m", l.human_min_height_m, &check_non_negative);
     v.field("human_max_short_share", l.human_max_short_share, &check_fraction);
+    v.field("human_max_structure_share", l.human_max_structure_share, &check_fraction);
     v.field("min_static_detections", l.min_static_detections, &check_sample_count_or_zero);
     v.field("min_static_share", l.min_static_share, &check_fraction);
     v.field("evidence", l.evidence, &check_evidence);

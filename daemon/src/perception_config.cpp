@@ -46,6 +46,7 @@ PerceptionOptions perception_options(const DaemonConfig& config) {
   set_vlp16_mount(o, mounting_pose(d));  // the height filter and the P-expert's height test
   h.z_min_m = static_cast<float>(d.z_min_m);
   h.z_max_m = static_cast<float>(d.z_max_m);
+  h.above_band_m = static_cast<float>(d.above_band_m);
   h.min_range_m = static_cast<float>(d.min_range_m);
   h.max_range_m = static_cast<float>(d.max_range_m);
   AdaptiveClusteringOptions& a = o.detection.detection.clustering;
@@ -157,6 +158,7 @@ PerceptionOptions perception_options(const DaemonConfig& config) {
   labels.human.min_extent_m = l.human_min_extent_m;
   labels.human.min_height_m = l.human_min_height_m;
   labels.human.max_short_share = l.human_max_short_share;
+  labels.human.max_structure_share = l.human_max_structure_share;
   labels.min_static_detections = l.min_static_detections;
   labels.min_static_share = l.min_static_share;
   labels.evidence = l.evidence == "sum" ? EvidenceRule::kSum : EvidenceRule::kMean;

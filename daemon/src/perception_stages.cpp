@@ -48,6 +48,7 @@ void Detection3dStage::process(const Revolution& revolution, const Model* model,
     d.cluster_id = first_cluster_id_ + i;
     d.features = std::make_shared<const FeatureVector>(c.features);
     d.box = c.box;
+    d.above_gap_m = c.above_gap_m;
     out.frame.detections.push_back(std::move(d));
   }
   // Volume-filter negatives, spread evenly over the candidates with an offset that rotates per

@@ -135,6 +135,64 @@ TEST(Detector3dTest, FindsThePersonAsHumanSizedAndTheWallAsNot) {
   EXPECT_NEAR(wall.box.size_m().y(), 5.9f, 1e-4);
 }
 
+TEST(HeightFilterTest, ThePointsJustAboveTheCutAreKeptApart) {
+  HeightFilterOptions options;
+  options.sensor_to_robot = Eigen::Isometry3f(Eigen::Translation3f(0.0f, 0.0f, 1.0f));
+  options.z_max_m = 2.0f;
+  options.above_band_m = 0.5f;
+  Revolution rev;
+  rev.points = {point(5, 0, 1.2f),    // z_robot = 2.2: above, kept apart
+                point(5, 1, 1.5f),    // 2.5: the band's edge, kept apart
+                point(5, 2, 1.6f),    // 2.6: over the band
+                point(5, 0, 0.5f)};   // 1.5: a filtered point
+  FilteredCloud out;
+  filter_height(rev, options, out);
+  EXPECT_EQ(out.index, (std::vector<std::uint32_t>{3}));
+  ASSERT_EQ(out.above_m.size(), 2u);
+  EXPECT_FLOAT_EQ(out.above_m[0].z(), 2.2f);
+  EXPECT_FLOAT_EQ(out.above_m[1].y(), 1.0f);
+  options.above_band_m = 0.0f;
+  filter_height(rev, options, out);
+  EXPECT_TRUE(out.above_m.empty());
+}
+
+// A block of points 0.4 m wide (y) and 0.3 m deep (x) at (x, y), from robot z 0.3 m up to `top`
+// (the default mount is 0.8 m up), 0.1 m apart.
+void add_column(Revolution& rev, float x, float y, float top) {
+  const int rows = static_cast<int>(std::lround((top - 0.3f) / 0.1f));
+  for (int r = 0; r <= rows; ++r) {
+    for (int i = 0; i <= 4; ++i) {
+      for (int j = 0; j <= 3; ++j) {
+        rev.points.push_back(point(x + 0.1f * static_cast<float>(j), y - 0.2f + 0.1f * static_cast<float>(i),
+                                   0.3f + 0.1f * static_cast<float>(r) - 0.8f));
+      }
+    }
+  }
+}
+
+TEST(Detector3dTest, AClusterKnowsHowFarAboveItsTopTheNextReturnOverItIs) {
+  Revolution rev;
+  add_column(rev, 5.0f, -3.0f, 1.7f);  // a person, nothing above
+  add_column(rev, 5.0f, 0.0f, 1.7f);   // a person under a ceiling at 2.8 m
+  rev.points.push_back(point(5.0f, 0.05f, 2.0f));
+  add_column(rev, 5.0f, 3.0f, 1.9f);   // a pillar's fragment, going on up
+  rev.points.push_back(point(5.0f, 3.0f, 2.15f - 0.8f));
+  rev.points.push_back(point(5.0f, 3.1f, 2.6f - 0.8f));
+  Detection3dOptions options;
+  options.segmentation = Segmentation::kAdaptive;
+  Detector3d detector(options);
+  const std::vector<Cluster3d>& clusters = detector.detect(rev);
+  ASSERT_EQ(clusters.size(), 3u);
+  for (const Cluster3d& c : clusters) ASSERT_TRUE(c.human_sized);
+  EXPECT_TRUE(std::isinf(clusters[0].above_gap_m));
+  EXPECT_NEAR(clusters[1].above_gap_m, 2.8f - 1.7f, 1e-4);
+  EXPECT_NEAR(clusters[2].above_gap_m, 2.15f - 1.9f, 1e-4);
+  // Without the band nothing is looked at.
+  options.height.above_band_m = 0.0f;
+  Detector3d blind(options);
+  for (const Cluster3d& c : blind.detect(rev)) EXPECT_TRUE(std::isinf(c.above_gap_m));
+}
+
 TEST(Detector3dTest, ReusingTheDetectorGivesTheSameResultAsAFreshOne) {
   const Revolution rev = person_and_wall();
   Revolution empty;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "motl/core/label_generator.hpp"
@@ -407,6 +408,43 @@ TEST(LabelGeneratorTest, SomethingPushedAtWalkingSpeedButShorterThanAnAdultIsNoP
   // The paper's P-expert (the test off) takes the trolley for a person.
   o.human.min_height_m = 0.0;
   EXPECT_EQ(label_trajectory(walk_with_top(1.0), o).diagnostics.decision, TrajectoryDecision::kHuman);
+}
+
+TEST(LabelGeneratorTest, AReturnFromTheBeamAboveAClustersTopMakesItAFrameOfStructure) {
+  const HumanExpertOptions h = vlp16_at_85cm();
+  const Eigen::Vector2d at5(5.0, 0.0);
+  // Top 1.82 m at 5 m is the +11° beam; +13° passes 0.18 m higher.
+  EXPECT_TRUE(structure_above(box_with_top(1.822), at5, 0.18f, h));
+  EXPECT_TRUE(structure_above(box_with_top(1.822), at5, 0.25f, h));   // within 1.5 steps
+  EXPECT_FALSE(structure_above(box_with_top(1.822), at5, 0.5f, h));   // several beams higher: a ceiling
+  EXPECT_FALSE(structure_above(box_with_top(1.822), at5, std::numeric_limits<float>::infinity(), h));
+  EXPECT_FALSE(structure_above(Box3{}, at5, 0.1f, h));
+  // At 15 m the beams are 0.5 m apart at that height: a 0.6 m gap is still the next beam.
+  EXPECT_TRUE(structure_above(box_with_top(0.85 + 15.0 * std::tan(3.0 * 3.14159265358979 / 180.0)),
+                              Eigen::Vector2d(15.0, 0.0), 0.6f, h));
+}
+
+TEST(LabelGeneratorTest, AWallFragmentSlidingWithTheRobotIsNoPersonButOneUnderACeilingIs) {
+  LabelGeneratorOptions o;
+  o.human = vlp16_at_85cm();
+  auto walk_with_gap = [](float gap) {
+    Track t = walk_with_top(1.82);
+    for (TrackObservation& obs : t.history) obs.above_gap_m = gap;
+    return t;
+  };
+  const TrajectoryLabels wall = label_trajectory(walk_with_gap(0.05f), o);
+  EXPECT_EQ(wall.diagnostics.decision, TrajectoryDecision::kRejected);
+  EXPECT_EQ(wall.diagnostics.reason, DecisionReason::kStructure);
+  EXPECT_GT(wall.diagnostics.motion.structure_share(), 0.9);
+  const TrajectoryLabels under_ceiling = label_trajectory(walk_with_gap(1.0f), o);
+  EXPECT_EQ(under_ceiling.diagnostics.decision, TrajectoryDecision::kHuman);
+  EXPECT_EQ(under_ceiling.diagnostics.motion.structure_frames, 0u);
+  // A few frames under a beam that hits a sign or a door frame over the walk do not decide.
+  Track door = walk_with_gap(std::numeric_limits<float>::infinity());
+  for (std::size_t i = 0; i < 5; ++i) door.history[i].above_gap_m = 0.05f;
+  EXPECT_EQ(label_trajectory(door, o).diagnostics.decision, TrajectoryDecision::kHuman);
+  o.human.max_structure_share = 0.0;
+  EXPECT_EQ(label_trajectory(walk_with_gap(0.05f), o).diagnostics.decision, TrajectoryDecision::kHuman);
 }
 
 }  // namespace

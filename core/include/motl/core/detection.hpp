@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -43,6 +44,7 @@ struct Detection {
   // 3D: the cluster's features (shared, immutable), so a track can turn them into samples.
   std::shared_ptr<const FeatureVector> features;
   Box3 box;                      // 3D: the cluster's box in the robot frame
+  float above_gap_m = std::numeric_limits<float>::infinity();  // 3D: Cluster3d::above_gap_m
 };
 
 // One sensor frame's detections, in the robot frame at `stamp_ns`.

@@ -13,6 +13,7 @@
 //               its people's heads (PersonSplitter).
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -61,6 +62,11 @@ struct Cluster3d {
   Eigen::Vector3f centroid_m = Eigen::Vector3f::Zero();  // robot frame, mean of the points
   FeatureVector features{};                  // cluster_features.hpp layout
   bool human_sized = false;                  // passed the volume filter
+  // How far above the box's top the lowest return over its footprint (0.25 m cells) lies, of
+  // those just above the height filter (HeightFilterOptions::above_band_m); +inf when none.
+  // A wall or pillar goes on up: its next beam hits right above the cluster. Over a person
+  // there is nothing, or a ceiling several beams higher.
+  float above_gap_m = std::numeric_limits<float>::infinity();
 };
 
 // Owned by one thread (the 3D detection thread): holds scratch buffers reused per revolution.
@@ -88,6 +94,9 @@ class Detector3d {
   // cluster with a head (PersonSplitter) protects its cells in the static map.
   void emit(const std::uint32_t* members, std::size_t count, bool has_head);
   void cluster_separated(const Revolution& revolution, const RevolutionPose* pose);
+  // The lowest point above z_max in each 0.25 m cell of the robot frame, then per box.
+  void grid_points_above();
+  float lowest_above(const Box3& box) const;
 
   Detection3dOptions options_;
   AdaptiveClusterer clusterer_;
@@ -113,6 +122,9 @@ class Detector3d {
   std::vector<std::uint8_t> gathered_intensity_;
   std::vector<Cluster3d> out_;
   std::size_t used_ = 0;  // of out_, while detect() fills it
+  int above_half_cells_ = 0;                 // the grid spans ±above_half_cells_ cells
+  std::vector<float> above_lowest_;          // (2 half + 1)^2, +inf outside above_touched_
+  std::vector<std::uint32_t> above_touched_;
 };
 
 // Convenience for tests and tools: a fresh Detector3d per call.

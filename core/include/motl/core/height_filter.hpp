@@ -27,6 +27,9 @@ struct HeightFilterOptions {
   float z_max_m = 2.0f;   // robot frame, inclusive
   float min_range_m = 0.4f;   // 3-D distance from the sensor, inclusive
   float max_range_m = 40.0f;  // inclusive
+  // Points in (z_max_m, z_max_m + above_band_m] are kept apart (FilteredCloud::above_m): what
+  // is over a cluster's footprint (a wall or pillar goes on up, a person does not). 0 = none.
+  float above_band_m = 2.0f;
 };
 
 // The points that survive, in revolution order (struct of arrays, reused between revolutions).
@@ -36,6 +39,7 @@ struct FilteredCloud {
   std::vector<Eigen::Vector3f> robot_m;   // sensor_to_robot applied
   std::vector<float> range_m;             // distance from the sensor
   std::vector<std::uint8_t> intensity;
+  std::vector<Eigen::Vector3f> above_m;  // robot frame, the points just above z_max_m
   std::size_t size() const { return index.size(); }
   void clear();
 };

@@ -105,6 +105,14 @@ struct HumanExpertOptions {  // P-expert
   double beam_min_deg = -15.0;  // the VLP-16: 16 beams, -15..+15 degrees, 2 degrees apart
   double beam_max_deg = 15.0;
   double beam_step_deg = 2.0;
+  // And it must not be part of something that goes on up: in a frame whose cluster top was hit
+  // by beam k, a return over its footprint from beam k + 1 (Cluster3d::above_gap_m within 1.5
+  // beam steps at that range: the beams above the height filter) makes it a frame of structure.
+  // A ceiling over a person is hit several beams higher, a wall right above its fragment. A
+  // trajectory with more than max_structure_share of such 3D frames is a wall or pillar
+  // fragment whose visible part slides as the robot moves (occlusion edges), not a person.
+  // 0 = off.
+  double max_structure_share = 0.2;
 };
 
 // N-expert: a trajectory that stays in place. The IROS 2017 thresholds (path <= 0.2 m, mean
@@ -183,6 +191,7 @@ enum class DecisionReason : std::uint8_t {
   kLowProbability,
   kNotHumanMotion,
   kTooShort,           // 3D-only: moved like a person but was provably shorter than one
+  kStructure,          // 3D-only: moved like a person but had structure going on up over it
 };
 const char* to_string(DecisionReason reason);
 
@@ -197,6 +206,12 @@ struct TrajectoryMotion {
   // which the object was provably shorter than a walking adult.
   std::size_t height_frames = 0;
   std::size_t short_frames = 0;
+  // HumanExpertOptions::max_structure_share: 3D frames, and those with structure above.
+  std::size_t lidar_frames = 0;
+  std::size_t structure_frames = 0;
+  double structure_share() const {
+    return lidar_frames ? static_cast<double>(structure_frames) / static_cast<double>(lidar_frames) : 0.0;
+  }
   double short_share() const { return height_frames ? static_cast<double>(short_frames) / static_cast<double>(height_frames) : 0.0; }
 };
 
@@ -228,6 +243,10 @@ TrajectoryMotion trajectory_motion(const Track& track, const HumanExpertOptions&
 // than min_height_m, 0 when it may be as tall, -1 when the test cannot decide (no beam above its
 // top, no box height, at the sensor, or the test is off).
 int provably_short(const Box3& box, const Eigen::Vector2d& position_robot_m, const HumanExpertOptions& human);
+// The structure test of HumanExpertOptions for one 3D frame: the lowest return over the
+// cluster's footprint (`above_gap_m` over its top) came from the beam right above its top.
+bool structure_above(const Box3& box, const Eigen::Vector2d& position_robot_m, float above_gap_m,
+                     const HumanExpertOptions& human);
 bool moves_like_person(const TrajectoryMotion& motion, const HumanExpertOptions& options);
 bool is_static_trajectory(const TrajectoryMotion& motion, const StaticExpertOptions& options);
 // The clusters `sampling` keeps of `clusters` (in history order, stamps non-decreasing).

@@ -26,6 +26,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <deque>
 #include <memory>
 #include <vector>
@@ -91,6 +92,7 @@ struct TrackObservation {
   std::uint64_t cluster_id = 0;       // 3D only
   std::shared_ptr<const FeatureVector> features;  // 3D only (shared with the detection)
   Box3 box;                           // 3D only, robot frame
+  float above_gap_m = std::numeric_limits<float>::infinity();  // 3D only: Detection::above_gap_m
 };
 
 struct Track {

@@ -45,6 +45,7 @@ struct DetectionConfig {
   double sensor_x_m = 0.0, sensor_y_m = 0.0, sensor_z_m = 0.8;
   double sensor_roll_deg = 0.0, sensor_pitch_deg = 0.0, sensor_yaw_deg = 0.0;
   double z_min_m = 0.2, z_max_m = 2.0;         // robot frame, points kept between
+  double above_band_m = 2.0;                   // returns just above z_max_m looked at per cluster; 0: off
   double min_range_m = 0.4, max_range_m = 40.0;
   double tolerance_step_m = 0.1;               // ring i clusters with (i+1)·step
   std::uint32_t min_cluster_points = 5, max_cluster_points = 30000;
@@ -100,6 +101,7 @@ struct LabelsConfig {
   double human_min_extent_m = 1.0;             // 0: the paper's P-expert
   double human_min_height_m = 1.5;             // P-expert: as tall as a walking adult; 0: off
   double human_max_short_share = 0.3;          // ... the share of provably shorter frames allowed
+  double human_max_structure_share = 0.2;      // P-expert: frames with structure going on up; 0: off
   std::uint32_t min_static_detections = 10;    // multisensor: static-detector detections needed
   double min_static_share = 0.2;               // ... and their share of the trajectory's detections
   std::string evidence = "mean";               // mean | sum (the paper's product over every detection)
