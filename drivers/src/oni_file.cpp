@@ -49,7 +49,12 @@ OniReader::OniReader(const std::string& path, std::chrono::milliseconds frame_ti
   if (m.device.open(path.c_str()) != openni::STATUS_OK) m.fail("cannot open");
   if (!m.device.isFile() || m.device.getPlaybackControl() == nullptr) m.fail("not a recording");
   openni::PlaybackControl& playback = *m.device.getPlaybackControl();
-  if (playback.setRepeatEnabled(false) != openni::STATUS_OK || playback.setSpeed(kManualSpeed) != openni::STATUS_OK) {
+  // Repeat on, though next() stops at the last frame: with repeat off, once the last frame is
+  // read libOniFile's player thread spins at the end of the file, walking its stream list
+  // unlocked, while closing deletes the stream from that list (a use-after-free, seen as a
+  // segfault at close about 1 run in 30 on a busy machine). With repeat on it rewinds and waits
+  // for the next manual trigger, which never comes, and the close finds it parked.
+  if (playback.setRepeatEnabled(true) != openni::STATUS_OK || playback.setSpeed(kManualSpeed) != openni::STATUS_OK) {
     m.fail("cannot set manual playback");
   }
   if (m.stream.create(m.device, openni::SENSOR_DEPTH) != openni::STATUS_OK) m.fail("no depth stream");
