@@ -39,7 +39,7 @@ AddResult BatchLearner::add(const Sample& sample) {
   const bool positive = sample.label == 1;
   std::uint64_t& batch = positive ? state_.batch_positives : state_.batch_negatives;
   if (batch >= (positive ? options_.batch_positives : options_.batch_negatives)) return AddResult::kQuotaFull;
-  if (!positive && options_.pace_negatives &&
+  if (!positive && !sample.from_trajectory && options_.pace_negatives &&
       static_cast<double>(state_.batch_negatives) * static_cast<double>(options_.batch_positives) >=
           (static_cast<double>(state_.batch_positives) + static_cast<double>(options_.pace_slack)) *
               static_cast<double>(options_.batch_negatives)) {

@@ -56,6 +56,7 @@ const char* to_string(TrajectoryDecision decision) {
     case TrajectoryDecision::kHuman: return "human";
     case TrajectoryDecision::kStatic: return "static";
     case TrajectoryDecision::kRejected: return "rejected";
+    case TrajectoryDecision::kNotHuman: return "not_human";
   }
   return "unknown";
 }
@@ -269,8 +270,26 @@ TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOption
     decide(TrajectoryDecision::kStatic, DecisionReason::kStaticTrajectory);
   }
 
-  const std::vector<const TrackObservation*> clusters = clusters_of(track);
+  std::vector<const TrackObservation*> clusters = clusters_of(track);
   d.clusters = clusters.size();
+  if (options.human.structure_as_negatives && d.decision == TrajectoryDecision::kRejected &&
+      d.reason == DecisionReason::kStructure) {
+    // Only the frames that had structure above them.
+    clusters.erase(std::remove_if(clusters.begin(), clusters.end(),
+                                  [&](const TrackObservation* o) {
+                                    return !structure_above(o->box, o->position_robot_m, o->above_gap_m, options.human);
+                                  }),
+                   clusters.end());
+    if (!clusters.empty()) decide(TrajectoryDecision::kNotHuman, d.reason);
+  }
+  if (options.human.positives_reach_height && options.mode == LabelMode::k3dOnly &&
+      d.decision == TrajectoryDecision::kHuman && options.human.min_height_m > 0.0) {
+    // Only the frames in which a return reached adult height.
+    const float reach = static_cast<float>(options.human.min_height_m - options.human.height_margin_m);
+    clusters.erase(std::remove_if(clusters.begin(), clusters.end(),
+                                  [&](const TrackObservation* o) { return !(o->box.max_m.z() >= reach); }),
+                   clusters.end());
+  }
   if (d.decision == TrajectoryDecision::kRejected) return out;
   const bool human = d.decision == TrajectoryDecision::kHuman;
   const std::vector<const TrackObservation*> chosen = sample_clusters(clusters, options.sampling);
@@ -282,6 +301,7 @@ TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOption
     s.stamp_ns = o->stamp_ns;
     s.source_id = human ? track.id : o->cluster_id;
     s.cluster_id = o->cluster_id;
+    s.from_trajectory = true;
     out.samples.push_back(s);
   }
   d.samples = out.samples.size();

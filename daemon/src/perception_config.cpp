@@ -159,6 +159,8 @@ PerceptionOptions perception_options(const DaemonConfig& config) {
   labels.human.min_height_m = l.human_min_height_m;
   labels.human.max_short_share = l.human_max_short_share;
   labels.human.max_structure_share = l.human_max_structure_share;
+  labels.human.structure_as_negatives = l.human_structure_as_negatives;
+  labels.human.positives_reach_height = l.human_positives_reach_height;
   labels.min_static_detections = l.min_static_detections;
   labels.min_static_share = l.min_static_share;
   labels.evidence = l.evidence == "sum" ? EvidenceRule::kSum : EvidenceRule::kMean;

@@ -250,5 +250,30 @@ TEST(BatchLearnerTest, PacedNegativesFollowThePositivesOfTheBatch) {
   EXPECT_TRUE(learner.iteration_due());
 }
 
+TEST(BatchLearnerTest, ATrajectorysNegativesAreNeverPacedOutButCountInTheQuota) {
+  LearnerOptions o = small_options();
+  o.pace_negatives = true;
+  o.pace_slack = 4;
+  BatchLearner learner(o);
+  std::mt19937 rng(6);
+  // Clutter fills the pace; then a trajectory's human-sized negatives still get in ...
+  for (int i = 0; i < 50; ++i) learner.add(test::toy_sample(-1, rng));
+  ASSERT_EQ(learner.state().batch_negatives, 3u);
+  Sample human_sized = test::toy_sample(-1, rng);
+  human_sized.from_trajectory = true;
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(learner.add(human_sized), AddResult::kStored) << i;
+  EXPECT_EQ(learner.state().batch_negatives, 13u);
+  // ... and clutter waits until the positives catch up with them.
+  EXPECT_EQ(learner.add(test::toy_sample(-1, rng)), AddResult::kPaced);
+  // The batch's quota still holds, whatever the negatives' source.
+  for (int i = 0; i < 40; ++i) learner.add(human_sized);
+  EXPECT_EQ(learner.state().batch_negatives, static_cast<std::uint64_t>(o.batch_negatives));
+  EXPECT_EQ(learner.add(human_sized), AddResult::kQuotaFull);
+  // A positive from a trajectory is a positive as before.
+  Sample positive = test::toy_sample(1, rng);
+  positive.from_trajectory = true;
+  EXPECT_EQ(learner.add(positive), AddResult::kStored);
+}
+
 }  // namespace
 }  // namespace motl

@@ -38,7 +38,7 @@ LabelGeneratorOptions paper_multisensor() {
 }
 
 // A track observed at 10 Hz for `duration_s`, moving at `velocity` from (3, 0); every 3D
-// detection is a distinct cluster carrying `probability` (negative: no classifier yet).
+// detection is a distinct cluster 1.7 m tall carrying `probability` (negative: no classifier yet).
 Track scripted(double duration_s, Eigen::Vector2d velocity, double probability,
                DetectorId detector = DetectorId::kLidar3d, std::uint64_t id = 7) {
   Track t;
@@ -58,6 +58,9 @@ Track scripted(double duration_s, Eigen::Vector2d velocity, double probability,
       auto f = std::make_shared<FeatureVector>();
       (*f)[0] = static_cast<float>(i);
       o.features = f;
+      // A person's cluster: its top reached adult height (HumanExpertOptions::positives_reach_height).
+      o.box.min_m = Eigen::Vector3f(-0.25f, -0.25f, 0.2f);
+      o.box.max_m = Eigen::Vector3f(0.25f, 0.25f, 1.7f);
     }
     t.history.push_back(o);
   }
@@ -396,7 +399,7 @@ TEST(LabelGeneratorTest, SomethingPushedAtWalkingSpeedButShorterThanAnAdultIsNoP
   EXPECT_EQ(trolley.diagnostics.reason, DecisionReason::kTooShort);
   EXPECT_GT(trolley.diagnostics.motion.height_frames, 50u);
   EXPECT_GT(trolley.diagnostics.motion.short_share(), 0.9);
-  EXPECT_TRUE(trolley.samples.empty());
+  EXPECT_TRUE(trolley.samples.empty());  // a sitter is as short: no negatives from short frames
   const TrajectoryLabels person = label_trajectory(walk_with_top(1.64), o);
   EXPECT_EQ(person.diagnostics.decision, TrajectoryDecision::kHuman);
   EXPECT_EQ(person.diagnostics.reason, DecisionReason::kMotion);
@@ -445,6 +448,81 @@ TEST(LabelGeneratorTest, AWallFragmentSlidingWithTheRobotIsNoPersonButOneUnderAC
   EXPECT_EQ(label_trajectory(door, o).diagnostics.decision, TrajectoryDecision::kHuman);
   o.human.max_structure_share = 0.0;
   EXPECT_EQ(label_trajectory(walk_with_gap(0.05f), o).diagnostics.decision, TrajectoryDecision::kHuman);
+}
+
+TEST(LabelGeneratorTest, AWallFragmentGivesItsStructureFramesAsPacedNegatives) {
+  LabelGeneratorOptions o;
+  o.human = vlp16_at_85cm();
+  o.human.structure_as_negatives = true;
+  // A fragment sliding along a wall whose first 20 frames (2 s) had nothing right above them:
+  // rejected as structure, and only the frames with structure above become negatives.
+  Track wall = walk_with_top(1.82);
+  for (std::size_t i = 0; i < wall.history.size(); ++i) {
+    wall.history[i].above_gap_m = i < 20 ? std::numeric_limits<float>::infinity() : 0.05f;
+  }
+  const TrajectoryLabels l = label_trajectory(wall, o);
+  EXPECT_EQ(l.diagnostics.decision, TrajectoryDecision::kNotHuman);
+  EXPECT_EQ(l.diagnostics.reason, DecisionReason::kStructure);
+  EXPECT_STREQ(to_string(l.diagnostics.decision), "not_human");
+  ASSERT_FALSE(l.samples.empty());
+  for (const Sample& s : l.samples) {
+    EXPECT_EQ(s.label, -1);
+    EXPECT_TRUE(s.from_trajectory);
+    EXPECT_GE(s.stamp_ns, kT0 + 2 * kNsPerS);  // none from the frames without structure
+    EXPECT_EQ(s.source_id, s.cluster_id);
+  }
+  // Paced like positives: one a second over the 4 s of structure frames.
+  EXPECT_EQ(l.samples.size(), 5u);
+  EXPECT_EQ(l.diagnostics.samples, l.samples.size());
+  // A person's positives come from its trajectory too.
+  const TrajectoryLabels person = label_trajectory(walk_with_top(1.64), o);
+  ASSERT_FALSE(person.samples.empty());
+  EXPECT_TRUE(person.samples.front().from_trajectory);
+  // Neither a short mover (a sitter is as short as a trolley) nor one rejected for its motion.
+  EXPECT_TRUE(label_trajectory(walk_with_top(1.0), o).samples.empty());
+  Track slow = walk_with_top(1.82);
+  for (TrackObservation& obs : slow.history) {
+    obs.filtered_velocity_mps = Eigen::Vector2d(0.0, 0.1);
+    obs.above_gap_m = 0.05f;
+  }
+  const TrajectoryLabels s = label_trajectory(slow, o);
+  EXPECT_EQ(s.diagnostics.reason, DecisionReason::kNotHumanMotion);
+  EXPECT_TRUE(s.samples.empty());
+  // Off: the fragment gives nothing.
+  o.human.structure_as_negatives = false;
+  EXPECT_EQ(label_trajectory(wall, o).diagnostics.decision, TrajectoryDecision::kRejected);
+  EXPECT_TRUE(label_trajectory(wall, o).samples.empty());
+}
+
+TEST(LabelGeneratorTest, PositivesComeOnlyFromFramesWhoseClusterReachedAdultHeight) {
+  LabelGeneratorOptions o;
+  o.human = vlp16_at_85cm();
+  o.sampling = {0.0, 0};  // every cluster
+  // A person at 5 m whose head the beams hit in every other frame; in the others the top beam
+  // on it hit the shoulders (1.40 m) and the next passed over the head (undecided, not short).
+  Track t = walk_with_top(1.64);
+  for (std::size_t i = 0; i < t.history.size(); i += 2) t.history[i].box = box_with_top(1.40);
+  const TrajectoryLabels l = label_trajectory(t, o);
+  EXPECT_EQ(l.diagnostics.decision, TrajectoryDecision::kHuman);
+  EXPECT_EQ(l.diagnostics.clusters, t.history.size());
+  ASSERT_EQ(l.samples.size(), t.history.size() / 2);  // the 30 frames that reached 1.45 m
+  for (const Sample& s : l.samples) EXPECT_EQ((s.stamp_ns - kT0) / (100 * kNsPerMs) % 2, 1);
+  // A trolley merged with its pusher reaches it; alone it never does (and is too short anyway).
+  // Off, or with the height test off: every frame.
+  o.human.positives_reach_height = false;
+  EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size());
+  o.human.positives_reach_height = true;
+  o.human.min_height_m = 0.0;
+  EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size());
+  // Only 3D-only positives: the multisensor modes' static detectors saw a person.
+  o.human.min_height_m = 1.5;
+  o.mode = LabelMode::k3dPlus2d;
+  o.min_static_detections = 1;
+  o.min_static_share = 0.0;
+  Track seen = t;
+  const Track legs = scripted(6.0, {0.0, 1.0}, -1.0, DetectorId::kLegs2d);
+  seen.history.insert(seen.history.end(), legs.history.begin(), legs.history.end());
+  EXPECT_EQ(label_trajectory(seen, o).samples.size(), t.history.size());
 }
 
 }  // namespace

@@ -116,7 +116,24 @@ std::string wrong_positives_md(const std::vector<ModeRun>& runs) {
       md += " | " + std::to_string(r.wrong_positives_touching_person) + " |\n";
     }
   }
-  return any ? md : std::string();
+  if (!any) return std::string();
+  md +=
+      "\nThe negative labels: how many came from trajectories (human-sized: the N-expert's static ones and the "
+      "movers the P-expert rejected), the rest from the volume filter, how many were mostly a person (often a "
+      "fragment: legs, a person merged with a wall) and how many match a person's box as the evaluation does (IoU > "
+      "0.5).\n\n"
+      "| mode | iteration | negatives | from trajectories | mostly a person | of them from trajectories | matching a "
+      "person |\n|---|---:|---:|---:|---:|---:|---:|\n";
+  for (const ModeRun& m : runs) {
+    if (!m.result.has_truth) continue;
+    for (const IterationRecord& r : m.result.iterations) {
+      md += std::string("| ") + to_string(m.mode) + " | " + std::to_string(r.iteration) + " | " +
+            std::to_string(r.negatives) + " | " + std::to_string(r.trajectory_negatives) + " | " +
+            std::to_string(r.wrong_negatives) + " | " + std::to_string(r.wrong_trajectory_negatives) + " | " +
+            std::to_string(r.negatives_matching_person) + " |\n";
+    }
+  }
+  return md;
 }
 
 std::string observations(const std::vector<ModeRun>& runs, const Score* offline) {

@@ -54,7 +54,7 @@ using Clock = std::chrono::steady_clock;
 class LabelAudit {
  public:
   void record(std::uint64_t cluster_id, const ClusterTruth& truth) {
-    truth_[cluster_id] = {truth.majority_class, truth.best_person != 0};
+    truth_[cluster_id] = {truth.majority_class, truth.best_person != 0, truth.best_iou > 0.5};
   }
   // Counts wrong labels among `samples` (+1 on a non-person, -1 on a person).
   std::size_t wrong(const std::vector<Sample>& samples, std::int8_t label) const {
@@ -63,6 +63,15 @@ class LabelAudit {
       const auto it = truth_.find(s.cluster_id);
       if (it == truth_.end()) continue;
       if ((label > 0) != (it->second.cls == sim::ObjectClass::kPerson)) ++n;
+    }
+    return n;
+  }
+  // The samples whose cluster matches a person's box as the evaluation does (IoU > 0.5).
+  std::size_t matching_person(const std::vector<Sample>& samples) const {
+    std::size_t n = 0;
+    for (const Sample& s : samples) {
+      const auto it = truth_.find(s.cluster_id);
+      n += it != truth_.end() && it->second.matches_person ? 1 : 0;
     }
     return n;
   }
@@ -81,6 +90,7 @@ class LabelAudit {
   struct Truth {
     sim::ObjectClass cls = sim::ObjectClass::kNone;
     bool touches_person = false;
+    bool matches_person = false;  // IoU > 0.5 with a person's (strict) box
   };
   std::unordered_map<std::uint64_t, Truth> truth_;
 };
@@ -200,6 +210,13 @@ OfflineRunResult run_recording(const std::string& recording_dir, const OfflineRu
       record.negatives = learner.state().negatives.size();
       record.wrong_positives = audit.wrong(learner.state().positives, 1);
       record.wrong_negatives = audit.wrong(learner.state().negatives, -1);
+      std::vector<Sample> from_trajectories;
+      for (const Sample& n : learner.state().negatives) {
+        if (n.from_trajectory) from_trajectories.push_back(n);
+      }
+      record.trajectory_negatives = from_trajectories.size();
+      record.wrong_trajectory_negatives = audit.wrong(from_trajectories, -1);
+      record.negatives_matching_person = audit.matching_person(learner.state().negatives);
       audit.describe_wrong_positives(learner.state().positives, record);
       record.stability = report.stability;
       record.training_s = std::chrono::duration<double>(Clock::now() - started).count();

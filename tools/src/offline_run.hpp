@@ -51,6 +51,9 @@ struct IterationRecord {
   std::size_t negatives = 0;
   std::size_t wrong_positives = 0;     // positives whose cluster was not a person (with truth)
   std::size_t wrong_negatives = 0;     // negatives whose cluster was a person (with truth)
+  std::size_t trajectory_negatives = 0;  // negatives from trajectories (Sample::from_trajectory)
+  std::size_t wrong_trajectory_negatives = 0;  // ... whose cluster was a person
+  std::size_t negatives_matching_person = 0;   // negatives whose cluster matches a person's box (IoU > 0.5)
   // The wrong positives by what most of their cluster's points hit (sim::ObjectClass values), and
   // how many of them overlap a person's box (a sitter on a bench, a trolley's pusher).
   std::array<std::size_t, 16> wrong_positive_classes{};

@@ -53,7 +53,10 @@ struct LearnerOptions {
   // negatives are no more than `pace_slack` ahead of its positives (in the batch quotas' ratio).
   // Negatives come every revolution, positives only when a trajectory ends; without pacing a
   // batch's negatives are the first few seconds' (the surplus is kQuotaFull), with it they are
-  // spread over the same minutes as its positives. false: the paper's first-come quota.
+  // spread over the same minutes as its positives. A trajectory's negatives (the N-expert's and
+  // the P-expert's rejected movers, Sample::from_trajectory) are human-sized and few: they are
+  // never paced out, and the volume filter's give way to them. false: the paper's first-come
+  // quota.
   bool pace_negatives = true;
   std::size_t pace_slack = 20;
   SvmOptions svm;

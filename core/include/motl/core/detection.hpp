@@ -61,6 +61,10 @@ struct Sample {
   TimeNs stamp_ns = 0;
   std::uint64_t source_id = 0;  // track id (positives) or cluster id (negatives), for audits
   std::uint64_t cluster_id = 0;  // the 3D cluster the features came from (Detection::cluster_id)
+  // A finished trajectory's sample (label_trajectory), not a volume-filter negative: such
+  // negatives are human-sized and come seldom, so LearnerOptions::pace_negatives does not hold
+  // them back. Not persisted: it matters only when the sample is added.
+  bool from_trajectory = false;
 };
 
 }  // namespace motl

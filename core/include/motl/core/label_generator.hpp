@@ -6,8 +6,10 @@
 //   P(Y_T|X_T,D) = odds / (1 + odds)                          (Eq. 3)
 //
 // and the 3D clusters of a trajectory with P >= σ_t (0.7, Eq. 4) become positive samples.
-// Negatives are the clusters that fail the volume filter (volume_filter_negative()), and, off by
-// default, the clusters of static non-human trajectories (the IROS 2017 N-expert).
+// Negatives are the clusters that fail the volume filter (volume_filter_negative()), the
+// clusters of static non-human trajectories (the IROS 2017 N-expert; off in the paper), and in
+// 3D-only mode the structure frames of movers the P-expert rejects as structure
+// (HumanExpertOptions::structure_as_negatives).
 //
 // The product is taken as a sum of log-odds, the same number without overflow. Each P is first
 // mapped by its detector's transformation (the paper gives non-probabilistic detectors 0.5, i.e.
@@ -113,6 +115,22 @@ struct HumanExpertOptions {  // P-expert
   // fragment whose visible part slides as the robot moves (occlusion edges), not a person.
   // 0 = off.
   double max_structure_share = 0.2;
+  // A mover the structure test rejects is shown to the learner as what it is: the clusters of
+  // its frames that had structure right above them become negatives, paced like positives
+  // (TrajectorySampling), decision kNotHuman. They are human-sized wall and pillar fragments the
+  // volume filter passes, which the classifier would otherwise never see as negatives. Only the
+  // frames that passed the test themselves count, so a person's frames on the same track are not
+  // taken. Off by default: on five held-out scene pairs it changed the last iteration's AP by
+  // -0.010 to +0.009 (README "The learning loop"). The height test's short frames are never
+  // used so: measured on the atrium, a third of them were people, mostly sitters (a walking track
+  // that took a sitter's cluster as it passed), and a sitter is as short as a trolley.
+  // false: rejected movers give nothing.
+  bool structure_as_negatives = false;
+  // 3D-only positives come only from the frames of a human trajectory whose cluster reached
+  // adult height (box top >= min_height_m - height_margin_m): a beam hit it there. A trolley or
+  // a scrubber alone never does, a person does whenever the beams' spacing at its range lets one
+  // hit its head or shoulders. false: every frame of a human trajectory.
+  bool positives_reach_height = true;
 };
 
 // N-expert: a trajectory that stays in place. The IROS 2017 thresholds (path <= 0.2 m, mean
@@ -176,7 +194,9 @@ struct LabelGeneratorOptions {
   StaticExpertOptions static_expert;
 };
 
-enum class TrajectoryDecision : std::uint8_t { kHuman, kStatic, kRejected };
+// kHuman: positives; kStatic: the N-expert's negatives; kNotHuman: negatives from a mover the
+// P-expert's height or structure test rejected; kRejected: no samples.
+enum class TrajectoryDecision : std::uint8_t { kHuman, kStatic, kRejected, kNotHuman };
 const char* to_string(TrajectoryDecision decision);
 
 // Why the decision was taken, for logs and evaluation.
