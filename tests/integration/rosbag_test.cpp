@@ -187,8 +187,8 @@ TEST_F(RosbagTest, ARecordingAndItsBagGiveTheSamePacketsOdometryAndModels) {
            {"capture", {"--recording", (dir_ / "capture").string()}}, {"bag", {"--bag", bag.string()}}}) {
     std::vector<std::string> args = {MOTL_TOOL_PATH, "run"};
     args.insert(args.end(), input.begin(), input.end());
-    for (const char* a : {"--deterministic", "--quiet", "--set", "learner.batch_positives=50", "--set",
-                          "learner.batch_negatives=50", "--out"})
+    for (const char* a : {"--deterministic", "--quiet", "--set", "learner.batch_positives=15", "--set",
+                          "learner.batch_negatives=15", "--out"})
       args.emplace_back(a);
     args.push_back((dir_ / ("run-" + name)).string());
     ASSERT_EQ(run(args, "run-" + name), 0) << read_text(dir_ / ("run-" + name + ".err"));
@@ -436,8 +436,8 @@ TEST_F(RosbagTest, AnEvaluationFromBagsOnAnnotatedFramesScoresAsTheTruthDoes) {
               0)
         << read_text(dir_ / ("export-" + name + ".err"));
   }
-  const std::vector<std::string> common = {"--iterations", "2", "--set", "learner.batch_positives=40", "--set",
-                                           "learner.batch_negatives=40", "--baseline-samples", "300", "--quiet"};
+  const std::vector<std::string> common = {"--iterations", "2", "--set", "learner.batch_positives=15", "--set",
+                                           "learner.batch_negatives=15", "--baseline-samples", "300", "--quiet"};
   std::map<std::string, std::vector<std::vector<std::string>>> results;
   for (const auto& [name, input] : std::vector<std::pair<std::string, std::vector<std::string>>>{
            {"truth", {"--train", (dir_ / "rec").string(), "--test", test.string(), "--test-frames", "30"}},
