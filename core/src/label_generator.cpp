@@ -290,6 +290,15 @@ TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOption
                                   [&](const TrackObservation* o) { return !(o->box.max_m.z() >= reach); }),
                    clusters.end());
   }
+  if (options.human.positives_without_structure && options.mode == LabelMode::k3dOnly &&
+      d.decision == TrajectoryDecision::kHuman && options.human.max_structure_share > 0.0) {
+    // Not the frames with structure right above the cluster.
+    clusters.erase(std::remove_if(clusters.begin(), clusters.end(),
+                                  [&](const TrackObservation* o) {
+                                    return structure_above(o->box, o->position_robot_m, o->above_gap_m, options.human);
+                                  }),
+                   clusters.end());
+  }
   if (d.decision == TrajectoryDecision::kRejected) return out;
   const bool human = d.decision == TrajectoryDecision::kHuman;
   const std::vector<const TrackObservation*> chosen = sample_clusters(clusters, options.sampling);

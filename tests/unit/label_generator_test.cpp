@@ -525,5 +525,38 @@ TEST(LabelGeneratorTest, PositivesComeOnlyFromFramesWhoseClusterReachedAdultHeig
   EXPECT_EQ(label_trajectory(seen, o).samples.size(), t.history.size());
 }
 
+TEST(LabelGeneratorTest, PositivesLeaveOutFramesWithStructureRightAbove) {
+  LabelGeneratorOptions o;
+  o.human = vlp16_at_85cm();
+  o.sampling = {0.0, 0};  // every cluster
+  // A person at 5 m who passes under a shelf for 5 of 61 frames: too few for the structure
+  // test to reject the track (8% < 20%), but those clusters are half shelf.
+  Track t = walk_with_top(1.64);
+  for (std::size_t i = 10; i < 15; ++i) t.history[i].above_gap_m = 0.05f;
+  const TrajectoryLabels l = label_trajectory(t, o);
+  EXPECT_EQ(l.diagnostics.decision, TrajectoryDecision::kHuman);
+  EXPECT_EQ(l.diagnostics.motion.structure_frames, 5u);
+  ASSERT_EQ(l.samples.size(), t.history.size() - 5);
+  for (const Sample& s : l.samples) {
+    const auto frame = (s.stamp_ns - kT0) / (100 * kNsPerMs);
+    EXPECT_TRUE(frame < 10 || frame >= 15) << frame;
+  }
+  // Off, or with the structure test off: every frame.
+  o.human.positives_without_structure = false;
+  EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size());
+  o.human.positives_without_structure = true;
+  o.human.max_structure_share = 0.0;
+  EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size());
+  // Only 3D-only positives.
+  o.human.max_structure_share = 0.2;
+  o.mode = LabelMode::k3dPlus2d;
+  o.min_static_detections = 1;
+  o.min_static_share = 0.0;
+  Track seen = t;
+  const Track legs = scripted(6.0, {0.0, 1.0}, -1.0, DetectorId::kLegs2d);
+  seen.history.insert(seen.history.end(), legs.history.begin(), legs.history.end());
+  EXPECT_EQ(label_trajectory(seen, o).samples.size(), t.history.size());
+}
+
 }  // namespace
 }  // namespace motl

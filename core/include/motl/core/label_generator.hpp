@@ -131,6 +131,11 @@ struct HumanExpertOptions {  // P-expert
   // a scrubber alone never does, a person does whenever the beams' spacing at its range lets one
   // hit its head or shoulders. false: every frame of a human trajectory.
   bool positives_reach_height = true;
+  // 3D-only positives leave out the frames of a human trajectory that had structure right above
+  // the cluster (the test max_structure_share counts): a person passing under a shelf or along a
+  // wall's overhang, whose cluster there is half wall, or a wall fragment on a track that is
+  // mostly a person. No effect when max_structure_share is 0. false: keep them.
+  bool positives_without_structure = true;
 };
 
 // N-expert: a trajectory that stays in place. The IROS 2017 thresholds (path <= 0.2 m, mean
