@@ -34,7 +34,7 @@ export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1}"
 
 failed=""
 for target in vlp16_stream pcap_frame pcap_file odometry model sample_store config http_request scip_reply \
-  hokuyo_stream leg_model upper_body laser_scans depth_frames \
+  hokuyo_stream leg_model upper_body upper_body_template laser_scans depth_frames \
   revolutions training_request; do
   case "$target" in
     vlp16_stream) options="-max_len=16384" ;;          # up to 13 data packets

@@ -68,6 +68,7 @@ motl_fuzz_target(NAME fuzz_scip_reply SOURCE scip_reply_fuzz.cpp LIBS motl_drive
 motl_fuzz_target(NAME fuzz_hokuyo_stream SOURCE hokuyo_stream_fuzz.cpp LIBS motl_drivers)
 motl_fuzz_target(NAME fuzz_leg_model SOURCE leg_model_fuzz.cpp LIBS motl_core)
 motl_fuzz_target(NAME fuzz_upper_body SOURCE upper_body_fuzz.cpp LIBS motl_core)
+motl_fuzz_target(NAME fuzz_upper_body_template SOURCE upper_body_template_fuzz.cpp LIBS motl_core)
 motl_fuzz_target(NAME fuzz_laser_scans SOURCE laser_scans_fuzz.cpp LIBS motl_core)
 motl_fuzz_target(NAME fuzz_depth_frames SOURCE depth_frames_fuzz.cpp LIBS motl_core)
 motl_fuzz_target(NAME fuzz_revolutions SOURCE revolutions_fuzz.cpp LIBS motl_core)
@@ -76,7 +77,7 @@ motl_fuzz_target(NAME fuzz_training_request SOURCE training_request_fuzz.cpp LIB
 target_include_directories(fuzz_model PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_include_directories(fuzz_sample_store PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_include_directories(fuzz_leg_model PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
-target_include_directories(fuzz_upper_body PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+target_include_directories(fuzz_upper_body_template PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_include_directories(fuzz_training_request PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 
 # The seed generator (make_seeds.cpp): an ordinary program, run by tools/fuzz.sh.

@@ -436,11 +436,11 @@ void hokuyo_seeds(const fs::path& out) {
   write_file(out / "leg_model" / "stump.bin", Bytes(stump.begin(), stump.end()));
 }
 
-// The upper-body target: the drawn template's file (so mutations start from a valid one) and
+// The upper-body targets: the drawn template's file (so mutations start from a valid one) and
 // depth-frame-shaped inputs (sizes, focal length, mount bytes, then pixel pairs).
 void upper_body_seeds(const fs::path& out) {
   const auto t = motl::encode_upper_body_template(motl::test_only::analytic_upper_body_template());
-  write_file(out / "upper_body" / "drawn_template.bin", Bytes(t.begin(), t.end()));
+  write_file(out / "upper_body_template" / "drawn_template.bin", Bytes(t.begin(), t.end()));
   Bytes frame = {80, 60, 60, 128, 100, 128};
   for (int i = 0; i < 400; ++i) frame.push_back(static_cast<std::uint8_t>(i % 7 == 0 ? 0 : 50 + (i % 13)));
   write_file(out / "upper_body" / "frame.bin", frame);
@@ -559,8 +559,9 @@ int main(int argc, char** argv) {
   try {
     const fs::path source = argv[1], out = argv[2];
     for (const char* target : {"vlp16_stream", "pcap_frame", "pcap_file", "odometry", "model", "sample_store",
-                               "config", "http_request", "hokuyo_stream", "leg_model", "upper_body", "laser_scans",
-                               "depth_frames", "revolutions", "training_request"}) {
+                               "config", "http_request", "hokuyo_stream", "leg_model", "upper_body",
+                               "upper_body_template", "laser_scans", "depth_frames", "revolutions",
+                               "training_request"}) {
       fs::create_directories(out / target);
     }
     packet_seeds(source / "tests" / "data", out);

@@ -1,9 +1,8 @@
-// The RGB-D boundary: upper-body template files through decode_upper_body_template (as motld
-// loads upper_body.template_file: as given, and with both CRC-32s recomputed so that mutations
-// reach the value checks; an accepted file must encode back to the same bytes), and arbitrary
-// depth frames (size, intrinsics, camera pitch, pixels, every value including 0 and 65535)
-// through UpperBodyDetector::detect, which must give a frame or std::invalid_argument, never a
-// crash, and finite positions.
+// The RGB-D detector on arbitrary depth frames (size, intrinsics, camera pitch, pixels, every
+// value including 0 and 65535): UpperBodyDetector::detect must give a frame or
+// std::invalid_argument, never a crash, and finite positions. The detector's free-space grid is
+// 5 bins a metre here instead of 20 (the same code over a sixteenth of the bins): at 20,
+// smoothing the grid took most of each run. (Template files are fuzz_upper_body_template.)
 
 #include <cmath>
 #include <cstddef>
@@ -14,33 +13,10 @@
 #include <stdexcept>
 #include <vector>
 
-#include "binary_codec.hpp"
 #include "motl/core/upper_body_detector.hpp"
 #include "motl/core/upper_body_template.hpp"
 
 namespace {
-
-constexpr std::size_t kPayloadCrcAt = 28;  // upper_body_template.hpp "Template file"
-constexpr std::size_t kHeaderCrcAt = 32;
-
-std::vector<std::uint8_t> resealed(std::vector<std::uint8_t> bytes) {
-  if (bytes.size() < motl::kUpperBodyTemplateHeaderBytes) return bytes;
-  const std::uint32_t payload = motl::detail::crc32(bytes.data() + motl::kUpperBodyTemplateHeaderBytes,
-                                                    bytes.size() - motl::kUpperBodyTemplateHeaderBytes);
-  std::memcpy(bytes.data() + kPayloadCrcAt, &payload, 4);
-  const std::uint32_t header = motl::detail::crc32(bytes.data(), kHeaderCrcAt);
-  std::memcpy(bytes.data() + kHeaderCrcAt, &header, 4);
-  return bytes;
-}
-
-void try_template(const std::vector<std::uint8_t>& bytes) {
-  try {
-    const motl::UpperBodyTemplate t = motl::decode_upper_body_template(bytes);
-    if (motl::encode_upper_body_template(t) != bytes) std::abort();
-  } catch (const motl::UpperBodyTemplateFormatError&) {
-    // refused with a message, as documented
-  }
-}
 
 template <typename T>
 T take(const std::uint8_t*& data, std::size_t& size) {
@@ -71,7 +47,11 @@ void try_frame(const std::uint8_t* data, std::size_t size) {
                                   : static_cast<std::uint16_t>(1500);
   }
   try {
-    motl::UpperBodyDetector detector(tmpl, mount);
+    motl::UpperBodyDetectorOptions options;
+    options.rois.bins_per_m_x = 5.0;
+    options.rois.bins_per_m_z = 5.0;
+    options.rois.region_size_threshold = 2;
+    motl::UpperBodyDetector detector(tmpl, mount, options);
     const motl::DetectionFrame frame = detector.detect(image);
     for (const motl::Detection& d : frame.detections) {
       if (!std::isfinite(d.position_m.x()) || !std::isfinite(d.position_m.y())) std::abort();
@@ -85,9 +65,6 @@ void try_frame(const std::uint8_t* data, std::size_t size) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::vector<std::uint8_t> bytes(data, data + size);
-  try_template(bytes);
-  try_template(resealed(bytes));
   try_frame(data, size);
   return 0;
 }

@@ -24,7 +24,8 @@
 // static trajectories the classifier rejects become human-sized negatives (StaticExpertOptions),
 // and each trajectory gives at most one sample a second, 30 in all (TrajectorySampling). Each is
 // an option; the paper's behaviour is evidence kSum, require_motion false, static expert off,
-// interval 0 and no bound.
+// interval 0 and no bound, and no height or structure test (HumanExpertOptions min_height_m and
+// max_structure_share 0, which also keep every frame of a human trajectory as a positive).
 //
 // Modes (`LabelMode`):
 //  - k3dOnly: the 3D LiDAR alone. Iteration 0 (no 3D probabilities on the trajectory): a
