@@ -48,7 +48,7 @@ set_source_files_properties(src/training_process.cpp PROPERTIES COMPILE_DEFINITI
   "MOTL_TRAINER_FROM_BINDIR=\"${MOTL_TRAINER_FROM_BINDIR}\";MOTL_BUILD_TRAINER=\"$<TARGET_FILE:motl-train>\";MOTL_INSTALLED_TRAINER=\"${CMAKE_INSTALL_FULL_LIBEXECDIR}/motl/motl-train\"")
 
 add_executable(motld src/motld_main.cpp)
-target_link_libraries(motld PRIVATE motl_daemon)
+target_link_libraries(motld PRIVATE motl_daemon CLI11::CLI11)
 motl_use_openni2(motld)
 target_compile_definitions(motld PRIVATE MOTL_VERSION="${PROJECT_VERSION}")
 motl_warnings(motld)

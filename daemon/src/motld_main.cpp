@@ -1,7 +1,8 @@
 // motld: the MOTL daemon. Command line -> configuration -> run_daemon().
 
+#include <CLI/CLI.hpp>
+
 #include <cstdio>
-#include <cstring>
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,23 +16,12 @@
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: motld [--config FILE] [--set KEY=VALUE]... [--print-config] [--ready-file FILE]\n"
-    "\n"
-    "The MOTL daemon: receives VLP-16 data, assembles revolutions, serves GET /status.\n"
-    "\n"
-    "options:\n"
-    "  -c, --config FILE     YAML overrides of the built-in defaults (see README.md)\n"
-    "  -s, --set KEY=VALUE   override one key after the file, e.g. --set vlp16.port=2368;\n"
-    "                        repeatable, VALUE is YAML (quote strings with spaces)\n"
-    "      --print-config    print the effective configuration as YAML and exit\n"
-    "      --check-config    validate the configuration and exit\n"
-    "      --ready-file FILE once running, write pid and bound ports (key=value lines) to FILE\n"
-    "  -h, --help            print this help and exit\n"
-    "  -V, --version         print the version and exit\n"
-    "\n"
+constexpr const char* kDescription =
+    "The MOTL daemon: receives the sensors' data, tracks people, labels and learns, serves GET /status.";
+
+constexpr const char* kFooter =
     "Stops cleanly on SIGINT or SIGTERM. Exit status: 0 after a clean stop, 1 when a module cannot\n"
-    "start, 2 for a bad command line or configuration.\n";
+    "start, 2 for a bad command line or configuration.";
 
 struct Args {
   std::optional<std::string> config;
@@ -41,70 +31,34 @@ struct Args {
   bool check_config = false;
 };
 
-// Accepts "--opt VALUE" and "--opt=VALUE". Returns false with a message on a bad command line.
-bool parse_args(int argc, char** argv, Args& args, bool& exit_now, std::string& error) {
-  for (int i = 1; i < argc; ++i) {
-    std::string arg = argv[i];
-    std::optional<std::string> inline_value;
-    if (arg.rfind("--", 0) == 0) {
-      if (const std::size_t eq = arg.find('='); eq != std::string::npos) {
-        inline_value = arg.substr(eq + 1);
-        arg.resize(eq);
-      }
-    }
-    auto value = [&](std::string& out) {
-      if (inline_value) {
-        out = *inline_value;
-        return true;
-      }
-      if (i + 1 >= argc) {
-        error = arg + " needs a value";
-        return false;
-      }
-      out = argv[++i];
-      return true;
-    };
-    std::string v;
-    if (arg == "-h" || arg == "--help") {
-      std::fputs(kUsage, stdout);
-      exit_now = true;
-      return true;
-    } else if (arg == "-V" || arg == "--version") {
-      std::printf("motld %s\n", MOTL_VERSION);
-      exit_now = true;
-      return true;
-    } else if (arg == "-c" || arg == "--config") {
-      if (!value(v)) return false;
-      args.config = v;
-    } else if (arg == "-s" || arg == "--set") {
-      if (!value(v)) return false;
-      args.overrides.push_back(v);
-    } else if (arg == "--ready-file") {
-      if (!value(v)) return false;
-      args.ready_file = v;
-    } else if (arg == "--print-config" && !inline_value) {
-      args.print_config = true;
-    } else if (arg == "--check-config" && !inline_value) {
-      args.check_config = true;
-    } else {
-      error = "unknown option '" + std::string(argv[i]) + "'";
-      return false;
-    }
-  }
-  return true;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   Args args;
-  bool exit_now = false;
-  std::string error;
-  if (!parse_args(argc, argv, args, exit_now, error)) {
-    std::fprintf(stderr, "motld: %s\n\n%s", error.c_str(), kUsage);
-    return 2;
+  CLI::App app(kDescription, "motld");
+  app.footer(kFooter);
+  app.set_version_flag("-V,--version", "motld " MOTL_VERSION, "print the version and exit");
+  std::string config_file, ready_file;
+  CLI::Option* config_option =
+      app.add_option("-c,--config", config_file, "YAML overrides of the built-in defaults (README \"Configuration keys\")")
+          ->type_name("FILE");
+  app.add_option("-s,--set", args.overrides,
+                 "override one key after the file, e.g. --set vlp16.port=2368; repeatable, VALUE is YAML "
+                 "(quote strings with spaces)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  app.add_flag("--print-config", args.print_config, "print the effective configuration as YAML and exit");
+  app.add_flag("--check-config", args.check_config, "validate the configuration and exit");
+  CLI::Option* ready_option =
+      app.add_option("--ready-file", ready_file, "once running, write pid and bound ports (key=value lines) to FILE")
+          ->type_name("FILE");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
   }
-  if (exit_now) return 0;
+  if (config_option->count() > 0) args.config = config_file;
+  if (ready_option->count() > 0) args.ready_file = ready_file;
 
   motl::daemon::DaemonConfig config;
   try {

@@ -64,7 +64,7 @@ TEST_F(MotldCliTest, HelpAndVersionExitZero) {
 TEST_F(MotldCliTest, UnknownOptionExitsTwo) {
   const Result r = run_motld("--frobnicate");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("unknown option '--frobnicate'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("not expected: --frobnicate"), std::string::npos) << r.output;
 }
 
 TEST_F(MotldCliTest, UnknownKeyInTheFileExitsTwoNamingFileLineAndKey) {
