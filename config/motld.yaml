@@ -76,7 +76,7 @@ labels:
   # human_min_in_range_fraction: 0.5
   # human_min_height_m: 1.5        # P-expert: as tall as a walking adult where the beams tell
   # human_max_structure_share: 0.2 # ... and not a fragment of a wall that goes on up
-  # human_positives_reach_height: true # 3d-only positives: frames whose cluster reached 1.45 m
+  # human_positives_reach_height: true # positives (every mode): frames whose cluster reached 1.45 m
   # human_positives_without_structure: true # ... and that had no structure right above them
   # human_structure_as_negatives: false # the structure frames of such movers as negatives
   # static_negatives: false      # N-expert negatives from static trajectories

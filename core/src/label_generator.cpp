@@ -282,16 +282,18 @@ TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOption
                    clusters.end());
     if (!clusters.empty()) decide(TrajectoryDecision::kNotHuman, d.reason);
   }
-  if (options.human.positives_reach_height && options.mode == LabelMode::k3dOnly &&
-      d.decision == TrajectoryDecision::kHuman && options.human.min_height_m > 0.0) {
+  // In every mode: a static detector's trajectory holds the same merges (a sitter's bench, the
+  // wall a walker passes, a trolley's pusher) as a mover's.
+  if (options.human.positives_reach_height && d.decision == TrajectoryDecision::kHuman &&
+      options.human.min_height_m > 0.0) {
     // Only the frames in which a return reached adult height.
     const float reach = static_cast<float>(options.human.min_height_m - options.human.height_margin_m);
     clusters.erase(std::remove_if(clusters.begin(), clusters.end(),
                                   [&](const TrackObservation* o) { return !(o->box.max_m.z() >= reach); }),
                    clusters.end());
   }
-  if (options.human.positives_without_structure && options.mode == LabelMode::k3dOnly &&
-      d.decision == TrajectoryDecision::kHuman && options.human.max_structure_share > 0.0) {
+  if (options.human.positives_without_structure && d.decision == TrajectoryDecision::kHuman &&
+      options.human.max_structure_share > 0.0) {
     // Not the frames with structure right above the cluster.
     clusters.erase(std::remove_if(clusters.begin(), clusters.end(),
                                   [&](const TrackObservation* o) {

@@ -117,7 +117,7 @@ class MultisensorTest : public ::testing::Test {
     const fs::path ready = work / "motld.ready";
     std::vector<std::string> sets = {"hokuyo.enabled=true", "hokuyo.address=" + hokuyo_address,
                                      "hokuyo.reconnect_min_s=0.1", "hokuyo.reconnect_max_s=0.5", "labels.mode=3d+2d",
-                                     "learner.batch_positives=100", "learner.batch_negatives=100",
+                                     "learner.batch_positives=40", "learner.batch_negatives=40",
                                      "output.address=127.0.0.1", "output.port=" + std::to_string(sink.port()),
                                      "status.log_interval_s=1"};
     sets.insert(sets.end(), extra_sets.begin(), extra_sets.end());
@@ -193,7 +193,9 @@ TEST_F(MultisensorTest, LearnsFromTheLegDetectorAndPublishesTracksBothSensorsFed
   EXPECT_GT(p["detection"]["static_points"].get<std::uint64_t>(), 0u) << p["detection"].dump();
   // It learned in 3d+2d: trajectories the leg detector confirmed gave positives, a model came out.
   EXPECT_GE(p["learner"]["iteration"].get<int>(), 1) << p["learner"].dump();
-  EXPECT_GT(p["learner"]["positives_seen"].get<int>(), 100) << p["learner"].dump();
+  // (Batches of 40: positives are only the frames whose cluster reached adult height, and the
+  // model must be back before the replay ends; after it, P >= 0.7 decides and fewer come.)
+  EXPECT_GE(p["learner"]["positives_seen"].get<int>(), 40) << p["learner"].dump();
   // Fused tracks: some track took in detections of both sensors.
   std::size_t fused = 0, legs_only = 0;
   for (const json& doc : run.tracks) {
@@ -225,7 +227,7 @@ TEST_F(MultisensorTest, LearnsFromAllThreeSensorsWhileTheCameraComesAndGoes) {
                                {"labels.mode=all", "output.detections=true", "xtion.enabled=true",
                                 "xtion.uri=motl-sim://xtion" + socket,
                                 "xtion.reconnect_min_s=0.1", "xtion.reconnect_max_s=0.5", "xtion.frame_timeout_s=0.5",
-                                "learner.batch_positives=50", "learner.batch_negatives=50"},
+                                "learner.batch_positives=20", "learner.batch_negatives=20"},
                                {"--xtion-socket", socket, "--xtion-fault", "unplug=300"}, "rec-xtion");
   ASSERT_FALSE(run.status.is_discarded());
   // Every datagram motld sent (the tracks and every detector's frames) is valid under the

@@ -514,7 +514,8 @@ TEST(LabelGeneratorTest, PositivesComeOnlyFromFramesWhoseClusterReachedAdultHeig
   o.human.positives_reach_height = true;
   o.human.min_height_m = 0.0;
   EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size());
-  // Only 3D-only positives: the multisensor modes' static detectors saw a person.
+  // In the multisensor modes too: a leg detector's trajectory takes a sitter's bench or a
+  // pusher's trolley as its 3D cluster just as a mover's does.
   o.human.min_height_m = 1.5;
   o.mode = LabelMode::k3dPlus2d;
   o.min_static_detections = 1;
@@ -522,6 +523,10 @@ TEST(LabelGeneratorTest, PositivesComeOnlyFromFramesWhoseClusterReachedAdultHeig
   Track seen = t;
   const Track legs = scripted(6.0, {0.0, 1.0}, -1.0, DetectorId::kLegs2d);
   seen.history.insert(seen.history.end(), legs.history.begin(), legs.history.end());
+  const TrajectoryLabels seen_labels = label_trajectory(seen, o);
+  EXPECT_EQ(seen_labels.diagnostics.decision, TrajectoryDecision::kHuman);
+  EXPECT_EQ(seen_labels.samples.size(), t.history.size() / 2);
+  o.human.positives_reach_height = false;
   EXPECT_EQ(label_trajectory(seen, o).samples.size(), t.history.size());
 }
 
@@ -547,7 +552,7 @@ TEST(LabelGeneratorTest, PositivesLeaveOutFramesWithStructureRightAbove) {
   o.human.positives_without_structure = true;
   o.human.max_structure_share = 0.0;
   EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size());
-  // Only 3D-only positives.
+  // In the multisensor modes too.
   o.human.max_structure_share = 0.2;
   o.mode = LabelMode::k3dPlus2d;
   o.min_static_detections = 1;
@@ -555,6 +560,10 @@ TEST(LabelGeneratorTest, PositivesLeaveOutFramesWithStructureRightAbove) {
   Track seen = t;
   const Track legs = scripted(6.0, {0.0, 1.0}, -1.0, DetectorId::kLegs2d);
   seen.history.insert(seen.history.end(), legs.history.begin(), legs.history.end());
+  const TrajectoryLabels seen_labels = label_trajectory(seen, o);
+  EXPECT_EQ(seen_labels.diagnostics.decision, TrajectoryDecision::kHuman);
+  EXPECT_EQ(seen_labels.samples.size(), t.history.size() - 5);
+  o.human.positives_without_structure = false;
   EXPECT_EQ(label_trajectory(seen, o).samples.size(), t.history.size());
 }
 

@@ -127,15 +127,17 @@ struct HumanExpertOptions {  // P-expert
   // that took a sitter's cluster as it passed), and a sitter is as short as a trolley.
   // false: rejected movers give nothing.
   bool structure_as_negatives = false;
-  // 3D-only positives come only from the frames of a human trajectory whose cluster reached
-  // adult height (box top >= min_height_m - height_margin_m): a beam hit it there. A trolley or
-  // a scrubber alone never does, a person does whenever the beams' spacing at its range lets one
-  // hit its head or shoulders. false: every frame of a human trajectory.
+  // Positives come only from the frames of a human trajectory whose cluster reached adult
+  // height (box top >= min_height_m - height_margin_m): a beam hit it there. A trolley or a
+  // scrubber alone never does, nor a sitter's bench; a person does whenever the beams' spacing
+  // at its range lets one hit its head or shoulders. In every mode: the static detectors'
+  // trajectories take the same clusters (a sitter's legs with the bench, a pusher's with the
+  // trolley). No effect when min_height_m is 0. false: every frame of a human trajectory.
   bool positives_reach_height = true;
-  // 3D-only positives leave out the frames of a human trajectory that had structure right above
-  // the cluster (the test max_structure_share counts): a person passing under a shelf or along a
-  // wall's overhang, whose cluster there is half wall, or a wall fragment on a track that is
-  // mostly a person. No effect when max_structure_share is 0. false: keep them.
+  // Positives also leave out the frames of a human trajectory that had structure right above
+  // the cluster (the test max_structure_share counts): a person passing under a shelf or beside
+  // a wall, whose cluster there is partly wall, or a wall fragment on a person's track. In every
+  // mode. No effect when max_structure_share is 0. false: keep them.
   bool positives_without_structure = true;
 };
 

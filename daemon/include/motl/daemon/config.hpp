@@ -103,7 +103,7 @@ struct LabelsConfig {
   double human_max_short_share = 0.3;          // ... the share of provably shorter frames allowed
   double human_max_structure_share = 0.2;      // P-expert: frames with structure going on up; 0: off
   bool human_structure_as_negatives = false;   // ... the structure frames of such movers: negatives
-  bool human_positives_reach_height = true;    // 3d-only positives: frames whose cluster reached adult height
+  bool human_positives_reach_height = true;    // positives: frames whose cluster reached adult height
   bool human_positives_without_structure = true;  // ... and without structure right above
   std::uint32_t min_static_detections = 10;    // multisensor: static-detector detections needed
   double min_static_share = 0.2;               // ... and their share of the trajectory's detections
