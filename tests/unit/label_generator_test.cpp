@@ -494,6 +494,18 @@ TEST(LabelGeneratorTest, AWallFragmentGivesItsStructureFramesAsPacedNegatives) {
   EXPECT_TRUE(label_trajectory(wall, o).samples.empty());
 }
 
+// `t` with a leg detector's detections along the same walk, and `o` in 3d+2d mode taking one
+// static detection as enough: a trajectory the multisensor modes call human.
+Track seen_by_the_leg_detector(const Track& t, LabelGeneratorOptions& o) {
+  o.mode = LabelMode::k3dPlus2d;
+  o.min_static_detections = 1;
+  o.min_static_share = 0.0;
+  Track seen = t;
+  const Track legs = scripted(6.0, {0.0, 1.0}, -1.0, DetectorId::kLegs2d);
+  seen.history.insert(seen.history.end(), legs.history.begin(), legs.history.end());
+  return seen;
+}
+
 TEST(LabelGeneratorTest, PositivesComeOnlyFromFramesWhoseClusterReachedAdultHeight) {
   LabelGeneratorOptions o;
   o.human = vlp16_at_85cm();
@@ -517,12 +529,7 @@ TEST(LabelGeneratorTest, PositivesComeOnlyFromFramesWhoseClusterReachedAdultHeig
   // In the multisensor modes too: a leg detector's trajectory takes a sitter's bench or a
   // pusher's trolley as its 3D cluster just as a mover's does.
   o.human.min_height_m = 1.5;
-  o.mode = LabelMode::k3dPlus2d;
-  o.min_static_detections = 1;
-  o.min_static_share = 0.0;
-  Track seen = t;
-  const Track legs = scripted(6.0, {0.0, 1.0}, -1.0, DetectorId::kLegs2d);
-  seen.history.insert(seen.history.end(), legs.history.begin(), legs.history.end());
+  const Track seen = seen_by_the_leg_detector(t, o);
   const TrajectoryLabels seen_labels = label_trajectory(seen, o);
   EXPECT_EQ(seen_labels.diagnostics.decision, TrajectoryDecision::kHuman);
   EXPECT_EQ(seen_labels.samples.size(), t.history.size() / 2);
@@ -554,12 +561,7 @@ TEST(LabelGeneratorTest, PositivesLeaveOutFramesWithStructureRightAbove) {
   EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size());
   // In the multisensor modes too.
   o.human.max_structure_share = 0.2;
-  o.mode = LabelMode::k3dPlus2d;
-  o.min_static_detections = 1;
-  o.min_static_share = 0.0;
-  Track seen = t;
-  const Track legs = scripted(6.0, {0.0, 1.0}, -1.0, DetectorId::kLegs2d);
-  seen.history.insert(seen.history.end(), legs.history.begin(), legs.history.end());
+  const Track seen = seen_by_the_leg_detector(t, o);
   const TrajectoryLabels seen_labels = label_trajectory(seen, o);
   EXPECT_EQ(seen_labels.diagnostics.decision, TrajectoryDecision::kHuman);
   EXPECT_EQ(seen_labels.samples.size(), t.history.size() - 5);
