@@ -34,16 +34,71 @@ AdaptiveClusteringOptions clustering_for(const Detection3dOptions& o) {
 }  // namespace
 
 constexpr float kAboveCellM = 0.25f;
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 
 Detector3d::Detector3d(Detection3dOptions options)
     : options_(std::move(options)),
       clusterer_(clustering_for(options_)),
       splitter_(options_.split),
       map_(options_.map) {
+  // The paper's clustering stays bit for bit its own: no feet given back.
+  if (options_.segmentation == Segmentation::kAdaptive) options_.height.low_band_m = 0.0f;
   const float reach = std::clamp(options_.height.max_range_m, 1.0f, 200.0f);
   above_half_cells_ = static_cast<int>(std::ceil(reach / kAboveCellM)) + 1;
   const auto side = static_cast<std::size_t>(2 * above_half_cells_ + 1);
   if (options_.height.above_band_m > 0.0f) above_lowest_.assign(side * side, std::numeric_limits<float>::infinity());
+  if (options_.height.low_band_m > 0.0f) below_first_.assign(side * side, kNone);
+}
+
+void Detector3d::grid_points_below() {
+  for (const std::uint32_t c : below_touched_) below_first_[c] = kNone;
+  below_touched_.clear();
+  const std::size_t n = filtered_.low_robot_m.size();
+  below_next_.resize(n);
+  below_taken_.assign(n, 0);
+  if (below_first_.empty()) return;
+  const int h = above_half_cells_;
+  const auto side = static_cast<std::uint32_t>(2 * h + 1);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Eigen::Vector3f& p = filtered_.low_robot_m[k];
+    const int cx = static_cast<int>(std::floor(p.x() / kAboveCellM)) + h;
+    const int cy = static_cast<int>(std::floor(p.y() / kAboveCellM)) + h;
+    if (cx < 0 || cy < 0 || cx >= 2 * h + 1 || cy >= 2 * h + 1) {
+      below_taken_[k] = 1;  // outside the grid: never given to a cluster
+      continue;
+    }
+    const std::uint32_t c = static_cast<std::uint32_t>(cy) * side + static_cast<std::uint32_t>(cx);
+    if (below_first_[c] == kNone) below_touched_.push_back(c);
+    below_next_[k] = below_first_[c];
+    below_first_[c] = static_cast<std::uint32_t>(k);
+  }
+}
+
+void Detector3d::take_points_below(const Box3& box, std::vector<std::uint32_t>& indices) {
+  if (below_touched_.empty()) return;
+  const float margin = options_.low_margin_m;
+  const Eigen::Vector2f lo = box.min_m.head<2>() - Eigen::Vector2f::Constant(margin);
+  const Eigen::Vector2f hi = box.max_m.head<2>() + Eigen::Vector2f::Constant(margin);
+  const int h = above_half_cells_;
+  const int x0 = std::max(0, static_cast<int>(std::floor(lo.x() / kAboveCellM)) + h);
+  const int y0 = std::max(0, static_cast<int>(std::floor(lo.y() / kAboveCellM)) + h);
+  const int x1 = std::min(2 * h, static_cast<int>(std::floor(hi.x() / kAboveCellM)) + h);
+  const int y1 = std::min(2 * h, static_cast<int>(std::floor(hi.y() / kAboveCellM)) + h);
+  const auto side = static_cast<std::size_t>(2 * h + 1);
+  for (int y = y0; y <= y1; ++y) {
+    for (int x = x0; x <= x1; ++x) {
+      for (std::uint32_t k = below_first_[static_cast<std::size_t>(y) * side + static_cast<std::size_t>(x)]; k != kNone;
+           k = below_next_[k]) {
+        const Eigen::Vector3f& p = filtered_.low_robot_m[k];
+        if (below_taken_[k] != 0 || p.x() < lo.x() || p.x() > hi.x() || p.y() < lo.y() || p.y() > hi.y()) continue;
+        below_taken_[k] = 1;
+        indices.push_back(filtered_.low_index[k]);
+        gathered_robot_m_.push_back(p);
+        gathered_range_m_.push_back(filtered_.low_range_m[k]);
+        gathered_intensity_.push_back(filtered_.low_intensity[k]);
+      }
+    }
+  }
 }
 
 void Detector3d::grid_points_above() {
@@ -92,12 +147,23 @@ void Detector3d::emit(const std::uint32_t* members, std::size_t count, bool has_
     gathered_range_m_.push_back(filtered_.range_m[i]);
     gathered_intensity_.push_back(filtered_.intensity[i]);
   }
+  cluster.box = bounding_box(gathered_robot_m_.data(), gathered_robot_m_.size());
+  // Its feet back from the height filter's low band (kSeparated).
+  if (!below_touched_.empty() && cluster.box.min_m.z() <= options_.height.z_min_m + options_.low_reach_m) {
+    const std::size_t own = cluster.point_indices.size();
+    take_points_below(cluster.box, cluster.point_indices);
+    if (cluster.point_indices.size() > own) {
+      const auto middle = cluster.point_indices.begin() + static_cast<std::ptrdiff_t>(own);
+      std::sort(middle, cluster.point_indices.end());
+      std::inplace_merge(cluster.point_indices.begin(), middle, cluster.point_indices.end());
+      cluster.box = bounding_box(gathered_robot_m_.data(), gathered_robot_m_.size());
+    }
+  }
   const std::size_t n = gathered_robot_m_.size();
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (const Eigen::Vector3f& p : gathered_robot_m_) sum += p.cast<double>();
   cluster.centroid_m = (sum / static_cast<double>(n)).cast<float>();
-  // Box and the human volume filter.
-  cluster.box = bounding_box(gathered_robot_m_.data(), n);
+  // The human volume filter.
   cluster.human_sized = is_human_sized(cluster.box, options_.volume);
   cluster.above_gap_m = cluster.human_sized ? lowest_above(cluster.box) - cluster.box.max_m.z()
                                             : std::numeric_limits<float>::infinity();
@@ -116,6 +182,7 @@ const std::vector<Cluster3d>& Detector3d::detect(const Revolution& revolution, c
   // Ground, ceiling and self removal (robot frame).
   filter_height(revolution, options_.height, filtered_);
   grid_points_above();
+  grid_points_below();
   used_ = 0;
   if (options_.segmentation == Segmentation::kAdaptive) {
     // Adaptive clustering: 14 nested rings, tolerance growing with range.

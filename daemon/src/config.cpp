@@ -168,6 +168,7 @@ void check_static_size_m(const double& v) { check_in(v, 10.0, 200.0, "metres"); 
 void check_static_seconds(const double& v) { check_in(v, 0.5, 7200.0, "seconds"); }
 void check_static_decay(const double& v) { check_in(v, 0.0, 100.0, "seconds per second"); }
 void check_static_margin_m(const double& v) { check_in(v, 0.0, 2.0, "metres"); }
+void check_low_m(const double& v) { check_in(v, 0.0, 1.0, "metres"); }
 void check_static_fall(const double& v) { check_in(v, 0.0, 10.0, "m/s"); }
 void check_filter(const std::string& s) { check_choice<kFilters, 2>(s); }
 void check_association(const std::string& s) { check_choice<kAssociations, 2>(s); }
@@ -298,6 +299,9 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("static_decay_per_s", d.static_decay_per_s, &check_static_decay);
     v.field("static_height_margin_m", d.static_height_margin_m, &check_static_margin_m);
     v.field("static_top_fall_mps", d.static_top_fall_mps, &check_static_fall);
+    v.field("low_band_m", d.low_band_m, &check_low_m);
+    v.field("low_margin_m", d.low_margin_m, &check_low_m);
+    v.field("low_reach_m", d.low_reach_m, &check_low_m);
     v.field("min_width_m", d.min_width_m, &check_min_size_m);
     v.field("max_width_m", d.max_width_m, &check_max_size_m);
     v.field("min_depth_m", d.min_depth_m, &check_min_size_m);
@@ -745,6 +749,9 @@ DaemonConfig parse_config(const std::string& yaml_text, const std::string& sourc
   };
   const DetectionConfig& d = config.detection;
   require_order(d.z_min_m, d.z_max_m, "detection.z_min_m", "detection.z_max_m");
+  if (d.segmentation == "separated" && d.z_min_m - d.low_band_m < 0.0)
+    throw ConfigError(loader.location("detection.low_band_m") +
+                      ": detection.low_band_m: reaches below the floor (detection.z_min_m - low_band_m < 0)");
   require_order(d.min_range_m, d.max_range_m, "detection.min_range_m", "detection.max_range_m");
   require_order(d.min_width_m, d.max_width_m, "detection.min_width_m", "detection.max_width_m");
   require_order(d.min_depth_m, d.max_depth_m, "detection.min_depth_m", "detection.max_depth_m");

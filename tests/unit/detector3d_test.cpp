@@ -60,6 +60,27 @@ TEST(HeightFilterTest, APitchedMountIsUndoneBeforeTheCut) {
   EXPECT_EQ(out.index, (std::vector<std::uint32_t>{1}));
 }
 
+TEST(HeightFilterTest, TheLowBandUnderTheCutIsKeptApartAndTheFloorIsNot) {
+  HeightFilterOptions options;  // 0.8 m mount, cut at 0.2 m, low band 0.15 m: [0.05, 0.2)
+  Revolution rev;
+  rev.points = {point(4, 0, -0.58f),    // z_robot 0.22: kept
+                point(4, 0, -0.7f, 9),  // 0.1: the low band
+                point(4, 0, -0.74f),   // 0.06: the low band
+                point(4, 0, -0.76f),   // 0.04: floor
+                point(4, 0, -0.8f)};   // 0: floor
+  FilteredCloud out;
+  filter_height(rev, options, out);
+  EXPECT_EQ(out.index, (std::vector<std::uint32_t>{0}));
+  EXPECT_EQ(out.low_index, (std::vector<std::uint32_t>{1, 2}));
+  ASSERT_EQ(out.low_robot_m.size(), 2u);
+  EXPECT_NEAR(out.low_robot_m[0].z(), 0.1f, 1e-5f);
+  EXPECT_EQ(out.low_intensity[0], 9);
+  EXPECT_NEAR(out.low_range_m[0], std::sqrt(16.0f + 0.49f), 1e-5f);
+  options.low_band_m = 0.0f;
+  filter_height(rev, options, out);
+  EXPECT_TRUE(out.low_index.empty());
+}
+
 TEST(VolumeFilterTest, BoundsAreInclusiveOnEveryAxis) {
   const VolumeFilterOptions options;
   const auto box = [](float w, float d, float h) {

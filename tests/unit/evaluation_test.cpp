@@ -73,7 +73,9 @@ LabelledRevolution column_of_points() {
 TEST(ClusterTruthTest, SurvivingBoxIsThatOfThePointsTheHeightFilterKeeps) {
   const LabelledRevolution r = column_of_points();
   FilteredCloud filtered;
-  filter_height(r.revolution, HeightFilterOptions{}, filtered);
+  HeightFilterOptions paper;  // no low band: the paper's clustering
+  paper.low_band_m = 0.0f;
+  filter_height(r.revolution, paper, filtered);
   const std::vector<VisiblePerson> people = visible_people(r, filtered, VolumeFilterOptions{});
   ASSERT_EQ(people.size(), 1u);
   EXPECT_EQ(people[0].points, 72u);
@@ -89,6 +91,15 @@ TEST(ClusterTruthTest, SurvivingBoxIsThatOfThePointsTheHeightFilterKeeps) {
   EXPECT_LT(t.best_iou, 0.95);
   // Without the filtered cloud the surviving fields stay empty.
   EXPECT_EQ(visible_people(r)[0].surviving_points, 0u);
+  // With the low band (the separated segmentation gives it back to the clusters) the surviving
+  // box reaches down to it: the returns at 0.1 m, not those at 0 (the floor's height).
+  FilteredCloud with_low;
+  filter_height(r.revolution, HeightFilterOptions{}, with_low);
+  // The rows at 0.1 m and at 0.2 m, which is just under the cut in float.
+  ASSERT_EQ(with_low.size() + with_low.low_index.size(), filtered.size() + 8u);
+  const std::vector<VisiblePerson> low = visible_people(r, with_low, VolumeFilterOptions{});
+  EXPECT_EQ(low[0].surviving_points, filtered.size() + 8u);
+  EXPECT_NEAR(low[0].surviving_box.min_m.z(), -0.7f, 1e-5f);
 }
 
 TEST(EvaluationTest, PerfectClassifierScoresTheClustersMatchedToPeople) {

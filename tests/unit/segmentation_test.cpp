@@ -176,6 +176,54 @@ TEST(SeparatedSegmentationTest, TwoPeopleSideBySideAreTwoClusters) {
   }
 }
 
+// Below the height filter's cut (0.2 m) a person's shins and feet are in the low band; the
+// separated segmentation gives them back to the person's cluster, the paper's does not. The
+// floor and a bag on it away from anyone stay out.
+TEST(SeparatedSegmentationTest, EachPersonTakesBackTheirFeetFromTheLowBand) {
+  Cloud cloud;
+  cloud.person(1, 4.0f, 0.0f, 1.75f);
+  cloud.cylinder(1, 4.0f, 0.0f, 0.18f, 0.05f, 0.15f);
+  cloud.person(2, 4.0f, 0.5f, 1.65f);
+  cloud.cylinder(2, 4.0f, 0.5f, 0.18f, 0.05f, 0.15f);
+  cloud.box(3, 5.5f, 5.8f, -1.0f, -0.7f, 0.05f, 0.15f);  // a bag 1 m from anyone
+  for (float x = 3.0f; x <= 6.0f; x += 0.1f) {
+    for (float y = -1.5f; y <= 1.5f; y += 0.1f) cloud.add(4, x, y, 0.0f);  // the floor
+  }
+  const Revolution rev = cloud.revolution(0);
+  std::size_t low[3] = {0, 0, 0};  // the low-band points of person 1, person 2, the bag
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    if (cloud.owner[i] <= 3 && cloud.points[i].z() < 0.18f) ++low[cloud.owner[i] - 1];
+  }
+  ASSERT_GT(low[0], 0u);
+  ASSERT_GT(low[2], 0u);
+
+  const std::vector<Cluster3d> separated = detect_clusters(rev, Detection3dOptions{});
+  for (const int id : {1, 2}) {
+    const std::vector<Hit> hits = clusters_of(separated, cloud, id);
+    ASSERT_EQ(hits.size(), 1u) << id;
+    EXPECT_EQ(hits[0].own, points_of(cloud, id)) << "feet and all";
+    EXPECT_EQ(hits[0].foreign, 0u) << "no floor, no bag, not the other's feet";
+    EXPECT_TRUE(hits[0].human_sized);
+  }
+  for (const Cluster3d& c : separated) {
+    if (clusters_of({c}, cloud, 1).empty()) continue;
+    EXPECT_LT(c.box.min_m.z(), 0.06f) << "the box reaches the feet";
+  }
+  EXPECT_TRUE(clusters_of(separated, cloud, 3).empty());
+
+  Detection3dOptions off;
+  off.height.low_band_m = 0.0f;
+  const std::vector<Hit> without = clusters_of(detect_clusters(rev, off), cloud, 1);
+  ASSERT_EQ(without.size(), 1u);
+  EXPECT_EQ(without[0].own, points_of(cloud, 1) - low[0]);
+
+  Detection3dOptions adaptive;
+  adaptive.segmentation = Segmentation::kAdaptive;
+  for (const Cluster3d& c : detect_clusters(rev, adaptive)) {
+    for (const std::uint32_t i : c.point_indices) EXPECT_GT(cloud.points[i].z(), 0.18f);
+  }
+}
+
 TEST(SeparatedSegmentationTest, ASitterIsCutFromTheBenchOnceTheBenchIsStatic) {
   Cloud bench;
   bench.box(1, 2.0f, 3.8f, 3.0f, 3.45f, 0.25f, 0.45f);  // seat

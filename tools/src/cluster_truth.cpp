@@ -26,6 +26,14 @@ double volume(const Box3& b) {
   return static_cast<double>(s.x()) * s.y() * s.z();
 }
 
+// Every return the pipeline can put in a cluster: the height filter's survivors and its low band
+// (the feet the separated segmentation gives back; empty for the paper's clustering).
+template <typename F>
+void for_each_surviving(const FilteredCloud& filtered, F&& f) {
+  for (std::size_t k = 0; k < filtered.size(); ++k) f(filtered.index[k], filtered.robot_m[k]);
+  for (std::size_t k = 0; k < filtered.low_index.size(); ++k) f(filtered.low_index[k], filtered.low_robot_m[k]);
+}
+
 }  // namespace
 
 bool contains(const Box3& b, const LidarPoint& p) {
@@ -71,15 +79,14 @@ std::vector<VisiblePerson> visible_people(const LabelledRevolution& r, const Fil
   std::vector<VisiblePerson> people = visible_people(r);  // ordered by object id
   std::vector<std::vector<Eigen::Vector3f>> robot_points(people.size());  // the volume filter's frame
   for (VisiblePerson& p : people) p.surviving_box = empty_box();
-  for (std::size_t k = 0; k < filtered.size(); ++k) {
-    const std::uint32_t i = filtered.index[k];
-    if (r.object_class[i] != sim::ObjectClass::kPerson) continue;
+  for_each_surviving(filtered, [&](std::uint32_t i, const Eigen::Vector3f& robot_m) {
+    if (r.object_class[i] != sim::ObjectClass::kPerson) return;
     const auto it = std::lower_bound(people.begin(), people.end(), r.object_id[i],
                                      [](const VisiblePerson& p, std::uint32_t id) { return p.object_id < id; });
     grow(it->surviving_box, r.revolution.points[i]);
     ++it->surviving_points;
-    robot_points[static_cast<std::size_t>(it - people.begin())].push_back(filtered.robot_m[k]);
-  }
+    robot_points[static_cast<std::size_t>(it - people.begin())].push_back(robot_m);
+  });
   for (std::size_t j = 0; j < people.size(); ++j) {
     if (robot_points[j].empty()) continue;
     people[j].surviving_human_sized = is_human_sized(bounding_box(robot_points[j].data(), robot_points[j].size()), volume);
@@ -99,13 +106,13 @@ std::vector<VisiblePerson> boxed_people(const Revolution& r, const FilteredCloud
     p.surviving_box = empty_box();
     for (const LidarPoint& q : r.points) p.points += contains(box, q);
     robot_points.clear();
-    for (std::size_t k = 0; k < filtered.size(); ++k) {
-      const LidarPoint& q = r.points[filtered.index[k]];
-      if (!contains(box, q)) continue;
+    for_each_surviving(filtered, [&](std::uint32_t i, const Eigen::Vector3f& robot_m) {
+      const LidarPoint& q = r.points[i];
+      if (!contains(box, q)) return;
       grow(p.surviving_box, q);
       ++p.surviving_points;
-      robot_points.push_back(filtered.robot_m[k]);
-    }
+      robot_points.push_back(robot_m);
+    });
     if (!robot_points.empty())
       p.surviving_human_sized = is_human_sized(bounding_box(robot_points.data(), robot_points.size()), volume);
     people.push_back(p);

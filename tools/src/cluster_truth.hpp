@@ -5,10 +5,11 @@
 // IoU > 0.5), by the offline baseline's labels and by the label-audit figures.
 //
 // Two boxes per person: the strict one (every return, down to the floor) is the headline of the
-// evaluation; the surviving one holds only the returns the height filter keeps (README "3D
-// detection"), i.e. the best box any cluster of the pipeline can have. The pipeline never sees a
-// person's lowest 0.2 m, so for some people even a perfect cluster has IoU <= 0.5 with the strict
-// box; the surviving box measures the segmentation without that handicap.
+// evaluation; the surviving one holds only the returns the height filter keeps, with its low band
+// when the segmentation gives it back to the clusters (README "3D detection"), i.e. the best box
+// any cluster of the pipeline can have. The paper's pipeline never sees a person's lowest 0.2 m,
+// so for some people even a perfect cluster has IoU <= 0.5 with the strict box; the surviving box
+// measures the segmentation without that handicap.
 
 #include <cstdint>
 #include <unordered_map>

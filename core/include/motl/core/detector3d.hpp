@@ -10,7 +10,8 @@
 //   kSeparated  the same ring clustering, coarser (separated_tolerance_step_m) and with ring
 //               splits merged; points on static structure (StaticMap, when the robot's pose is
 //               known) are clustered apart from the others, and every cluster is then split at
-//               its people's heads (PersonSplitter).
+//               its people's heads (PersonSplitter); each cluster that reaches down to the
+//               height filter's cut takes back the returns of the low band under it (its feet).
 
 #include <cstdint>
 #include <limits>
@@ -45,6 +46,13 @@ struct Detection3dOptions {
   PersonSplitOptions split;
   bool static_map = true;
   StaticMapOptions map;
+  // kSeparated only: a cluster whose lowest point is within low_reach_m of height.z_min_m takes
+  // the points of the height filter's low band (height.low_band_m) under its robot-frame
+  // footprint grown by low_margin_m, each point going to the first such cluster. The ground-truth
+  // box of a person holds their feet; without them a person's box loses its lowest 0.2 m and,
+  // with the stride, part of its length. 0 margin and reach still take the points right under.
+  float low_margin_m = 0.1f;
+  float low_reach_m = 0.5f;
 };
 
 // The robot in the odometry frame at the first and last firing of a revolution; a point's pose
@@ -97,6 +105,11 @@ class Detector3d {
   // The lowest point above z_max in each 0.25 m cell of the robot frame, then per box.
   void grid_points_above();
   float lowest_above(const Box3& box) const;
+  // The height filter's low band in the same 0.25 m cells (a list per cell), none taken.
+  void grid_points_below();
+  // Appends to the gathered points and `indices` (then sorted) the untaken low-band points under
+  // `box` grown by low_margin_m, and marks them taken.
+  void take_points_below(const Box3& box, std::vector<std::uint32_t>& indices);
 
   Detection3dOptions options_;
   AdaptiveClusterer clusterer_;
@@ -125,6 +138,10 @@ class Detector3d {
   int above_half_cells_ = 0;                 // the grid spans ±above_half_cells_ cells
   std::vector<float> above_lowest_;          // (2 half + 1)^2, +inf outside above_touched_
   std::vector<std::uint32_t> above_touched_;
+  std::vector<std::uint32_t> below_first_;   // per cell, the first low point (or kNone)
+  std::vector<std::uint32_t> below_next_;    // per low point, the next in its cell
+  std::vector<std::uint32_t> below_touched_;
+  std::vector<std::uint8_t> below_taken_;
 };
 
 // Convenience for tests and tools: a fresh Detector3d per call.

@@ -30,6 +30,10 @@ struct HeightFilterOptions {
   // Points in (z_max_m, z_max_m + above_band_m] are kept apart (FilteredCloud::above_m): what
   // is over a cluster's footprint (a wall or pillar goes on up, a person does not). 0 = none.
   float above_band_m = 2.0f;
+  // Points in [z_min_m - low_band_m, z_min_m) are kept apart (FilteredCloud::low_*): the feet and
+  // shins under a cluster, which the separated segmentation gives back to the cluster above them
+  // (Detection3dOptions::low_margin_m). 0 = none kept. Floor returns lie below the band.
+  float low_band_m = 0.15f;
 };
 
 // The points that survive, in revolution order (struct of arrays, reused between revolutions).
@@ -40,6 +44,11 @@ struct FilteredCloud {
   std::vector<float> range_m;             // distance from the sensor
   std::vector<std::uint8_t> intensity;
   std::vector<Eigen::Vector3f> above_m;  // robot frame, the points just above z_max_m
+  // The points just below z_min_m (HeightFilterOptions::low_band_m), in revolution order.
+  std::vector<std::uint32_t> low_index;
+  std::vector<Eigen::Vector3f> low_robot_m;
+  std::vector<float> low_range_m;
+  std::vector<std::uint8_t> low_intensity;
   std::size_t size() const { return index.size(); }
   void clear();
 };

@@ -67,6 +67,9 @@ struct DetectionConfig {
   double static_decay_per_s = 0.3;
   double static_height_margin_m = 0.05;
   double static_top_fall_mps = 0.02;
+  double low_band_m = 0.15;                    // separated: the feet below z_min_m given back
+  double low_margin_m = 0.1;
+  double low_reach_m = 0.5;
   double min_width_m = 0.2, max_width_m = 1.0;  // human volume filter
   double min_depth_m = 0.2, max_depth_m = 1.0;
   double min_height_m = 0.2, max_height_m = 2.0;
