@@ -40,7 +40,7 @@ struct PersonSplitOptions {
   float head_drop_m = 0.1f;         // depth of a top: cells this much lower are outside it
   float max_head_width_m = 0.6f;    // widest top (shoulders cut by one ring at range: ~0.45 m)
   float separation_m = 0.35f;       // two heads are further apart than this
-  float max_radius_m = 0.55f;       // a point further from every head belongs to the remainder
+  float max_radius_m = 0.5f;        // a point further from every head belongs to the remainder
   std::uint32_t max_heads = 16;     // more than this: not a group of people, no split
 };
 

@@ -58,7 +58,7 @@ struct DetectionConfig {
   double split_max_head_width_m = 0.6;
   double split_separation_m = 0.35;
   double split_head_drop_m = 0.1;
-  double split_max_radius_m = 0.55;
+  double split_max_radius_m = 0.5;
   bool static_map = true;                      // separated: static structure in the odometry frame
   double static_cell_m = 0.1;
   double static_size_m = 80.0;
