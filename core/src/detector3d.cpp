@@ -50,6 +50,26 @@ Detector3d::Detector3d(Detection3dOptions options)
   if (options_.height.low_band_m > 0.0f) below_first_.assign(side * side, kNone);
 }
 
+bool Detector3d::cell_of(const Eigen::Vector3f& p, std::uint32_t& cell) const {
+  const int h = above_half_cells_;
+  const int cx = static_cast<int>(std::floor(p.x() / kAboveCellM)) + h;
+  const int cy = static_cast<int>(std::floor(p.y() / kAboveCellM)) + h;
+  if (cx < 0 || cy < 0 || cx > 2 * h || cy > 2 * h) return false;
+  cell = static_cast<std::uint32_t>(cy) * static_cast<std::uint32_t>(2 * h + 1) + static_cast<std::uint32_t>(cx);
+  return true;
+}
+
+Detector3d::CellRange Detector3d::cells_under(const Eigen::Vector2f& lo, const Eigen::Vector2f& hi) const {
+  const int h = above_half_cells_;
+  CellRange r;
+  r.side = static_cast<std::size_t>(2 * h + 1);
+  r.x0 = std::max(0, static_cast<int>(std::floor(lo.x() / kAboveCellM)) + h);
+  r.y0 = std::max(0, static_cast<int>(std::floor(lo.y() / kAboveCellM)) + h);
+  r.x1 = std::min(2 * h, static_cast<int>(std::floor(hi.x() / kAboveCellM)) + h);
+  r.y1 = std::min(2 * h, static_cast<int>(std::floor(hi.y() / kAboveCellM)) + h);
+  return r;
+}
+
 void Detector3d::grid_points_below() {
   for (const std::uint32_t c : below_touched_) below_first_[c] = kNone;
   below_touched_.clear();
@@ -57,17 +77,12 @@ void Detector3d::grid_points_below() {
   below_next_.resize(n);
   below_taken_.assign(n, 0);
   if (below_first_.empty()) return;
-  const int h = above_half_cells_;
-  const auto side = static_cast<std::uint32_t>(2 * h + 1);
+  std::uint32_t c = 0;
   for (std::size_t k = 0; k < n; ++k) {
-    const Eigen::Vector3f& p = filtered_.low_robot_m[k];
-    const int cx = static_cast<int>(std::floor(p.x() / kAboveCellM)) + h;
-    const int cy = static_cast<int>(std::floor(p.y() / kAboveCellM)) + h;
-    if (cx < 0 || cy < 0 || cx >= 2 * h + 1 || cy >= 2 * h + 1) {
+    if (!cell_of(filtered_.low_robot_m[k], c)) {
       below_taken_[k] = 1;  // outside the grid: never given to a cluster
       continue;
     }
-    const std::uint32_t c = static_cast<std::uint32_t>(cy) * side + static_cast<std::uint32_t>(cx);
     if (below_first_[c] == kNone) below_touched_.push_back(c);
     below_next_[k] = below_first_[c];
     below_first_[c] = static_cast<std::uint32_t>(k);
@@ -79,16 +94,10 @@ void Detector3d::take_points_below(const Box3& box, std::vector<std::uint32_t>& 
   const float margin = options_.low_margin_m;
   const Eigen::Vector2f lo = box.min_m.head<2>() - Eigen::Vector2f::Constant(margin);
   const Eigen::Vector2f hi = box.max_m.head<2>() + Eigen::Vector2f::Constant(margin);
-  const int h = above_half_cells_;
-  const int x0 = std::max(0, static_cast<int>(std::floor(lo.x() / kAboveCellM)) + h);
-  const int y0 = std::max(0, static_cast<int>(std::floor(lo.y() / kAboveCellM)) + h);
-  const int x1 = std::min(2 * h, static_cast<int>(std::floor(hi.x() / kAboveCellM)) + h);
-  const int y1 = std::min(2 * h, static_cast<int>(std::floor(hi.y() / kAboveCellM)) + h);
-  const auto side = static_cast<std::size_t>(2 * h + 1);
-  for (int y = y0; y <= y1; ++y) {
-    for (int x = x0; x <= x1; ++x) {
-      for (std::uint32_t k = below_first_[static_cast<std::size_t>(y) * side + static_cast<std::size_t>(x)]; k != kNone;
-           k = below_next_[k]) {
+  const CellRange r = cells_under(lo, hi);
+  for (int y = r.y0; y <= r.y1; ++y) {
+    for (int x = r.x0; x <= r.x1; ++x) {
+      for (std::uint32_t k = below_first_[r.index(x, y)]; k != kNone; k = below_next_[k]) {
         const Eigen::Vector3f& p = filtered_.low_robot_m[k];
         if (below_taken_[k] != 0 || p.x() < lo.x() || p.x() > hi.x() || p.y() < lo.y() || p.y() > hi.y()) continue;
         below_taken_[k] = 1;
@@ -105,13 +114,9 @@ void Detector3d::grid_points_above() {
   for (const std::uint32_t c : above_touched_) above_lowest_[c] = std::numeric_limits<float>::infinity();
   above_touched_.clear();
   if (above_lowest_.empty()) return;
-  const int h = above_half_cells_;
-  const auto side = static_cast<std::uint32_t>(2 * h + 1);
+  std::uint32_t c = 0;
   for (const Eigen::Vector3f& p : filtered_.above_m) {
-    const int cx = static_cast<int>(std::floor(p.x() / kAboveCellM)) + h;
-    const int cy = static_cast<int>(std::floor(p.y() / kAboveCellM)) + h;
-    if (cx < 0 || cy < 0 || cx >= 2 * h + 1 || cy >= 2 * h + 1) continue;
-    const std::uint32_t c = static_cast<std::uint32_t>(cy) * side + static_cast<std::uint32_t>(cx);
+    if (!cell_of(p, c)) continue;
     if (std::isinf(above_lowest_[c])) above_touched_.push_back(c);
     above_lowest_[c] = std::min(above_lowest_[c], p.z());
   }
@@ -120,15 +125,9 @@ void Detector3d::grid_points_above() {
 float Detector3d::lowest_above(const Box3& box) const {
   float lowest = std::numeric_limits<float>::infinity();
   if (above_touched_.empty()) return lowest;
-  const int h = above_half_cells_;
-  const int x0 = std::max(0, static_cast<int>(std::floor(box.min_m.x() / kAboveCellM)) + h);
-  const int y0 = std::max(0, static_cast<int>(std::floor(box.min_m.y() / kAboveCellM)) + h);
-  const int x1 = std::min(2 * h, static_cast<int>(std::floor(box.max_m.x() / kAboveCellM)) + h);
-  const int y1 = std::min(2 * h, static_cast<int>(std::floor(box.max_m.y() / kAboveCellM)) + h);
-  const auto side = static_cast<std::size_t>(2 * h + 1);
-  for (int y = y0; y <= y1; ++y) {
-    for (int x = x0; x <= x1; ++x)
-      lowest = std::min(lowest, above_lowest_[static_cast<std::size_t>(y) * side + static_cast<std::size_t>(x)]);
+  const CellRange r = cells_under(box.min_m.head<2>(), box.max_m.head<2>());
+  for (int y = r.y0; y <= r.y1; ++y) {
+    for (int x = r.x0; x <= r.x1; ++x) lowest = std::min(lowest, above_lowest_[r.index(x, y)]);
   }
   return lowest;
 }

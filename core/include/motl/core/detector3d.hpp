@@ -102,6 +102,15 @@ class Detector3d {
   // cluster with a head (PersonSplitter) protects its cells in the static map.
   void emit(const std::uint32_t* members, std::size_t count, bool has_head);
   void cluster_separated(const Revolution& revolution, const RevolutionPose* pose);
+  // The 0.25 m cells of the robot frame (±above_half_cells_ around the sensor): the cell of a
+  // point (false outside), and the cells under an xy rectangle (clipped; empty when outside).
+  struct CellRange {
+    int x0 = 0, y0 = 0, x1 = -1, y1 = -1;
+    std::size_t side = 0;
+    std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * side + static_cast<std::size_t>(x); }
+  };
+  bool cell_of(const Eigen::Vector3f& p, std::uint32_t& cell) const;
+  CellRange cells_under(const Eigen::Vector2f& lo, const Eigen::Vector2f& hi) const;
   // The lowest point above z_max in each 0.25 m cell of the robot frame, then per box.
   void grid_points_above();
   float lowest_above(const Box3& box) const;
