@@ -51,6 +51,7 @@ detection:
   # max_height_m: 2.0
   # negatives_per_revolution: 4  # volume-filter negatives handed to the learner
   # min_negative_points: 10
+  # structure_negatives_per_revolution: 0  # human-sized clusters on static structure as negatives
   # queue_capacity: 4            # revolutions waiting for the detection thread
 
 tracker:

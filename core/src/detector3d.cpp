@@ -164,6 +164,7 @@ void Detector3d::emit(const std::uint32_t* members, std::size_t count, bool has_
   cluster.centroid_m = (sum / static_cast<double>(n)).cast<float>();
   // The human volume filter.
   cluster.human_sized = is_human_sized(cluster.box, options_.volume);
+  cluster.on_static_structure = static_count_ > 0 && count > 0 && is_static_[members[0]] != 0;
   cluster.above_gap_m = cluster.human_sized ? lowest_above(cluster.box) - cluster.box.max_m.z()
                                             : std::numeric_limits<float>::infinity();
   // The 61-D features (Yan et al. 2017, Table I).

@@ -310,6 +310,7 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("max_height_m", d.max_height_m, &check_max_size_m);
     v.field("negatives_per_revolution", d.negatives_per_revolution);
     v.field("min_negative_points", d.min_negative_points);
+    v.field("structure_negatives_per_revolution", d.structure_negatives_per_revolution);
     v.field("queue_capacity", d.queue_capacity, &check_revolution_queue);
   });
   v.section("tracker", [&] {

@@ -85,6 +85,7 @@ PerceptionOptions perception_options(const DaemonConfig& config) {
   v.max_height_m = static_cast<float>(d.max_height_m);
   o.detection.negatives_per_revolution = d.negatives_per_revolution;
   o.detection.min_negative_points = d.min_negative_points;
+  o.detection.structure_negatives_per_revolution = d.structure_negatives_per_revolution;
 
   const TrackerConfig& t = config.tracker;
   TrackerOptions& tracker = o.tracking.tracker;

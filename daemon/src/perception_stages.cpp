@@ -34,11 +34,15 @@ void Detection3dStage::process(const Revolution& revolution, const Model* model,
   out.model_iteration = model != nullptr ? static_cast<std::int64_t>(model->iteration()) : -1;
 
   std::vector<std::size_t> negative_candidates;
+  std::vector<std::size_t> structure_candidates;
   for (std::size_t i = 0; i < clusters.size(); ++i) {
     const Cluster3d& c = clusters[i];
     if (!c.human_sized) {
       if (c.point_indices.size() >= options_.min_negative_points) negative_candidates.push_back(i);
       continue;
+    }
+    if (c.on_static_structure && c.point_indices.size() >= options_.min_negative_points) {
+      structure_candidates.push_back(i);
     }
     Detection d;
     d.detector = DetectorId::kLidar3d;
@@ -51,19 +55,23 @@ void Detection3dStage::process(const Revolution& revolution, const Model* model,
     d.above_gap_m = c.above_gap_m;
     out.frame.detections.push_back(std::move(d));
   }
-  // Volume-filter negatives, spread evenly over the candidates with an offset that rotates per
-  // revolution, so every kind of clutter gets its turn (deterministic: no random numbers).
-  const std::size_t n = negative_candidates.size();
-  const std::size_t want = std::min(options_.negatives_per_revolution, n);
-  if (want > 0) {
+  // Negatives, spread evenly over the candidates with an offset that rotates per revolution, so
+  // every kind of clutter gets its turn (deterministic: no random numbers). The human-sized ones
+  // on static structure first: the learner paces negatives in arrival order, and these are what
+  // the classifier must tell from people at test time.
+  const auto take = [&](const std::vector<std::size_t>& candidates, std::size_t limit) {
+    const std::size_t n = candidates.size();
+    const std::size_t want = std::min(limit, n);
+    if (want == 0) return;
     const std::size_t stride = n / want;
     const std::size_t offset = static_cast<std::size_t>(revolutions_ % stride);
     for (std::size_t k = 0; k < want; ++k) {
-      const std::size_t i = negative_candidates[offset + k * stride];
-      out.negatives.push_back(
-          volume_filter_negative(clusters[i].features, revolution.end_ns, first_cluster_id_ + i));
+      const std::size_t i = candidates[offset + k * stride];
+      out.negatives.push_back(volume_filter_negative(clusters[i].features, revolution.end_ns, first_cluster_id_ + i));
     }
-  }
+  };
+  take(structure_candidates, options_.structure_negatives_per_revolution);
+  take(negative_candidates, options_.negatives_per_revolution);
   ++revolutions_;
 }
 

@@ -15,6 +15,7 @@
 #include "motl/core/detector3d.hpp"
 #include "motl/core/person_split.hpp"
 #include "motl/core/static_map.hpp"
+#include "motl/daemon/perception_stages.hpp"
 
 namespace motl {
 namespace {
@@ -257,6 +258,69 @@ TEST(SeparatedSegmentationTest, ASitterIsCutFromTheBenchOnceTheBenchIsStatic) {
   ASSERT_EQ(joined.size(), 1u);
   EXPECT_GT(joined[0].foreign, 100u);
   EXPECT_FALSE(joined[0].human_sized);
+}
+
+TEST(SeparatedSegmentationTest, AChairOnTheStaticMapIsAStructureNegativeAndItsSitterIsNot) {
+  Cloud room;
+  room.box(1, 2.0f, 2.45f, 3.0f, 3.45f, 0.25f, 0.45f);    // a chair's seat
+  room.box(1, 2.0f, 2.45f, 3.45f, 3.55f, 0.45f, 0.85f);   // and back: human-sized, no head
+  room.box(2, 4.0f, 4.45f, -2.0f, -1.55f, 0.25f, 0.45f);  // a second chair, someone will sit on it
+  room.box(2, 4.0f, 4.45f, -1.55f, -1.45f, 0.45f, 0.85f);
+  Cloud scene = room;
+  scene.sitter(3, 4.22f, -1.75f);
+  daemon::Detection3dStageOptions options;
+  options.structure_negatives_per_revolution = 1;
+  options.negatives_per_revolution = 0;
+  daemon::Detection3dStage stage(options);
+  for (std::uint64_t k = 0; k <= 101; ++k) {  // a robot standing still, 10 Hz odometry
+    Odometry o;
+    o.stamp_ns = static_cast<TimeNs>(k) * 100 * kNsPerMs;
+    stage.add_odometry(o);
+  }
+  daemon::Detection3dOutput out;
+  // Before the map knows them the chairs are only detections.
+  stage.process(room.revolution(0), nullptr, out);
+  EXPECT_TRUE(out.negatives.empty());
+  EXPECT_EQ(out.frame.detections.size(), 2u);
+  for (std::uint64_t k = 1; k < 100; ++k) stage.process(room.revolution(k), nullptr, out);
+  ASSERT_TRUE(out.pose);
+  stage.process(scene.revolution(100), nullptr, out);
+  // The free chair is on static structure: one negative per revolution, and it is still a
+  // detection (the classifier scores it, the tracker follows it).
+  std::vector<Hit> chair = clusters_of(stage.clusters(), scene, 1);
+  ASSERT_EQ(chair.size(), 1u);
+  EXPECT_TRUE(chair[0].human_sized);
+  ASSERT_EQ(out.negatives.size(), 1u);
+  const std::uint64_t id = out.negatives[0].cluster_id;
+  ASSERT_GE(id, stage.first_cluster_id());
+  const Cluster3d& negative = stage.clusters()[id - stage.first_cluster_id()];
+  EXPECT_TRUE(negative.on_static_structure);
+  EXPECT_EQ(negative.features, out.negatives[0].features);
+  EXPECT_EQ(out.negatives[0].label, -1);
+  EXPECT_FALSE(out.negatives[0].from_trajectory);
+  for (const std::uint32_t i : negative.point_indices) EXPECT_NE(scene.owner[i], 3) << "no sitter in a negative";
+  // The sitter is cut from their chair, off the map, and never a structure negative.
+  for (const Cluster3d& c : stage.clusters()) {
+    std::size_t sitter = 0;
+    for (const std::uint32_t i : c.point_indices) sitter += scene.owner[i] == 3;
+    if (sitter * 2 > c.point_indices.size()) {
+      EXPECT_FALSE(c.on_static_structure);
+    }
+  }
+  EXPECT_EQ(out.frame.detections.size(), 3u);  // two chairs and the sitter
+  // The paper's clustering has no map, so none.
+  daemon::Detection3dStageOptions paper = options;
+  paper.detection.segmentation = Segmentation::kAdaptive;
+  daemon::Detection3dStage adaptive(paper);
+  for (std::uint64_t k = 0; k <= 101; ++k) {
+    Odometry o;
+    o.stamp_ns = static_cast<TimeNs>(k) * 100 * kNsPerMs;
+    adaptive.add_odometry(o);
+  }
+  for (std::uint64_t k = 0; k < 100; ++k) adaptive.process(room.revolution(k), nullptr, out);
+  adaptive.process(scene.revolution(100), nullptr, out);
+  EXPECT_TRUE(out.negatives.empty());
+  for (const Cluster3d& c : adaptive.clusters()) EXPECT_FALSE(c.on_static_structure);
 }
 
 TEST(SeparatedSegmentationTest, APersonStandingStillForMinutesStaysDetected) {

@@ -70,6 +70,9 @@ struct Cluster3d {
   Eigen::Vector3f centroid_m = Eigen::Vector3f::Zero();  // robot frame, mean of the points
   FeatureVector features{};                  // cluster_features.hpp layout
   bool human_sized = false;                  // passed the volume filter
+  // kSeparated with a pose: its points lie on static structure (StaticMap). Static points and
+  // the others are clustered apart, so a cluster is either one or the other.
+  bool on_static_structure = false;
   // How far above the box's top the lowest return over its footprint (0.25 m cells) lies, of
   // those just above the height filter (HeightFilterOptions::above_band_m); +inf when none.
   // A wall or pillar goes on up: its next beam hits right above the cluster. Over a person

@@ -75,6 +75,7 @@ struct DetectionConfig {
   double min_height_m = 0.2, max_height_m = 2.0;
   std::uint32_t negatives_per_revolution = 4;
   std::uint32_t min_negative_points = 10;
+  std::uint32_t structure_negatives_per_revolution = 0;  // human-sized clusters on static structure
   std::uint32_t queue_capacity = 4;            // revolutions waiting for detection
 };
 

@@ -33,11 +33,15 @@ struct Detection3dStageOptions {
   // from one revolution to the next, keep the negatives varied without flooding the learner.
   std::size_t negatives_per_revolution = 4;
   std::uint32_t min_negative_points = 10;  // smaller clusters are mostly noise, not objects
+  // Human-sized clusters on static structure (Cluster3d::on_static_structure: a chair, a bench's
+  // end, a pillar, a parked trolley) become negatives too, this many per revolution, ahead of
+  // the volume filter's. 0: none (the paper: only volume-filter negatives).
+  std::size_t structure_negatives_per_revolution = 0;
 };
 
 struct Detection3dOutput {
   DetectionFrame frame;            // the human-sized clusters, robot frame, at the revolution's end
-  std::vector<Sample> negatives;   // volume-filter negatives
+  std::vector<Sample> negatives;   // volume-filter and static-structure negatives
   std::size_t clusters = 0;        // all clusters of the revolution
   bool pose = false;               // the robot's pose was known (static map in use)
   std::size_t static_points = 0;   // points on the static map's structure
