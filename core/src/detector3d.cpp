@@ -41,8 +41,7 @@ Detector3d::Detector3d(Detection3dOptions options)
       clusterer_(clustering_for(options_)),
       splitter_(options_.split),
       map_(options_.map) {
-  // The paper's clustering stays bit for bit its own: no feet given back.
-  if (options_.segmentation == Segmentation::kAdaptive) options_.height.low_band_m = 0.0f;
+  options_.height = effective_height_filter(options_);
   const float reach = std::clamp(options_.height.max_range_m, 1.0f, 200.0f);
   above_half_cells_ = static_cast<int>(std::ceil(reach / kAboveCellM)) + 1;
   const auto side = static_cast<std::size_t>(2 * above_half_cells_ + 1);
@@ -294,6 +293,12 @@ void Detector3d::cluster_separated(const Revolution& revolution, const Revolutio
     map_.update(odom_xy_m_.data(), z_m_.data(), protect_.data(), n, {pose->end.x_m, pose->end.y_m},
                 revolution.end_ns, static_cast<float>(std::clamp(duration_s, 0.0, 0.2)));
   }
+}
+
+HeightFilterOptions effective_height_filter(const Detection3dOptions& options) {
+  HeightFilterOptions h = options.height;
+  if (options.segmentation == Segmentation::kAdaptive) h.low_band_m = 0.0f;  // no feet given back
+  return h;
 }
 
 std::vector<Cluster3d> detect_clusters(const Revolution& revolution, const Detection3dOptions& options) {

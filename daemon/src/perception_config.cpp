@@ -72,8 +72,7 @@ PerceptionOptions perception_options(const DaemonConfig& config) {
   seg.map.decay_per_s = static_cast<float>(d.static_decay_per_s);
   seg.map.height_margin_m = static_cast<float>(d.static_height_margin_m);
   seg.map.top_fall_mps = static_cast<float>(d.static_top_fall_mps);
-  // The paper's clustering keeps none (the evaluation's surviving box follows the same options).
-  h.low_band_m = seg.segmentation == Segmentation::kAdaptive ? 0.0f : static_cast<float>(d.low_band_m);
+  h.low_band_m = static_cast<float>(d.low_band_m);  // the paper's clustering ignores it (effective_height_filter)
   seg.low_margin_m = static_cast<float>(d.low_margin_m);
   seg.low_reach_m = static_cast<float>(d.low_reach_m);
   VolumeFilterOptions& v = o.detection.detection.volume;

@@ -357,6 +357,7 @@ TEST(SeparatedSegmentationTest, AdaptiveIsThePapersClusteringUnchanged) {
   Cloud cloud;
   cloud.person(1, 4.0f, 0.0f);
   cloud.person(2, 4.0f, 0.5f);
+  cloud.add(3, 4.0f, 0.2f, 0.1f);  // a foot, in the low band under the height filter's cut
   const Revolution rev = cloud.revolution(0);
   Detection3dOptions options;
   options.segmentation = Segmentation::kAdaptive;
@@ -369,6 +370,13 @@ TEST(SeparatedSegmentationTest, AdaptiveIsThePapersClusteringUnchanged) {
   clusterer.cluster(filtered.sensor_m, expected);
   EXPECT_EQ(detector.clusters(), expected);
   ASSERT_EQ(clusters.size(), expected.size());
+  // Its height filter keeps no low band (no feet given back); the separated one does.
+  EXPECT_EQ(effective_height_filter(options).low_band_m, 0.0f);
+  EXPECT_TRUE(detector.filtered().low_index.empty());
+  EXPECT_EQ(effective_height_filter(Detection3dOptions{}).low_band_m, HeightFilterOptions{}.low_band_m);
+  Detector3d separated;
+  separated.detect(rev);
+  EXPECT_EQ(separated.filtered().low_index.size(), 1u);
 }
 
 TEST(StaticMapTest, EvidenceGrowsDecaysAndIsHeldBackWhereAPersonIs) {

@@ -162,7 +162,7 @@ void add_test_frame(TestSet& test, const LabelledRevolution& r, const daemon::De
                     FilteredCloud& filtered) {
   const auto frame = static_cast<std::uint32_t>(test.frames++);
   // The height filter's survivors, as the stage's own Detector3d computes them.
-  filter_height(r.revolution, detection.detection.height, filtered);
+  filter_height(r.revolution, effective_height_filter(detection.detection), filtered);
   std::vector<VisiblePerson> people;
   if (annotated == nullptr) {
     people = visible_people(r, filtered, detection.detection.volume);

@@ -156,6 +156,11 @@ class Detector3d {
   std::vector<std::uint8_t> below_taken_;
 };
 
+// The height filter Detector3d runs with `options`: the paper's clustering (kAdaptive) keeps no
+// low band, so its clusters stay bit for bit the paper's. What a tool that filters the same
+// revolution itself (the evaluation's surviving box) must use.
+HeightFilterOptions effective_height_filter(const Detection3dOptions& options);
+
 // Convenience for tests and tools: a fresh Detector3d per call.
 std::vector<Cluster3d> detect_clusters(const Revolution& revolution, const Detection3dOptions& options);
 
