@@ -41,7 +41,8 @@ void Detection3dStage::process(const Revolution& revolution, const Model* model,
       if (c.point_indices.size() >= options_.min_negative_points) negative_candidates.push_back(i);
       continue;
     }
-    if (c.on_static_structure && c.point_indices.size() >= options_.min_negative_points) {
+    if (options_.structure_negatives_per_revolution > 0 && c.on_static_structure &&
+        c.point_indices.size() >= options_.min_negative_points) {
       structure_candidates.push_back(i);
     }
     Detection d;
