@@ -49,6 +49,9 @@ detection:
   # max_depth_m: 1.0
   # min_height_m: 0.2
   # max_height_m: 2.0
+  # separated_min_thin_side_m: 0.1  # separated: one horizontal side may be this thin (a person
+  #                                  # seen head on shows only their near surface); 0: the paper's
+  # separated_thin_max_across_m: 0.6  # ... when the other side is at most this (shoulders)
   # negatives_per_revolution: 4  # volume-filter negatives handed to the learner
   # min_negative_points: 10
   # structure_negatives_per_revolution: 0  # human-sized clusters on static structure as negatives

@@ -42,6 +42,7 @@ Detector3d::Detector3d(Detection3dOptions options)
       splitter_(options_.split),
       map_(options_.map) {
   options_.height = effective_height_filter(options_);
+  options_.volume = effective_volume_filter(options_);
   const float reach = std::clamp(options_.height.max_range_m, 1.0f, 200.0f);
   above_half_cells_ = static_cast<int>(std::ceil(reach / kAboveCellM)) + 1;
   const auto side = static_cast<std::size_t>(2 * above_half_cells_ + 1);
@@ -161,9 +162,16 @@ void Detector3d::emit(const std::uint32_t* members, std::size_t count, bool has_
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (const Eigen::Vector3f& p : gathered_robot_m_) sum += p.cast<double>();
   cluster.centroid_m = (sum / static_cast<double>(n)).cast<float>();
-  // The human volume filter.
-  cluster.human_sized = is_human_sized(cluster.box, options_.volume);
   cluster.on_static_structure = static_count_ > 0 && count > 0 && is_static_[members[0]] != 0;
+  // The human volume filter; its thin side only for a cluster with a head and off the static
+  // structure (a piece of wall is as thin).
+  if (has_head && !cluster.on_static_structure) {
+    cluster.human_sized = is_human_sized(cluster.box, options_.volume);
+  } else {
+    VolumeFilterOptions strict = options_.volume;
+    strict.min_thin_side_m = 0.0f;
+    cluster.human_sized = is_human_sized(cluster.box, strict);
+  }
   cluster.above_gap_m = cluster.human_sized ? lowest_above(cluster.box) - cluster.box.max_m.z()
                                             : std::numeric_limits<float>::infinity();
   // The 61-D features (Yan et al. 2017, Table I).
@@ -299,6 +307,13 @@ HeightFilterOptions effective_height_filter(const Detection3dOptions& options) {
   HeightFilterOptions h = options.height;
   if (options.segmentation == Segmentation::kAdaptive) h.low_band_m = 0.0f;  // no feet given back
   return h;
+}
+
+VolumeFilterOptions effective_volume_filter(const Detection3dOptions& options) {
+  VolumeFilterOptions v = options.volume;
+  v.min_thin_side_m = options.segmentation == Segmentation::kSeparated ? options.separated_min_thin_side_m : 0.0f;
+  v.thin_max_across_m = options.separated_thin_max_across_m;
+  return v;
 }
 
 std::vector<Cluster3d> detect_clusters(const Revolution& revolution, const Detection3dOptions& options) {

@@ -308,6 +308,8 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("max_depth_m", d.max_depth_m, &check_max_size_m);
     v.field("min_height_m", d.min_height_m, &check_min_size_m);
     v.field("max_height_m", d.max_height_m, &check_max_size_m);
+    v.field("separated_min_thin_side_m", d.separated_min_thin_side_m, &check_min_size_m);
+    v.field("separated_thin_max_across_m", d.separated_thin_max_across_m, &check_max_size_m);
     v.field("negatives_per_revolution", d.negatives_per_revolution);
     v.field("min_negative_points", d.min_negative_points);
     v.field("structure_negatives_per_revolution", d.structure_negatives_per_revolution);

@@ -82,6 +82,8 @@ PerceptionOptions perception_options(const DaemonConfig& config) {
   v.max_depth_m = static_cast<float>(d.max_depth_m);
   v.min_height_m = static_cast<float>(d.min_height_m);
   v.max_height_m = static_cast<float>(d.max_height_m);
+  seg.separated_min_thin_side_m = static_cast<float>(d.separated_min_thin_side_m);
+  seg.separated_thin_max_across_m = static_cast<float>(d.separated_thin_max_across_m);
   o.detection.negatives_per_revolution = d.negatives_per_revolution;
   o.detection.min_negative_points = d.min_negative_points;
   o.detection.structure_negatives_per_revolution = d.structure_negatives_per_revolution;

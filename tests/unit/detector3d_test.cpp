@@ -107,6 +107,50 @@ TEST(VolumeFilterTest, BoundsAreInclusiveOnEveryAxis) {
   EXPECT_TRUE(is_human_sized(exact(0.5f, 0.5f, 2.3f), tall));
 }
 
+TEST(VolumeFilterTest, OneSideAlongTheLineOfSightMayBeThinOnlyWhenAsked) {
+  // A box of w x d x h (x, y, z) centred at (cx, cy) in the robot frame.
+  const auto at = [](float cx, float cy, float w, float d, float h) {
+    Box3 b;
+    b.min_m = {cx - w / 2, cy - d / 2, 0.0f};
+    b.max_m = {cx + w / 2, cy + d / 2, h};
+    return b;
+  };
+  VolumeFilterOptions paper;
+  EXPECT_FALSE(is_human_sized(at(4.0f, 1.0f, 0.12f, 0.45f, 1.7f), paper)) << "the paper's filter has no thin side";
+  VolumeFilterOptions thin;
+  thin.min_thin_side_m = 0.1f;
+  // Ahead (line of sight along x) and to the side (along y), thin along the line of sight.
+  EXPECT_TRUE(is_human_sized(at(4.0f, 1.0f, 0.12f, 0.45f, 1.7f), thin));
+  EXPECT_TRUE(is_human_sized(at(-1.0f, -4.0f, 0.45f, 0.12f, 1.7f), thin));
+  VolumeFilterOptions eighth = thin;
+  eighth.min_thin_side_m = 0.125f;
+  Box3 exact;  // sides exact in binary: 0.125 x 0.25
+  exact.min_m = {-4.125f, -0.125f, 0.0f};
+  exact.max_m = {-4.0f, 0.125f, 1.7f};
+  eighth.min_depth_m = 0.25f;
+  EXPECT_TRUE(is_human_sized(exact, eighth)) << "bounds inclusive";
+  exact.min_m.x() = std::nextafter(-4.125f, 0.0f);
+  EXPECT_FALSE(is_human_sized(exact, eighth));
+  // Thin across the line of sight: a wall seen along a corridor.
+  EXPECT_FALSE(is_human_sized(at(4.0f, 1.0f, 0.45f, 0.12f, 1.7f), thin));
+  EXPECT_FALSE(is_human_sized(at(1.0f, 4.0f, 0.12f, 0.45f, 1.7f), thin));
+  EXPECT_FALSE(is_human_sized(at(4.0f, 1.0f, 0.12f, 0.15f, 1.7f), thin)) << "at most one side thin";
+  EXPECT_FALSE(is_human_sized(at(4.0f, 1.0f, 0.09f, 0.45f, 1.7f), thin));
+  EXPECT_FALSE(is_human_sized(at(4.0f, 1.0f, 0.12f, 1.1f, 1.7f), thin)) << "the maxima still hold";
+  VolumeFilterOptions shoulders = thin;
+  shoulders.thin_max_across_m = 0.6f;
+  EXPECT_TRUE(is_human_sized(at(4.0f, 1.0f, 0.12f, 0.55f, 1.7f), shoulders));
+  EXPECT_FALSE(is_human_sized(at(4.0f, 1.0f, 0.12f, 0.7f, 1.7f), shoulders)) << "wider than shoulders: a wall";
+  EXPECT_TRUE(is_human_sized(at(4.0f, 1.0f, 0.3f, 0.7f, 1.7f), shoulders)) << "not thin: the paper's bounds";
+  EXPECT_FALSE(is_human_sized(at(4.0f, 1.0f, 0.12f, 0.45f, 0.1f), thin));
+  const float nan = std::nanf("");
+  for (const Box3& b : {at(4.0f, 1.0f, nan, 0.45f, 1.7f), at(4.0f, 1.0f, 0.45f, nan, 1.7f),
+                        at(4.0f, 1.0f, 0.45f, 0.45f, nan), at(nan, nan, 0.12f, 0.45f, 1.7f)}) {
+    EXPECT_FALSE(is_human_sized(b, thin));
+    EXPECT_FALSE(is_human_sized(b, paper));
+  }
+}
+
 TEST(VolumeFilterTest, BoundingBoxIsTheMinAndMaxOfThePoints) {
   const std::vector<Eigen::Vector3f> pts{{1, 2, 3}, {-1, 5, 0}, {0, 0, 4}};
   const Box3 b = bounding_box(pts.data(), pts.size());

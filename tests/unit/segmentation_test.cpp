@@ -50,6 +50,18 @@ struct Cloud {
     cylinder(id, cx, cy, 0.18f, 0.25f, height - 0.3f);
     cylinder(id, cx, cy, 0.09f, height - 0.25f, height);
   }
+  // What the sensor at the origin sees of a standing person at (cx, cy): the near third of each
+  // cylinder, 0.09 m deep along the ray.
+  void seen_head_on(int id, float cx, float cy, float height = 1.75f) {
+    const double toward = std::atan2(-cy, -cx);
+    for (float z = 0.25f; z <= height + 1e-4f; z += 0.05f) {
+      const float r = z > height - 0.27f ? 0.09f : 0.18f;
+      for (int a = -4; a <= 4; ++a) {
+        const double t = toward + kPi / 3 * a / 4;
+        add(id, cx + r * static_cast<float>(std::cos(t)), cy + r * static_cast<float>(std::sin(t)), z);
+      }
+    }
+  }
   // A person seated facing -y at seat height 0.45 m: torso over the seat, shins in front.
   void sitter(int id, float cx, float cy) {
     cylinder(id, cx, cy, 0.16f, 0.5f, 0.95f);
@@ -377,6 +389,44 @@ TEST(SeparatedSegmentationTest, AdaptiveIsThePapersClusteringUnchanged) {
   Detector3d separated;
   separated.detect(rev);
   EXPECT_EQ(separated.filtered().low_index.size(), 1u);
+}
+
+TEST(SeparatedSegmentationTest, APersonSeenHeadOnIsHumanSizedThoughTheirBoxIsThin) {
+  Cloud cloud;
+  cloud.seen_head_on(1, 4.0f, 0.0f);
+  // A piece of wall as thin, cut short by a doorway: its top, flat at the height filter's 2 m,
+  // is no head, and the thin side is not for it.
+  cloud.box(2, 6.0f, 6.1f, 2.0f, 2.8f, 0.25f, 1.95f);
+  const Revolution rev = cloud.revolution(0);
+  Detector3d separated;
+  const std::vector<Cluster3d> both = separated.detect(rev);
+  ASSERT_EQ(both.size(), 2u);
+  const Eigen::Vector3f wall_size = both[1].box.size_m();
+  EXPECT_LT(wall_size.x(), 0.2f);
+  EXPECT_GE(wall_size.x(), 0.1f);
+  EXPECT_LE(wall_size.y(), 1.0f);
+  EXPECT_FALSE(both[1].human_sized);
+  Cloud alone;
+  alone.seen_head_on(1, 4.0f, 0.0f);
+  const std::vector<Cluster3d> clusters = separated.detect(alone.revolution(1));
+  ASSERT_EQ(clusters.size(), 1u);
+  EXPECT_LT(clusters[0].box.size_m().x(), 0.2f) << "only the near surface: under the paper's 0.2 m";
+  EXPECT_TRUE(clusters[0].human_sized);
+  // The paper's clustering keeps the paper's filter: the same person is a volume-filter reject.
+  Detection3dOptions paper;
+  paper.segmentation = Segmentation::kAdaptive;
+  EXPECT_EQ(effective_volume_filter(paper).min_thin_side_m, 0.0f);
+  Detector3d adaptive(paper);
+  const std::vector<Cluster3d> rejected = adaptive.detect(alone.revolution(1));
+  ASSERT_EQ(rejected.size(), 1u);
+  EXPECT_FALSE(rejected[0].human_sized);
+  // 0 turns the thin side off for the separated segmentation too.
+  Detection3dOptions off;
+  off.separated_min_thin_side_m = 0.0f;
+  Detector3d strict(off);
+  const std::vector<Cluster3d> strict_clusters = strict.detect(alone.revolution(1));
+  ASSERT_EQ(strict_clusters.size(), 1u);
+  EXPECT_FALSE(strict_clusters[0].human_sized);
 }
 
 TEST(StaticMapTest, EvidenceGrowsDecaysAndIsHeldBackWhereAPersonIs) {

@@ -163,13 +163,14 @@ void add_test_frame(TestSet& test, const LabelledRevolution& r, const daemon::De
   const auto frame = static_cast<std::uint32_t>(test.frames++);
   // The height filter's survivors, as the stage's own Detector3d computes them.
   filter_height(r.revolution, effective_height_filter(detection.detection), filtered);
+  const VolumeFilterOptions volume = effective_volume_filter(detection.detection);
   std::vector<VisiblePerson> people;
   if (annotated == nullptr) {
-    people = visible_people(r, filtered, detection.detection.volume);
+    people = visible_people(r, filtered, volume);
   } else {
     std::vector<std::pair<std::uint32_t, Box3>> boxes;
     for (const auto& [id, person] : *annotated) boxes.emplace_back(id, person.box);
-    people = boxed_people(r.revolution, filtered, detection.detection.volume, boxes);
+    people = boxed_people(r.revolution, filtered, volume, boxes);
   }
   const TimeNs mid_ns = r.revolution.start_ns + (r.revolution.end_ns - r.revolution.start_ns) / 2;
   const std::size_t first_person = test.persons.size();

@@ -42,6 +42,10 @@ struct Detection3dOptions {
   // kSeparated only: the clustering's tolerance step and ring merge (replacing those of
   // `clustering`), the head split, and the static map (only with a pose).
   float separated_tolerance_step_m = 0.15f;
+  // kSeparated only: the volume filter's min_thin_side_m (replacing that of `volume`), for
+  // clusters with a head (PersonSplitter); the others get the paper's filter.
+  float separated_min_thin_side_m = 0.1f;
+  float separated_thin_max_across_m = 0.6f;
   bool separated_merge_ring_splits = true;
   PersonSplitOptions split;
   bool static_map = true;
@@ -160,6 +164,8 @@ class Detector3d {
 // low band, so its clusters stay bit for bit the paper's. What a tool that filters the same
 // revolution itself (the evaluation's surviving box) must use.
 HeightFilterOptions effective_height_filter(const Detection3dOptions& options);
+// The volume filter it runs with: the paper's clustering has no thin side.
+VolumeFilterOptions effective_volume_filter(const Detection3dOptions& options);
 
 // Convenience for tests and tools: a fresh Detector3d per call.
 std::vector<Cluster3d> detect_clusters(const Revolution& revolution, const Detection3dOptions& options);

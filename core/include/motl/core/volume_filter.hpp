@@ -4,6 +4,13 @@
 // [0.2, 2.0] m, bounds inclusive. Clusters that pass are classified; those that fail are the
 // negative samples of the label generator. The box is in the robot frame (the original uses the
 // sensor frame, the same thing for a level sensor).
+//
+// min_thin_side_m > 0 (the separated segmentation's default, not the paper's) lets at most one
+// horizontal side fall short of its minimum, down to min_thin_side_m, when it is the side along
+// the line of sight (the axis of the box centre's larger coordinate). A person seen head on shows
+// only their near surface: along the line of sight their box is 0.1-0.18 m, and the paper's
+// filter turns a standing person into a negative sample. A wall seen along a corridor is as thin,
+// but across the line of sight.
 
 #include <cstddef>
 
@@ -20,6 +27,8 @@ struct VolumeFilterOptions {
   float max_depth_m = 1.0f;
   float min_height_m = 0.2f;  // Δz
   float max_height_m = 2.0f;
+  float min_thin_side_m = 0.0f;  // 0: off (the paper's filter)
+  float thin_max_across_m = 1.0f;  // with a thin side: the other side at most this
 };
 
 // Axis-aligned box of `count` points (a zero box at the origin when count is 0).

@@ -73,6 +73,8 @@ struct DetectionConfig {
   double min_width_m = 0.2, max_width_m = 1.0;  // human volume filter
   double min_depth_m = 0.2, max_depth_m = 1.0;
   double min_height_m = 0.2, max_height_m = 2.0;
+  double separated_min_thin_side_m = 0.1;      // separated: one side may be this thin (0: off)
+  double separated_thin_max_across_m = 0.6;    // separated: ... when the other is at most this
   std::uint32_t negatives_per_revolution = 4;
   std::uint32_t min_negative_points = 10;
   std::uint32_t structure_negatives_per_revolution = 0;  // human-sized clusters on static structure
