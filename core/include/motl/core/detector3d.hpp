@@ -42,8 +42,9 @@ struct Detection3dOptions {
   // kSeparated only: the clustering's tolerance step and ring merge (replacing those of
   // `clustering`), the head split, and the static map (only with a pose).
   float separated_tolerance_step_m = 0.15f;
-  // kSeparated only: the volume filter's min_thin_side_m (replacing that of `volume`), for
-  // clusters with a head (PersonSplitter); the others get the paper's filter.
+  // kSeparated only: the volume filter's min_thin_side_m and thin_max_across_m (replacing those
+  // of `volume`), for clusters with a head (PersonSplitter) off the static structure; the others
+  // get the paper's filter.
   float separated_min_thin_side_m = 0.1f;
   float separated_thin_max_across_m = 0.6f;
   bool separated_merge_ring_splits = true;

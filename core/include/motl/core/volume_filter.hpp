@@ -9,8 +9,9 @@
 // horizontal side fall short of its minimum, down to min_thin_side_m, when it is the side along
 // the line of sight (the axis of the box centre's larger coordinate). A person seen head on shows
 // only their near surface: along the line of sight their box is 0.1-0.18 m, and the paper's
-// filter turns a standing person into a negative sample. A wall seen along a corridor is as thin,
-// but across the line of sight.
+// filter turns a standing person into a negative sample. The side across the line of sight must
+// then be at most thin_max_across_m (shoulders). A wall seen along a corridor is as thin, but
+// across the line of sight.
 
 #include <cstddef>
 
