@@ -118,7 +118,8 @@ void Stream::to_laser_scan(const scip::ScanData& data, TimeNs stamp_ns, LaserSca
   const double step_rad = kTwoPi / geometry_.steps_per_turn;
 
   out.first_step_ns = stamp_ns + step_time_ns(first_step);
-  out.step_period_ns = static_cast<TimeNs>(std::llround(period_ns * static_cast<double>(cluster) / geometry_.steps_per_turn));
+  out.step_period_ns =
+      static_cast<TimeNs>(std::llround(period_ns * static_cast<double>(cluster) / geometry_.steps_per_turn));
   out.first_angle_rad = (first_step - geometry_.front_step) * step_rad;
   out.angle_increment_rad = step_rad * static_cast<double>(cluster);
   out.min_range_m = static_cast<float>(geometry_.min_distance_mm / kMmPerM);
