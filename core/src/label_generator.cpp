@@ -301,6 +301,16 @@ TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOption
                                   }),
                    clusters.end());
   }
+  if (d.decision == TrajectoryDecision::kHuman && options.human.positives_min_side_m > 0.0) {
+    // Not the frames whose cluster passed the volume filter only through its thin side.
+    const float side = static_cast<float>(options.human.positives_min_side_m);
+    clusters.erase(std::remove_if(clusters.begin(), clusters.end(),
+                                  [&](const TrackObservation* o) {
+                                    const Eigen::Vector3f size = o->box.size_m();
+                                    return !(size.x() >= side && size.y() >= side);
+                                  }),
+                   clusters.end());
+  }
   if (d.decision == TrajectoryDecision::kRejected) return out;
   const bool human = d.decision == TrajectoryDecision::kHuman;
   const std::vector<const TrackObservation*> chosen = sample_clusters(clusters, options.sampling);

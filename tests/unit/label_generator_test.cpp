@@ -26,6 +26,7 @@ LabelGeneratorOptions paper() {
   o.sampling.max_samples = 0;
   o.human.min_extent_m = 0.0;
   o.human.min_height_m = 0.0;
+  o.human.positives_min_side_m = 0.0;
   o.min_static_detections = 1;
   o.min_static_share = 0.0;
   return o;
@@ -567,6 +568,43 @@ TEST(LabelGeneratorTest, PositivesLeaveOutFramesWithStructureRightAbove) {
   EXPECT_EQ(seen_labels.samples.size(), t.history.size() - 5);
   o.human.positives_without_structure = false;
   EXPECT_EQ(label_trajectory(seen, o).samples.size(), t.history.size());
+}
+
+TEST(LabelGeneratorTest, PositivesLeaveOutClustersThatAreThinOnEitherSide) {
+  LabelGeneratorOptions o;
+  o.human = vlp16_at_85cm();
+  o.sampling = {0.0, 0};  // every cluster
+  // A person at 5 m who stops facing the robot for 6 of 61 frames: their box along the line of
+  // sight is 0.12 m (x) in 3 frames and 0.199 m in 3, which only the volume filter's thin side
+  // passes. One frame is thin across (y) instead.
+  Track t = walk_with_top(1.64);
+  for (std::size_t i = 20; i < 26; ++i) t.history[i].box.max_m.x() = t.history[i].box.min_m.x() + (i < 23 ? 0.12f : 0.199f);
+  t.history[40].box.max_m.y() = t.history[40].box.min_m.y() + 0.15f;
+  const TrajectoryLabels l = label_trajectory(t, o);
+  EXPECT_EQ(l.diagnostics.decision, TrajectoryDecision::kHuman);
+  ASSERT_EQ(l.samples.size(), t.history.size() - 7);
+  for (const Sample& s : l.samples) {
+    const auto frame = (s.stamp_ns - kT0) / (100 * kNsPerMs);
+    EXPECT_TRUE((frame < 20 || frame >= 26) && frame != 40) << frame;
+  }
+  // Exactly the bound is kept; 0 keeps every frame.
+  for (std::size_t i = 20; i < 26; ++i) t.history[i].box.max_m.x() = t.history[i].box.min_m.x() + 0.25f;
+  t.history[40].box.max_m.y() = t.history[40].box.min_m.y() + 0.25f;
+  o.human.positives_min_side_m = 0.25;
+  EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size());
+  o.human.positives_min_side_m = 0.26;
+  EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size() - 7);
+  o.human.positives_min_side_m = 0.0;
+  EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size());
+  // A NaN side is not a full one.
+  o.human.positives_min_side_m = 0.2;
+  t.history[5].box.max_m.y() = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size() - 1);
+  // In the multisensor modes too.
+  const Track seen = seen_by_the_leg_detector(t, o);
+  const TrajectoryLabels seen_labels = label_trajectory(seen, o);
+  EXPECT_EQ(seen_labels.diagnostics.decision, TrajectoryDecision::kHuman);
+  EXPECT_EQ(seen_labels.samples.size(), t.history.size() - 1);
 }
 
 }  // namespace

@@ -24,8 +24,9 @@
 // static trajectories the classifier rejects become human-sized negatives (StaticExpertOptions),
 // and each trajectory gives at most one sample a second, 30 in all (TrajectorySampling). Each is
 // an option; the paper's behaviour is evidence kSum, require_motion false, static expert off,
-// interval 0 and no bound, and no height or structure test (HumanExpertOptions min_height_m and
-// max_structure_share 0, which also keep every frame of a human trajectory as a positive).
+// interval 0 and no bound, no height or structure test (HumanExpertOptions min_height_m and
+// max_structure_share 0, which also keep every frame of a human trajectory as a positive) and
+// positives_min_side_m 0 (with the paper's volume filter no cluster is thinner anyway).
 //
 // Modes (`LabelMode`):
 //  - k3dOnly: the 3D LiDAR alone. Iteration 0 (no 3D probabilities on the trajectory): a
@@ -139,6 +140,12 @@ struct HumanExpertOptions {  // P-expert
   // a wall, whose cluster there is partly wall, or a wall fragment on a person's track. In every
   // mode. No effect when max_structure_share is 0. false: keep them.
   bool positives_without_structure = true;
+  // Positives also leave out the frames whose cluster is thinner than this on either horizontal
+  // side: clusters the volume filter passes only through its thin side
+  // (VolumeFilterOptions::min_thin_side_m), a person seen head on or a wall seen edge on.
+  // They stay detections; only the learner does not take them as people. In every mode.
+  // 0: keep them.
+  double positives_min_side_m = 0.2;
 };
 
 // N-expert: a trajectory that stays in place. The IROS 2017 thresholds (path <= 0.2 m, mean

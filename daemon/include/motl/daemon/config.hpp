@@ -111,6 +111,7 @@ struct LabelsConfig {
   bool human_structure_as_negatives = false;   // ... the structure frames of such movers: negatives
   bool human_positives_reach_height = true;    // positives: frames whose cluster reached adult height
   bool human_positives_without_structure = true;  // ... and without structure right above
+  double human_positives_min_side_m = 0.2;     // ... and at least this on both horizontal sides
   std::uint32_t min_static_detections = 10;    // multisensor: static-detector detections needed
   double min_static_share = 0.2;               // ... and their share of the trajectory's detections
   std::string evidence = "mean";               // mean | sum (the paper's product over every detection)
