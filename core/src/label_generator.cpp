@@ -311,6 +311,11 @@ TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOption
                                   }),
                    clusters.end());
   }
+  if (d.decision == TrajectoryDecision::kHuman && options.human.positives_off_static_map) {
+    clusters.erase(std::remove_if(clusters.begin(), clusters.end(),
+                                  [](const TrackObservation* o) { return o->on_static_structure; }),
+                   clusters.end());
+  }
   if (d.decision == TrajectoryDecision::kRejected) return out;
   const bool human = d.decision == TrajectoryDecision::kHuman;
   const std::vector<const TrackObservation*> chosen = sample_clusters(clusters, options.sampling);

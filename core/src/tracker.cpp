@@ -238,6 +238,7 @@ void Tracker::record(Track& t, const Candidate& c, const Eigen::Vector2d& positi
     o.features = c.detection.features;
     o.box = c.detection.box;
     o.above_gap_m = c.detection.above_gap_m;
+    o.on_static_structure = c.detection.on_static_structure;
   }
   t.history.push_back(std::move(o));
   while (t.history.size() > std::max<std::size_t>(options_.max_history_entries, 1)) {

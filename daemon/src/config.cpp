@@ -348,6 +348,7 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("human_positives_reach_height", l.human_positives_reach_height);
     v.field("human_positives_without_structure", l.human_positives_without_structure);
     v.field("human_positives_min_side_m", l.human_positives_min_side_m, &check_non_negative);
+    v.field("human_positives_off_static_map", l.human_positives_off_static_map);
     v.field("min_static_detections", l.min_static_detections, &check_sample_count_or_zero);
     v.field("min_static_share", l.min_static_share, &check_fraction);
     v.field("evidence", l.evidence, &check_evidence);

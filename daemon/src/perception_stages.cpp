@@ -54,6 +54,7 @@ void Detection3dStage::process(const Revolution& revolution, const Model* model,
     d.features = std::make_shared<const FeatureVector>(c.features);
     d.box = c.box;
     d.above_gap_m = c.above_gap_m;
+    d.on_static_structure = c.on_static_structure;
     out.frame.detections.push_back(std::move(d));
   }
   // Negatives, spread evenly over the candidates with an offset that rotates per revolution, so

@@ -607,5 +607,57 @@ TEST(LabelGeneratorTest, PositivesLeaveOutClustersThatAreThinOnEitherSide) {
   EXPECT_EQ(seen_labels.samples.size(), t.history.size() - 1);
 }
 
+TEST(LabelGeneratorTest, PositivesLeaveOutClustersOnTheStaticMap) {
+  LabelGeneratorOptions o;
+  o.human = vlp16_at_85cm();
+  o.sampling = {0.0, 0};  // every cluster
+  // A walker whose track took a wall fragment on the static map for 4 frames.
+  Track t = walk_with_top(1.64);
+  for (std::size_t i = 30; i < 34; ++i) t.history[i].on_static_structure = true;
+  const TrajectoryLabels l = label_trajectory(t, o);
+  EXPECT_EQ(l.diagnostics.decision, TrajectoryDecision::kHuman);
+  ASSERT_EQ(l.samples.size(), t.history.size() - 4);
+  for (const Sample& s : l.samples) {
+    const auto frame = (s.stamp_ns - kT0) / (100 * kNsPerMs);
+    EXPECT_TRUE(frame < 30 || frame >= 34) << frame;
+  }
+  o.human.positives_off_static_map = false;
+  EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size());
+  // In the multisensor modes too.
+  o.human.positives_off_static_map = true;
+  const Track seen = seen_by_the_leg_detector(t, o);
+  const TrajectoryLabels seen_labels = label_trajectory(seen, o);
+  EXPECT_EQ(seen_labels.diagnostics.decision, TrajectoryDecision::kHuman);
+  EXPECT_EQ(seen_labels.samples.size(), t.history.size() - 4);
+}
+
+// The tracker keeps what the label rules need of each 3D detection.
+TEST(LabelGeneratorTest, TheTrackerKeepsEachClustersBoxStructureGapAndStaticFlag) {
+  Tracker tracker;
+  for (int i = 0; i <= 20; ++i) {
+    DetectionFrame f;
+    f.stamp_ns = kT0 + i * 100 * kNsPerMs;
+    Detection d;
+    d.position_m = {3.0 + 0.08 * i, 2.0};
+    d.cluster_id = 1 + static_cast<std::uint64_t>(i);
+    d.features = std::make_shared<const FeatureVector>();
+    d.box = box_with_top(1.5 + 0.01 * i);
+    d.above_gap_m = 0.1f * static_cast<float>(i);
+    d.on_static_structure = i % 3 == 0;
+    f.detections.push_back(d);
+    tracker.process(f);
+  }
+  tracker.finish_all();
+  const std::vector<FinishedTrack> done = tracker.take_finished();
+  ASSERT_EQ(done.size(), 1u);
+  ASSERT_EQ(done[0].track.history.size(), 21u);
+  for (const TrackObservation& h : done[0].track.history) {
+    const int i = static_cast<int>(h.cluster_id) - 1;
+    EXPECT_FLOAT_EQ(h.box.max_m.z(), static_cast<float>(1.5 + 0.01 * i));
+    EXPECT_FLOAT_EQ(h.above_gap_m, 0.1f * static_cast<float>(i));
+    EXPECT_EQ(h.on_static_structure, i % 3 == 0) << i;
+  }
+}
+
 }  // namespace
 }  // namespace motl

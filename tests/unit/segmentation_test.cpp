@@ -320,6 +320,15 @@ TEST(SeparatedSegmentationTest, AChairOnTheStaticMapIsAStructureNegativeAndItsSi
     }
   }
   EXPECT_EQ(out.frame.detections.size(), 3u);  // two chairs and the sitter
+  // Each detection carries its cluster's flag, for the label rules: the free chair's is set.
+  std::size_t static_detections = 0;
+  for (const Detection& d : out.frame.detections) {
+    ASSERT_GE(d.cluster_id, stage.first_cluster_id());
+    const Cluster3d& c = stage.clusters()[d.cluster_id - stage.first_cluster_id()];
+    EXPECT_EQ(d.on_static_structure, c.on_static_structure);
+    static_detections += d.on_static_structure;
+  }
+  EXPECT_GE(static_detections, 1u);
   // The paper's clustering has no map, so none.
   daemon::Detection3dStageOptions paper = options;
   paper.detection.segmentation = Segmentation::kAdaptive;

@@ -45,6 +45,7 @@ struct Detection {
   std::shared_ptr<const FeatureVector> features;
   Box3 box;                      // 3D: the cluster's box in the robot frame
   float above_gap_m = std::numeric_limits<float>::infinity();  // 3D: Cluster3d::above_gap_m
+  bool on_static_structure = false;  // 3D: Cluster3d::on_static_structure
 };
 
 // One sensor frame's detections, in the robot frame at `stamp_ns`.

@@ -146,6 +146,10 @@ struct HumanExpertOptions {  // P-expert
   // They stay detections; only the learner does not take them as people. In every mode.
   // 0: keep them.
   double positives_min_side_m = 0.2;
+  // Positives also leave out the frames whose cluster lay on the static map (Cluster3d::
+  // on_static_structure): a wall fragment whose visible part slides as the robot moves. A
+  // person is kept off the map (StaticMapOptions). In every mode. false: keep them.
+  bool positives_off_static_map = true;
 };
 
 // N-expert: a trajectory that stays in place. The IROS 2017 thresholds (path <= 0.2 m, mean

@@ -93,6 +93,7 @@ struct TrackObservation {
   std::shared_ptr<const FeatureVector> features;  // 3D only (shared with the detection)
   Box3 box;                           // 3D only, robot frame
   float above_gap_m = std::numeric_limits<float>::infinity();  // 3D only: Detection::above_gap_m
+  bool on_static_structure = false;   // 3D only: Detection::on_static_structure
 };
 
 struct Track {
