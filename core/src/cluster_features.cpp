@@ -92,4 +92,13 @@ FeatureVector compute_features(const ClusterPoints& cluster) {
   return f;
 }
 
+double horizontal_thickness_m(const FeatureVector& f) {
+  const double xx = f[kFeatCovariance], xy = f[kFeatCovariance + 1], yy = f[kFeatCovariance + 3];
+  const double mean = 0.5 * (xx + yy);
+  const double spread = std::sqrt(0.25 * (xx - yy) * (xx - yy) + xy * xy);
+  const double smaller = mean - spread;
+  if (!std::isfinite(smaller)) return 0.0;
+  return std::sqrt(std::max(0.0, smaller));
+}
+
 }  // namespace motl

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <unordered_set>
 
+#include "motl/core/cluster_features.hpp"
+
 namespace motl {
 namespace {
 
@@ -314,6 +316,14 @@ TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOption
   if (d.decision == TrajectoryDecision::kHuman && options.human.positives_off_static_map) {
     clusters.erase(std::remove_if(clusters.begin(), clusters.end(),
                                   [](const TrackObservation* o) { return o->on_static_structure; }),
+                   clusters.end());
+  }
+  if (d.decision == TrajectoryDecision::kHuman && options.human.positives_min_thickness_m > 0.0) {
+    clusters.erase(std::remove_if(clusters.begin(), clusters.end(),
+                                  [&](const TrackObservation* o) {
+                                    return !(horizontal_thickness_m(*o->features) >=
+                                             options.human.positives_min_thickness_m);
+                                  }),
                    clusters.end());
   }
   if (d.decision == TrajectoryDecision::kRejected) return out;

@@ -118,6 +118,9 @@ void check_positive(const T& v) {
 void check_non_negative(const double& v) {
   if (!(v >= 0.0)) throw std::invalid_argument("expected a value >= 0");
 }
+void check_cluster_metres(const double& v) {
+  if (!(v >= 0.0 && v <= 1.0)) throw std::invalid_argument("expected metres in [0, 1]");
+}
 void check_hold_seconds(const double& v) {
   if (!(v >= 0.0 && v <= 3600.0)) throw std::invalid_argument("expected seconds in [0, 3600]");
 }
@@ -347,8 +350,9 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("human_structure_as_negatives", l.human_structure_as_negatives);
     v.field("human_positives_reach_height", l.human_positives_reach_height);
     v.field("human_positives_without_structure", l.human_positives_without_structure);
-    v.field("human_positives_min_side_m", l.human_positives_min_side_m, &check_non_negative);
+    v.field("human_positives_min_side_m", l.human_positives_min_side_m, &check_cluster_metres);
     v.field("human_positives_off_static_map", l.human_positives_off_static_map);
+    v.field("human_positives_min_thickness_m", l.human_positives_min_thickness_m, &check_cluster_metres);
     v.field("min_static_detections", l.min_static_detections, &check_sample_count_or_zero);
     v.field("min_static_share", l.min_static_share, &check_fraction);
     v.field("evidence", l.evidence, &check_evidence);

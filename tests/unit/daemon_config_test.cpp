@@ -228,7 +228,8 @@ TEST(DaemonConfigTest, NumbersThatVanishOrExplodeAsFloatsAreRefused) {
   }
   for (const char* key : {"detection.sensor_x_m", "detection.sensor_y_m", "detection.sensor_z_m", "detection.z_min_m",
                           "detection.z_max_m", "detection.min_range_m", "detection.min_width_m",
-                          "detection.min_depth_m", "detection.min_height_m"}) {
+                          "detection.min_depth_m", "detection.min_height_m", "labels.human_positives_min_side_m",
+                          "labels.human_positives_min_thickness_m"}) {
     const std::string set = std::string(key) + "=1e300";
     const std::string e = error_of([&set] { parse_config("", "f", {set}); });
     EXPECT_EQ(e.rfind("--set " + set + ": " + key + ": expected ", 0), 0u) << e;

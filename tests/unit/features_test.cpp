@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -149,6 +150,38 @@ TEST(FeaturesTest, EqualIntensitiesFillOneBinWithZeroStd) {
   EXPECT_FLOAT_EQ(f[kFeatHistogram + 4], 1.0f);  // 42·25/256 = 4.1
   EXPECT_FLOAT_EQ(f[kFeatIntensityMean], 42.0f);
   EXPECT_FLOAT_EQ(f[kFeatIntensityStd], 0.0f);
+}
+
+TEST(FeaturesTest, HorizontalThicknessIsTheSpreadAroundTheBestVerticalPlane) {
+  // A piece of wall 0.8 m long, diagonal to the line of sight, with ±1 cm of noise across it: its
+  // points lie 1 cm (RMS) from a vertical plane, however it is turned.
+  Built wall;
+  const Eigen::Vector2f along = Eigen::Vector2f(1.0f, 1.0f).normalized();
+  const Eigen::Vector2f across(-along.y(), along.x());
+  for (int i = 0; i < 40; ++i) {
+    for (int k = 0; k < 5; ++k) {
+      const float t = -0.4f + 0.02f * static_cast<float>(i);
+      const float noise = (i + k) % 2 == 0 ? 0.01f : -0.01f;
+      const Eigen::Vector2f xy = Eigen::Vector2f(2.0f, -1.0f) + t * along + noise * across;
+      wall.add({xy.x(), xy.y(), 0.3f + 0.25f * static_cast<float>(k)});
+    }
+  }
+  EXPECT_NEAR(horizontal_thickness_m(wall.features()), 0.01, 1e-4);
+  // A body-sized ring of points (a torso 0.45 x 0.25 m): far from any plane.
+  Built torso;
+  for (int i = 0; i < 36; ++i) {
+    const double a = 2.0 * 3.141592653589793 * i / 36.0;
+    torso.add({static_cast<float>(4.0 + 0.125 * std::cos(a)), static_cast<float>(0.225 * std::sin(a)), 1.2f});
+  }
+  // The smaller semi-axis over √2: the RMS distance of an ellipse's points from its long axis.
+  EXPECT_NEAR(horizontal_thickness_m(torso.features()), 0.125 / std::sqrt(2.0), 1e-3);
+  // Non-finite covariance: 0 (flat), never NaN.
+  FeatureVector bad{};
+  bad[kFeatCovariance] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(horizontal_thickness_m(bad), 0.0);
+  bad[kFeatCovariance] = std::numeric_limits<float>::infinity();
+  EXPECT_EQ(horizontal_thickness_m(bad), 0.0);
+  EXPECT_EQ(horizontal_thickness_m(FeatureVector{}), 0.0);
 }
 
 }  // namespace

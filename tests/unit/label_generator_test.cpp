@@ -7,6 +7,7 @@
 #include <limits>
 #include <vector>
 
+#include "motl/core/cluster_features.hpp"
 #include "motl/core/label_generator.hpp"
 #include "motl/core/tracker.hpp"
 
@@ -27,6 +28,8 @@ LabelGeneratorOptions paper() {
   o.human.min_extent_m = 0.0;
   o.human.min_height_m = 0.0;
   o.human.positives_min_side_m = 0.0;
+  o.human.positives_off_static_map = false;
+  o.human.positives_min_thickness_m = 0.0;
   o.min_static_detections = 1;
   o.min_static_share = 0.0;
   return o;
@@ -58,6 +61,9 @@ Track scripted(double duration_s, Eigen::Vector2d velocity, double probability,
       o.cluster_id = 1000 + static_cast<std::uint64_t>(i);
       auto f = std::make_shared<FeatureVector>();
       (*f)[0] = static_cast<float>(i);
+      // A body: its points 0.1 m (RMS) from their best vertical plane (positives_min_thickness_m).
+      (*f)[kFeatCovariance] = 0.01f;
+      (*f)[kFeatCovariance + 3] = 0.04f;
       o.features = f;
       // A person's cluster: its top reached adult height (HumanExpertOptions::positives_reach_height).
       o.box.min_m = Eigen::Vector3f(-0.25f, -0.25f, 0.2f);
@@ -657,6 +663,40 @@ TEST(LabelGeneratorTest, TheTrackerKeepsEachClustersBoxStructureGapAndStaticFlag
     EXPECT_FLOAT_EQ(h.above_gap_m, 0.1f * static_cast<float>(i));
     EXPECT_EQ(h.on_static_structure, i % 3 == 0) << i;
   }
+}
+
+TEST(LabelGeneratorTest, PositivesLeaveOutFlatClusters) {
+  LabelGeneratorOptions o;
+  o.human = vlp16_at_85cm();
+  o.sampling = {0.0, 0};  // every cluster
+  // A person's clusters spread 8 cm (RMS) around their best vertical plane; for 5 frames the
+  // track followed a wall fragment, 1 cm from one, and for 2 a 3 cm one (the bound: kept).
+  FeatureVector body{}, wall{}, edge{};
+  body[kFeatCovariance] = 0.08f * 0.08f;
+  body[kFeatCovariance + 3] = 0.2f * 0.2f;
+  wall[kFeatCovariance] = 0.3f * 0.3f;
+  wall[kFeatCovariance + 3] = 0.01f * 0.01f;
+  edge[kFeatCovariance] = 0.03125f * 0.03125f;  // exact in binary
+  edge[kFeatCovariance + 3] = 0.3f * 0.3f;
+  Track t = walk_with_top(1.64);
+  for (std::size_t i = 0; i < t.history.size(); ++i) {
+    const FeatureVector& f = i >= 10 && i < 15 ? wall : i >= 40 && i < 42 ? edge : body;
+    t.history[i].features = std::make_shared<const FeatureVector>(f);
+  }
+  const TrajectoryLabels l = label_trajectory(t, o);
+  EXPECT_EQ(l.diagnostics.decision, TrajectoryDecision::kHuman);
+  ASSERT_EQ(l.samples.size(), t.history.size() - 5);
+  for (const Sample& s : l.samples) EXPECT_GE(s.features[kFeatCovariance + 3], 0.03f * 0.03f);
+  o.human.positives_min_thickness_m = 0.03125;
+  EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size() - 5);
+  o.human.positives_min_thickness_m = 0.032;
+  EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size() - 7);
+  o.human.positives_min_thickness_m = 0.0;
+  EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size());
+  // In the multisensor modes too.
+  o.human.positives_min_thickness_m = 0.03;
+  const Track seen = seen_by_the_leg_detector(t, o);
+  EXPECT_EQ(label_trajectory(seen, o).samples.size(), t.history.size() - 5);
 }
 
 }  // namespace

@@ -63,4 +63,9 @@ struct ClusterPoints {
 
 FeatureVector compute_features(const ClusterPoints& cluster);
 
+// How far, root mean square, the cluster's points lie from their best-fit vertical plane: the
+// square root of the smaller eigenvalue of f3's horizontal block (xx xy yy). A wall fragment is
+// within the sensor's noise of one; a person's body is not. 0 for a non-finite covariance.
+double horizontal_thickness_m(const FeatureVector& features);
+
 }  // namespace motl

@@ -26,7 +26,8 @@
 // an option; the paper's behaviour is evidence kSum, require_motion false, static expert off,
 // interval 0 and no bound, no height or structure test (HumanExpertOptions min_height_m and
 // max_structure_share 0, which also keep every frame of a human trajectory as a positive) and
-// positives_min_side_m 0 (with the paper's volume filter no cluster is thinner anyway).
+// positives_min_side_m 0 (with the paper's volume filter no cluster is thinner anyway),
+// positives_off_static_map false and positives_min_thickness_m 0.
 //
 // Modes (`LabelMode`):
 //  - k3dOnly: the 3D LiDAR alone. Iteration 0 (no 3D probabilities on the trajectory): a
@@ -150,6 +151,12 @@ struct HumanExpertOptions {  // P-expert
   // on_static_structure): a wall fragment whose visible part slides as the robot moves. A
   // person is kept off the map (StaticMapOptions). In every mode. false: keep them.
   bool positives_off_static_map = true;
+  // Positives also leave out the frames whose cluster is flat: its points lie within this of
+  // their best-fit vertical plane, root mean square (horizontal_thickness_m). A wall fragment
+  // beside the robot, whose top is where the highest beam met the wall (no beam above it to
+  // show that it goes on up), is within the sensor's noise of one; of a person's frames, 0.3–0.7%
+  // are (measured on the corridor and the atrium). In every mode. 0: keep them.
+  double positives_min_thickness_m = 0.03;
 };
 
 // N-expert: a trajectory that stays in place. The IROS 2017 thresholds (path <= 0.2 m, mean
