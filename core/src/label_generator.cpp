@@ -32,6 +32,22 @@ std::vector<const TrackObservation*> clusters_of(const Track& track) {
   return out;
 }
 
+// A cluster the positives may take (HumanExpertOptions positives_min_side_m,
+// positives_off_static_map, positives_min_thickness_m): not thin on either side (passed by the
+// volume filter's thin side alone), not on the static map, not flat like a wall.
+bool full_bodied(const TrackObservation& o, const HumanExpertOptions& h) {
+  if (h.positives_min_side_m > 0.0) {
+    const float side = static_cast<float>(h.positives_min_side_m);
+    const Eigen::Vector3f size = o.box.size_m();
+    if (!(size.x() >= side && size.y() >= side)) return false;
+  }
+  if (h.positives_off_static_map && o.on_static_structure) return false;
+  if (h.positives_min_thickness_m > 0.0 && !(horizontal_thickness_m(*o.features) >= h.positives_min_thickness_m)) {
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 const char* to_string(LabelMode mode) {
@@ -303,27 +319,9 @@ TrajectoryLabels label_trajectory(const Track& track, const LabelGeneratorOption
                                   }),
                    clusters.end());
   }
-  if (d.decision == TrajectoryDecision::kHuman && options.human.positives_min_side_m > 0.0) {
-    // Not the frames whose cluster passed the volume filter only through its thin side.
-    const float side = static_cast<float>(options.human.positives_min_side_m);
+  if (d.decision == TrajectoryDecision::kHuman) {
     clusters.erase(std::remove_if(clusters.begin(), clusters.end(),
-                                  [&](const TrackObservation* o) {
-                                    const Eigen::Vector3f size = o->box.size_m();
-                                    return !(size.x() >= side && size.y() >= side);
-                                  }),
-                   clusters.end());
-  }
-  if (d.decision == TrajectoryDecision::kHuman && options.human.positives_off_static_map) {
-    clusters.erase(std::remove_if(clusters.begin(), clusters.end(),
-                                  [](const TrackObservation* o) { return o->on_static_structure; }),
-                   clusters.end());
-  }
-  if (d.decision == TrajectoryDecision::kHuman && options.human.positives_min_thickness_m > 0.0) {
-    clusters.erase(std::remove_if(clusters.begin(), clusters.end(),
-                                  [&](const TrackObservation* o) {
-                                    return !(horizontal_thickness_m(*o->features) >=
-                                             options.human.positives_min_thickness_m);
-                                  }),
+                                  [&](const TrackObservation* o) { return !full_bodied(*o, options.human); }),
                    clusters.end());
   }
   if (d.decision == TrajectoryDecision::kRejected) return out;
