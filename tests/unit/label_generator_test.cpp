@@ -501,15 +501,19 @@ TEST(LabelGeneratorTest, AWallFragmentGivesItsStructureFramesAsPacedNegatives) {
   EXPECT_TRUE(label_trajectory(wall, o).samples.empty());
 }
 
-// `t` with a leg detector's detections along the same walk, and `o` in 3d+2d mode taking one
-// static detection as enough: a trajectory the multisensor modes call human.
-Track seen_by_the_leg_detector(const Track& t, LabelGeneratorOptions& o) {
+// The multisensor modes leave out the same frames: `t` with a leg detector's detections along
+// the same walk, and `o` set to 3d+2d mode taking one static detection as enough, is human and
+// gives `positives` positives. Returns that trajectory.
+Track expect_positives_in_3d_plus_2d(const Track& t, LabelGeneratorOptions& o, std::size_t positives) {
   o.mode = LabelMode::k3dPlus2d;
   o.min_static_detections = 1;
   o.min_static_share = 0.0;
   Track seen = t;
   const Track legs = scripted(6.0, {0.0, 1.0}, -1.0, DetectorId::kLegs2d);
   seen.history.insert(seen.history.end(), legs.history.begin(), legs.history.end());
+  const TrajectoryLabels labels = label_trajectory(seen, o);
+  EXPECT_EQ(labels.diagnostics.decision, TrajectoryDecision::kHuman);
+  EXPECT_EQ(labels.samples.size(), positives);
   return seen;
 }
 
@@ -536,10 +540,7 @@ TEST(LabelGeneratorTest, PositivesComeOnlyFromFramesWhoseClusterReachedAdultHeig
   // In the multisensor modes too: a leg detector's trajectory takes a sitter's bench or a
   // pusher's trolley as its 3D cluster just as a mover's does.
   o.human.min_height_m = 1.5;
-  const Track seen = seen_by_the_leg_detector(t, o);
-  const TrajectoryLabels seen_labels = label_trajectory(seen, o);
-  EXPECT_EQ(seen_labels.diagnostics.decision, TrajectoryDecision::kHuman);
-  EXPECT_EQ(seen_labels.samples.size(), t.history.size() / 2);
+  const Track seen = expect_positives_in_3d_plus_2d(t, o, t.history.size() / 2);
   o.human.positives_reach_height = false;
   EXPECT_EQ(label_trajectory(seen, o).samples.size(), t.history.size());
 }
@@ -568,10 +569,7 @@ TEST(LabelGeneratorTest, PositivesLeaveOutFramesWithStructureRightAbove) {
   EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size());
   // In the multisensor modes too.
   o.human.max_structure_share = 0.2;
-  const Track seen = seen_by_the_leg_detector(t, o);
-  const TrajectoryLabels seen_labels = label_trajectory(seen, o);
-  EXPECT_EQ(seen_labels.diagnostics.decision, TrajectoryDecision::kHuman);
-  EXPECT_EQ(seen_labels.samples.size(), t.history.size() - 5);
+  const Track seen = expect_positives_in_3d_plus_2d(t, o, t.history.size() - 5);
   o.human.positives_without_structure = false;
   EXPECT_EQ(label_trajectory(seen, o).samples.size(), t.history.size());
 }
@@ -607,10 +605,7 @@ TEST(LabelGeneratorTest, PositivesLeaveOutClustersThatAreThinOnEitherSide) {
   t.history[5].box.max_m.y() = std::numeric_limits<float>::quiet_NaN();
   EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size() - 1);
   // In the multisensor modes too.
-  const Track seen = seen_by_the_leg_detector(t, o);
-  const TrajectoryLabels seen_labels = label_trajectory(seen, o);
-  EXPECT_EQ(seen_labels.diagnostics.decision, TrajectoryDecision::kHuman);
-  EXPECT_EQ(seen_labels.samples.size(), t.history.size() - 1);
+  expect_positives_in_3d_plus_2d(t, o, t.history.size() - 1);
 }
 
 TEST(LabelGeneratorTest, PositivesLeaveOutClustersOnTheStaticMap) {
@@ -631,10 +626,7 @@ TEST(LabelGeneratorTest, PositivesLeaveOutClustersOnTheStaticMap) {
   EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size());
   // In the multisensor modes too.
   o.human.positives_off_static_map = true;
-  const Track seen = seen_by_the_leg_detector(t, o);
-  const TrajectoryLabels seen_labels = label_trajectory(seen, o);
-  EXPECT_EQ(seen_labels.diagnostics.decision, TrajectoryDecision::kHuman);
-  EXPECT_EQ(seen_labels.samples.size(), t.history.size() - 4);
+  expect_positives_in_3d_plus_2d(t, o, t.history.size() - 4);
 }
 
 // The tracker keeps what the label rules need of each 3D detection.
@@ -695,8 +687,7 @@ TEST(LabelGeneratorTest, PositivesLeaveOutFlatClusters) {
   EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size());
   // In the multisensor modes too.
   o.human.positives_min_thickness_m = 0.03;
-  const Track seen = seen_by_the_leg_detector(t, o);
-  EXPECT_EQ(label_trajectory(seen, o).samples.size(), t.history.size() - 5);
+  expect_positives_in_3d_plus_2d(t, o, t.history.size() - 5);
 }
 
 }  // namespace
