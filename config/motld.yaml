@@ -85,6 +85,7 @@ labels:
   # human_positives_min_side_m: 0.2 # ... and were not thin (the volume filter's thin side)
   # human_positives_off_static_map: true # ... and were off the static map
   # human_positives_min_thickness_m: 0.03 # ... and were not flat (a wall fragment)
+  # human_positives_below_top_beam: false # ... and had a beam above their top
   # human_structure_as_negatives: false # the structure frames of such movers as negatives
   # static_negatives: false      # N-expert negatives from static trajectories
 

@@ -32,22 +32,6 @@ std::vector<const TrackObservation*> clusters_of(const Track& track) {
   return out;
 }
 
-// A cluster the positives may take (HumanExpertOptions positives_min_side_m,
-// positives_off_static_map, positives_min_thickness_m): not thin on either side (passed by the
-// volume filter's thin side alone), not on the static map, not flat like a wall.
-bool full_bodied(const TrackObservation& o, const HumanExpertOptions& h) {
-  if (h.positives_min_side_m > 0.0) {
-    const float side = static_cast<float>(h.positives_min_side_m);
-    const Eigen::Vector3f size = o.box.size_m();
-    if (!(size.x() >= side && size.y() >= side)) return false;
-  }
-  if (h.positives_off_static_map && o.on_static_structure) return false;
-  if (h.positives_min_thickness_m > 0.0 && !(horizontal_thickness_m(*o.features) >= h.positives_min_thickness_m)) {
-    return false;
-  }
-  return true;
-}
-
 }  // namespace
 
 const char* to_string(LabelMode mode) {
@@ -117,6 +101,32 @@ double beam_z(double k, double d, const HumanExpertOptions& human) {
   const double deg = std::clamp(human.beam_min_deg + k * human.beam_step_deg, -89.0, 89.0);
   return human.sensor_z_m + d * std::tan(deg * kDeg);
 }
+
+// A box whose top the highest beam hit: the field of view ends there, not the object.
+bool cut_by_top_beam(const Box3& box, const Eigen::Vector2d& position_robot_m, const HumanExpertOptions& human) {
+  double k = 0.0, d = 0.0;
+  if (!top_beam(box, position_robot_m, human, k, d)) return false;
+  return human.beam_min_deg + (k + 1.0) * human.beam_step_deg > human.beam_max_deg + 1e-9;
+}
+
+// A cluster the positives may take (HumanExpertOptions positives_min_side_m,
+// positives_off_static_map, positives_min_thickness_m, positives_below_top_beam): not thin on
+// either side (passed by the volume filter's thin side alone), not on the static map, not flat
+// like a wall, its top not where the highest beam passed.
+bool full_bodied(const TrackObservation& o, const HumanExpertOptions& h) {
+  if (h.positives_min_side_m > 0.0) {
+    const float side = static_cast<float>(h.positives_min_side_m);
+    const Eigen::Vector3f size = o.box.size_m();
+    if (!(size.x() >= side && size.y() >= side)) return false;
+  }
+  if (h.positives_off_static_map && o.on_static_structure) return false;
+  if (h.positives_min_thickness_m > 0.0 && !(horizontal_thickness_m(*o.features) >= h.positives_min_thickness_m)) {
+    return false;
+  }
+  if (h.positives_below_top_beam && h.min_height_m > 0.0 && cut_by_top_beam(o.box, o.position_robot_m, h)) return false;
+  return true;
+}
+
 
 }  // namespace
 

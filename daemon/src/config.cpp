@@ -353,6 +353,7 @@ void visit_config(V& v, DaemonConfig& c) {
     v.field("human_positives_min_side_m", l.human_positives_min_side_m, &check_cluster_metres);
     v.field("human_positives_off_static_map", l.human_positives_off_static_map);
     v.field("human_positives_min_thickness_m", l.human_positives_min_thickness_m, &check_cluster_metres);
+    v.field("human_positives_below_top_beam", l.human_positives_below_top_beam);
     v.field("min_static_detections", l.min_static_detections, &check_sample_count_or_zero);
     v.field("min_static_share", l.min_static_share, &check_fraction);
     v.field("evidence", l.evidence, &check_evidence);

@@ -171,6 +171,7 @@ PerceptionOptions perception_options(const DaemonConfig& config) {
   labels.human.positives_min_side_m = l.human_positives_min_side_m;
   labels.human.positives_off_static_map = l.human_positives_off_static_map;
   labels.human.positives_min_thickness_m = l.human_positives_min_thickness_m;
+  labels.human.positives_below_top_beam = l.human_positives_below_top_beam;
   labels.min_static_detections = l.min_static_detections;
   labels.min_static_share = l.min_static_share;
   labels.evidence = l.evidence == "sum" ? EvidenceRule::kSum : EvidenceRule::kMean;

@@ -30,6 +30,7 @@ LabelGeneratorOptions paper() {
   o.human.positives_min_side_m = 0.0;
   o.human.positives_off_static_map = false;
   o.human.positives_min_thickness_m = 0.0;
+  o.human.positives_below_top_beam = false;
   o.min_static_detections = 1;
   o.min_static_share = 0.0;
   return o;
@@ -688,6 +689,42 @@ TEST(LabelGeneratorTest, PositivesLeaveOutFlatClusters) {
   // In the multisensor modes too.
   o.human.positives_min_thickness_m = 0.03;
   expect_positives_in_3d_plus_2d(t, o, t.history.size() - 5);
+}
+
+TEST(LabelGeneratorTest, PositivesLeaveOutFramesWhoseTopTheHighestBeamHit) {
+  LabelGeneratorOptions o;
+  o.human = vlp16_at_85cm();
+  o.human.positives_below_top_beam = true;  // off by default
+  o.sampling = {0.0, 0};  // every cluster
+  // A walker at 5 m, but for frames 0–9 at 2.5 m, where the +15° beam (the highest) passes at
+  // 0.85 + 2.5 tan 15° = 1.52 m and cut the cluster's top there; in frames 10–14 at 3.5 m the
+  // +13° beam hit the top at 1.66 m, with the +15° beam above it.
+  const double tan15 = std::tan(15.0 * 3.14159265358979 / 180.0);
+  const double tan13 = std::tan(13.0 * 3.14159265358979 / 180.0);
+  Track t = walk_with_top(1.64);
+  for (std::size_t i = 0; i < 15; ++i) {
+    const bool close = i < 10;
+    t.history[i].position_robot_m.x() = close ? 2.5 : 3.5;
+    t.history[i].box = box_with_top(close ? 0.85 + 2.5 * tan15 : 0.85 + 3.5 * tan13);
+  }
+  const TrajectoryLabels l = label_trajectory(t, o);
+  EXPECT_EQ(l.diagnostics.decision, TrajectoryDecision::kHuman);
+  ASSERT_EQ(l.samples.size(), t.history.size() - 10);
+  for (const Sample& s : l.samples) EXPECT_GE((s.stamp_ns - kT0) / (100 * kNsPerMs), 10);
+  // With a higher field of view the same tops have a beam above them; without the beams' model
+  // (min_height_m 0) the rule has no say.
+  const HumanExpertOptions vlp16 = o.human;
+  o.human.beam_max_deg = 17.0;
+  EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size());
+  o.human = vlp16;
+  o.human.min_height_m = 0.0;
+  EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size());
+  o.human = vlp16;
+  o.human.positives_below_top_beam = false;
+  EXPECT_EQ(label_trajectory(t, o).samples.size(), t.history.size());
+  // In the multisensor modes too.
+  o.human.positives_below_top_beam = true;
+  expect_positives_in_3d_plus_2d(t, o, t.history.size() - 10);
 }
 
 }  // namespace

@@ -157,6 +157,15 @@ struct HumanExpertOptions {  // P-expert
   // show that it goes on up), is within the sensor's noise of one; of a person's frames, 0.3–0.7%
   // are (measured on the corridor and the atrium). In every mode. 0: keep them.
   double positives_min_thickness_m = 0.03;
+  // Positives also leave out the frames whose cluster top the highest beam hit (beam_max_deg
+  // at its range): there the field of view ends, not the object, so a wall beside the robot and
+  // a person look alike, and no beam above can show either to go on up. With the VLP-16 at
+  // 0.8 m, every frame of a 1.7 m person closer than 3.4 m. In every mode. No effect when
+  // min_height_m is 0 (the beams' model off). Off by default: on nine held-out scene pairs it
+  // took corridor training's wrong positive labels from 4.6–6.0% to 1.0–2.0%, but it costs a
+  // person's close frames, and the AP at equal iterations fell by up to 0.010 on the atrium and
+  // the hall, with one iteration fewer on six pairs (README "The learning loop").
+  bool positives_below_top_beam = false;
 };
 
 // N-expert: a trajectory that stays in place. The IROS 2017 thresholds (path <= 0.2 m, mean

@@ -114,6 +114,7 @@ struct LabelsConfig {
   double human_positives_min_side_m = 0.2;     // ... and at least this on both horizontal sides
   bool human_positives_off_static_map = true;  // ... and off the static map
   double human_positives_min_thickness_m = 0.03;  // ... and not flat (RMS from a vertical plane)
+  bool human_positives_below_top_beam = false;     // ... and their top not cut by the highest beam
   std::uint32_t min_static_detections = 10;    // multisensor: static-detector detections needed
   double min_static_share = 0.2;               // ... and their share of the trajectory's detections
   std::string evidence = "mean";               // mean | sum (the paper's product over every detection)
