@@ -127,7 +127,6 @@ bool full_bodied(const TrackObservation& o, const HumanExpertOptions& h) {
   return true;
 }
 
-
 }  // namespace
 
 int provably_short(const Box3& box, const Eigen::Vector2d& position_robot_m, const HumanExpertOptions& human) {

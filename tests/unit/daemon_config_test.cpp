@@ -1,4 +1,5 @@
 #include "motl/daemon/config.hpp"
+#include "motl/daemon/perception_config.hpp"
 
 #include <fstream>
 #include <sstream>
@@ -98,6 +99,24 @@ TEST(DaemonConfigTest, SetOverridesWinOverTheFile) {
   EXPECT_EQ(c.status.port, 8080);
   EXPECT_EQ(c.vlp16.multicast_group, "239.255.0.1");
   EXPECT_EQ(c.state_dir, "/srv/motl");
+}
+
+TEST(DaemonConfigTest, ThePositiveFrameRulesReachTheLabelGenerator) {
+  const HumanExpertOptions defaults = perception_options(parse_config("", "test.yaml")).tracking.labels.human;
+  EXPECT_EQ(defaults.positives_min_side_m, 0.2);
+  EXPECT_TRUE(defaults.positives_off_static_map);
+  EXPECT_EQ(defaults.positives_min_thickness_m, 0.03);
+  EXPECT_FALSE(defaults.positives_below_top_beam);
+  const HumanExpertOptions set =
+      perception_options(parse_config("", "test.yaml",
+                                      {"labels.human_positives_min_side_m=0.15", "labels.human_positives_off_static_map=false",
+                                       "labels.human_positives_min_thickness_m=0.05",
+                                       "labels.human_positives_below_top_beam=true"}))
+          .tracking.labels.human;
+  EXPECT_EQ(set.positives_min_side_m, 0.15);
+  EXPECT_FALSE(set.positives_off_static_map);
+  EXPECT_EQ(set.positives_min_thickness_m, 0.05);
+  EXPECT_TRUE(set.positives_below_top_beam);
 }
 
 TEST(DaemonConfigTest, SetCreatesASectionTheFileLeavesOut) {
