@@ -704,7 +704,7 @@ TEST(LabelGeneratorTest, PositivesLeaveOutFramesWhoseTopTheHighestBeamHit) {
   Track t = walk_with_top(1.64);
   for (std::size_t i = 0; i < 15; ++i) {
     const bool close = i < 10;
-    t.history[i].position_robot_m.x() = close ? 2.5 : 3.5;
+    t.history[i].position_robot_m = Eigen::Vector2d(close ? 2.5 : 3.5, 0.0);
     t.history[i].box = box_with_top(close ? 0.85 + 2.5 * tan15 : 0.85 + 3.5 * tan13);
   }
   const TrajectoryLabels l = label_trajectory(t, o);

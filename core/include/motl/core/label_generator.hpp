@@ -163,8 +163,8 @@ struct HumanExpertOptions {  // P-expert
   // 0.8 m, every frame of a 1.7 m person closer than 3.4 m. In every mode. No effect when
   // min_height_m is 0 (the beams' model off). Off by default: on nine held-out scene pairs it
   // took corridor training's wrong positive labels from 4.6–6.0% to 1.0–2.0%, but it costs a
-  // person's close frames, and the AP at equal iterations fell by up to 0.010 on the atrium and
-  // the hall, with one iteration fewer on six pairs (README "The learning loop").
+  // person's close frames: the AP at equal iterations fell by up to 0.010 on average on the
+  // atrium and the hall, with one iteration fewer on seven pairs (README "The learning loop").
   bool positives_below_top_beam = false;
 };
 
