@@ -102,11 +102,15 @@ double beam_z(double k, double d, const HumanExpertOptions& human) {
   return human.sensor_z_m + d * std::tan(deg * kDeg);
 }
 
+// Beam k is the highest: none passes above it.
+bool highest_beam(double k, const HumanExpertOptions& human) {
+  return human.beam_min_deg + (k + 1.0) * human.beam_step_deg > human.beam_max_deg + 1e-9;
+}
+
 // A box whose top the highest beam hit: the field of view ends there, not the object.
 bool cut_by_top_beam(const Box3& box, const Eigen::Vector2d& position_robot_m, const HumanExpertOptions& human) {
   double k = 0.0, d = 0.0;
-  if (!top_beam(box, position_robot_m, human, k, d)) return false;
-  return human.beam_min_deg + (k + 1.0) * human.beam_step_deg > human.beam_max_deg + 1e-9;
+  return top_beam(box, position_robot_m, human, k, d) && highest_beam(k, human);
 }
 
 // A cluster the positives may take (HumanExpertOptions positives_min_side_m,
@@ -132,7 +136,7 @@ bool full_bodied(const TrackObservation& o, const HumanExpertOptions& h) {
 int provably_short(const Box3& box, const Eigen::Vector2d& position_robot_m, const HumanExpertOptions& human) {
   double k = 0.0, d = 0.0;
   if (!(human.min_height_m > 0.0) || !top_beam(box, position_robot_m, human, k, d)) return -1;
-  if (human.beam_min_deg + (k + 1.0) * human.beam_step_deg > human.beam_max_deg + 1e-9) return -1;
+  if (highest_beam(k, human)) return -1;
   return beam_z(k + 1.0, d, human) < human.min_height_m - human.height_margin_m ? 1 : 0;
 }
 
