@@ -697,7 +697,7 @@ TEST(LabelGeneratorTest, PositivesLeaveOutFramesWhoseTopTheHighestBeamHit) {
   o.human.positives_below_top_beam = true;  // off by default
   o.sampling = {0.0, 0};  // every cluster
   // A walker at 5 m, but for frames 0–9 at 2.5 m, where the +15° beam (the highest) passes at
-  // 0.85 + 2.5 tan 15° = 1.52 m and cut the cluster's top there; in frames 10–14 at 3.5 m the
+  // 0.85 + 2.5 tan 15° = 1.52 m and cuts the cluster's top there; in frames 10–14 at 3.5 m the
   // +13° beam hit the top at 1.66 m, with the +15° beam above it.
   const double tan15 = std::tan(15.0 * 3.14159265358979 / 180.0);
   const double tan13 = std::tan(13.0 * 3.14159265358979 / 180.0);
