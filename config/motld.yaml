@@ -87,7 +87,7 @@ labels:
   # human_positives_min_thickness_m: 0.03 # ... and were not flat (a wall fragment)
   # human_positives_below_top_beam: false # ... and had a beam above their top
   # human_structure_as_negatives: false # the structure frames of such movers as negatives
-  # static_negatives: false      # N-expert negatives from static trajectories
+  # static_negatives: true       # N-expert negatives from static trajectories
 
 learner:
   # batch_positives: 300         # one iteration per 300 new positives and 300 new negatives

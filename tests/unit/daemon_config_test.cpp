@@ -2,6 +2,7 @@
 #include "motl/daemon/perception_config.hpp"
 
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <string>
 
@@ -75,6 +76,26 @@ TEST(DaemonConfigTest, LoadsWithoutAFile) {
 TEST(DaemonConfigTest, TheShippedConfigFileLoadsAsTheDefaults) {
   const DaemonConfig c = load_config(std::string(MOTL_SOURCE_DIR) + "/config/motld.yaml", {});
   EXPECT_EQ(to_yaml(c), to_yaml(DaemonConfig{}));
+}
+
+// Every commented-out "key: value" line of the shipped file shows that key's built-in default:
+// with all of them uncommented, the file still loads as the defaults.
+TEST(DaemonConfigTest, TheShippedConfigFileCommentsShowTheDefaults) {
+  std::istringstream in(read_file(std::string(MOTL_SOURCE_DIR) + "/config/motld.yaml"));
+  const std::regex key_line(R"(^(\s*)# ([a-z0-9_]+: .*)$)");
+  std::string line, uncommented;
+  std::size_t keys = 0;
+  while (std::getline(in, line)) {
+    std::smatch m;
+    if (std::regex_match(line, m, key_line)) {
+      uncommented += m.str(1) + m.str(2) + "\n";
+      ++keys;
+    } else {
+      uncommented += line + "\n";
+    }
+  }
+  EXPECT_GT(keys, 50u);
+  EXPECT_EQ(to_yaml(parse_config(uncommented, "motld.yaml, uncommented")), to_yaml(DaemonConfig{}));
 }
 
 TEST(DaemonConfigTest, FileValuesOverrideDefaultsAndKeepTheRest) {
