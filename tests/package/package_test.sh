@@ -17,7 +17,8 @@ deb=$(ls "$work"/out/motl_*.deb) || fail "no .deb produced"
 dpkg-deb -c "$deb" | awk '{print $6}' | sed 's|^\./|/|' >"$work/files"
 for path in "$prefix/bin/motld" "$prefix/bin/motl" "$prefix/libexec/motl/motl-train" "$prefix/lib/systemd/system/motld.service" \
             "$prefix/lib/sysctl.d/90-motl-udp.conf" "$sysconfdir/motl/motld.yaml" \
-            "$prefix/share/motl/scenes/atrium.yaml" "$prefix/share/doc/motl/README.md"; do
+            "$prefix/share/motl/scenes/atrium.yaml" "$prefix/share/motl/legs/utm30lx.model" \
+            "$prefix/share/motl/upper_body/xtion.template" "$prefix/share/doc/motl/README.md"; do
   grep -qx "$path" "$work/files" || fail "$path is not in the package"
 done
 dpkg-deb -f "$deb" Depends | grep -q libsvm || fail "Depends lacks the shared libraries: $(dpkg-deb -f "$deb" Depends)"
@@ -35,6 +36,10 @@ else
   grep -q -- "--config $sysconfdir/motl/motld.yaml" "$unit" || fail "the unit does not read $sysconfdir/motl/motld.yaml"
 fi
 grep -q '^RestartPreventExitStatus=2$' "$unit" || fail "a configuration error (exit 2) would restart in a loop"
+# The sensors' devices get through DevicePolicy=closed, and the dynamic user may open the serial port.
+grep -q '^DeviceAllow=char-ttyACM rw$' "$unit" || fail "the Hokuyo's /dev/ttyACM* is not allowed"
+grep -q '^DeviceAllow=char-usb_device rw$' "$unit" || fail "the Xtion's USB device nodes are not allowed"
+grep -q '^SupplementaryGroups=dialout$' "$unit" || fail "the service cannot open the Hokuyo's serial port (group dialout)"
 
 # verify resolves the targets and mounts the unit depends on inside --root: give it the host's.
 mkdir -p "$root/usr/lib/systemd/system"
