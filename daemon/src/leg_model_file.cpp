@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "motl/core/upper_body_detector.hpp"
+
 namespace motl::daemon {
 
 namespace {
@@ -60,6 +62,33 @@ std::shared_ptr<const UpperBodyTemplate> load_upper_body_template(const std::str
                       [](const std::vector<std::uint8_t>& bytes) {
                         return std::make_shared<const UpperBodyTemplate>(decode_upper_body_template(bytes));
                       });
+}
+
+StaticDetectorFiles load_static_detector_files(const PerceptionOptions& options, bool hokuyo_enabled,
+                                               bool xtion_enabled) {
+  StaticDetectorFiles files;
+  const LabelMode mode = options.tracking.labels.mode;
+  if (hokuyo_enabled) {
+    try {
+      files.legs = load_leg_model(options.leg_model_path);
+    } catch (const std::runtime_error& e) {
+      if (uses_detector(mode, DetectorId::kLegs2d)) throw;
+      files.warnings.push_back(std::string("hokuyo: ") + e.what() + "; no leg detection (labels.mode " +
+                               to_string(mode) + " does not use it)");
+    }
+  }
+  if (xtion_enabled) {
+    try {
+      files.upper_body = load_upper_body_template(options.upper_body_template_path);
+      UpperBodyDetector check(files.upper_body, options.xtion_mount, options.upper_body);  // options valid
+    } catch (const std::exception& e) {
+      if (uses_detector(mode, DetectorId::kUpperBodyRgbd)) throw std::runtime_error(std::string("xtion: ") + e.what());
+      files.upper_body.reset();
+      files.warnings.push_back(std::string("xtion: ") + e.what() + "; no upper-body detection (labels.mode " +
+                               to_string(mode) + " does not use it)");
+    }
+  }
+  return files;
 }
 
 }  // namespace motl::daemon

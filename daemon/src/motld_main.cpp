@@ -9,6 +9,8 @@
 
 #include "motl/daemon/config.hpp"
 #include "motl/daemon/daemon.hpp"
+#include "motl/daemon/leg_model_file.hpp"
+#include "motl/daemon/perception_config.hpp"
 
 #ifndef MOTL_VERSION
 #define MOTL_VERSION "unknown"
@@ -72,6 +74,15 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (args.check_config) {
+    // And the files startup loads with it: the leg model and the upper-body template.
+    try {
+      const auto files = motl::daemon::load_static_detector_files(motl::daemon::perception_options(config),
+                                                                  config.hokuyo.enabled, config.xtion.enabled);
+      for (const std::string& w : files.warnings) std::fprintf(stderr, "motld: warning: %s\n", w.c_str());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "motld: configuration error: %s\n", e.what());
+      return 2;
+    }
     std::printf("motld: configuration OK\n");
     return 0;
   }

@@ -73,17 +73,13 @@ void PerceptionPipeline::start() {
     odometry_source_ = std::make_unique<UdpSource>(udp);
     odometry_port_ = odometry_source_->bound_ports().at(0);
   }
+  // The static detectors' files first: a mode that learns from the legs or the upper bodies
+  // cannot run without them (startup error); other modes track without them and say so.
+  StaticDetectorFiles files = load_static_detector_files(options_, hokuyo_config_.enabled, xtion_config_.enabled);
+  for (const std::string& w : files.warnings) spdlog::warn("{}", w);
+  leg_model_ = std::move(files.legs);
+  body_template_ = std::move(files.upper_body);
   if (hokuyo_config_.enabled) {
-    // The leg model first: a mode that learns from the legs cannot run without it (startup
-    // error); the 3D-only mode tracks with the 3D detector alone and only reports the Hokuyo.
-    const bool mode_uses_legs = uses_detector(options_.tracking.labels.mode, DetectorId::kLegs2d);
-    try {
-      leg_model_ = load_leg_model(options_.leg_model_path);
-    } catch (const std::runtime_error& e) {
-      if (mode_uses_legs) throw;
-      spdlog::warn("hokuyo: {}; no leg detection (labels.mode {} does not use it)", e.what(),
-                   to_string(options_.tracking.labels.mode));
-    }
     hokuyo::ClientOptions client;
     client.address = hokuyo_config_.address;
     client.intensity = hokuyo_config_.intensity;
@@ -107,17 +103,6 @@ void PerceptionPipeline::start() {
     });
   }
   if (xtion_config_.enabled) {
-    // As the Hokuyo: a mode that learns from upper bodies needs the template (startup error).
-    const bool mode_uses_body = uses_detector(options_.tracking.labels.mode, DetectorId::kUpperBodyRgbd);
-    try {
-      body_template_ = load_upper_body_template(options_.upper_body_template_path);
-      UpperBodyDetector check(body_template_, options_.xtion_mount, options_.upper_body);  // options valid
-    } catch (const std::exception& e) {
-      if (mode_uses_body) throw std::runtime_error(std::string("xtion: ") + e.what());
-      body_template_.reset();
-      spdlog::warn("xtion: {}; no upper-body detection (labels.mode {} does not use it)", e.what(),
-                   to_string(options_.tracking.labels.mode));
-    }
     xtion::ClientOptions client;
     client.uri = xtion_config_.uri;
     client.width = static_cast<int>(xtion_config_.width);

@@ -125,6 +125,35 @@ TEST_F(MotldCliTest, CheckConfigRefusesWhatStartupCannotUse) {
   }
 }
 
+// The static detectors' files too: a mode that learns from one refuses a file that is missing
+// or not what it says (startup exits 1 on it); a mode that does not use it only warns.
+TEST_F(MotldCliTest, CheckConfigLoadsTheFilesTheLabelModeLearnsFrom) {
+  const fs::path junk = write("junk.model", "not a model\n");
+  struct Case {
+    std::string sets, key, file;
+  };
+  for (const Case& c : {Case{"--set hokuyo.enabled=true --set labels.mode=3d+2d --set legs.model=", "legs.model",
+                             "leg model "},
+                        Case{"--set xtion.enabled=true --set labels.mode=all --set upper_body.template_file=",
+                             "upper_body.template_file", "xtion: upper-body template "}}) {
+    for (const std::string& path : {(dir_ / "missing").string(), junk.string()}) {
+      const Result r = run_motld("--check-config " + c.sets + path);
+      EXPECT_EQ(r.exit_code, 2) << c.key << "=" << path << ": " << r.output;
+      EXPECT_NE(r.output.find("configuration error: " + c.file + path + ": "), std::string::npos) << r.output;
+      EXPECT_EQ(r.output.find("configuration OK"), std::string::npos) << r.output;
+    }
+  }
+  // 3D-only tracks without the legs: a warning, and the configuration is fine.
+  const Result r = run_motld("--check-config --set hokuyo.enabled=true --set legs.model=" + junk.string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: hokuyo: leg model " + junk.string() + ": "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no leg detection (labels.mode 3d-only does not use it)"), std::string::npos) << r.output;
+  // The shipped files load.
+  const Result shipped = run_motld("--check-config --set hokuyo.enabled=true --set xtion.enabled=true --set labels.mode=all");
+  EXPECT_EQ(shipped.exit_code, 0) << shipped.output;
+  EXPECT_EQ(shipped.output.find("warning"), std::string::npos) << shipped.output;
+}
+
 TEST_F(MotldCliTest, AnIpv6StatusAddressNeedsNoQuoting) {
   const Result r = run_motld("--set status.bind_address=:: --print-config");
   ASSERT_EQ(r.exit_code, 0) << r.output;

@@ -6,9 +6,11 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "motl/core/leg_classifier.hpp"
 #include "motl/core/upper_body_template.hpp"
+#include "motl/daemon/perception_config.hpp"
 
 namespace motl::daemon {
 
@@ -28,5 +30,18 @@ std::string default_upper_body_template_path();
 // Reads and checks `path` (empty: default_upper_body_template_path()). Throws
 // std::runtime_error naming the file and what is wrong.
 std::shared_ptr<const UpperBodyTemplate> load_upper_body_template(const std::string& path);
+
+// The static detectors' files as motld's startup loads them: the leg model when the Hokuyo is
+// enabled, the upper-body template (and the detector's options, checked against it) when the
+// Xtion is. A file the label mode learns from must load: otherwise std::runtime_error naming it
+// (the template's prefixed "xtion: "). One the mode does not use is left null, and `warnings`
+// says why (startup logs them, `motld --check-config` prints them).
+struct StaticDetectorFiles {
+  std::shared_ptr<const LegForest> legs;
+  std::shared_ptr<const UpperBodyTemplate> upper_body;
+  std::vector<std::string> warnings;
+};
+StaticDetectorFiles load_static_detector_files(const PerceptionOptions& options, bool hokuyo_enabled,
+                                               bool xtion_enabled);
 
 }  // namespace motl::daemon
