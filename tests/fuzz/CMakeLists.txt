@@ -73,6 +73,7 @@ motl_fuzz_target(NAME fuzz_laser_scans SOURCE laser_scans_fuzz.cpp LIBS motl_cor
 motl_fuzz_target(NAME fuzz_depth_frames SOURCE depth_frames_fuzz.cpp LIBS motl_core)
 motl_fuzz_target(NAME fuzz_revolutions SOURCE revolutions_fuzz.cpp LIBS motl_core)
 motl_fuzz_target(NAME fuzz_training_request SOURCE training_request_fuzz.cpp LIBS motl_core)
+motl_fuzz_target(NAME fuzz_xtion_frame SOURCE xtion_frame_fuzz.cpp LIBS motl_xtion)
 # The codec targets recompute the envelope's CRC-32s with core's private binary_codec.hpp.
 target_include_directories(fuzz_model PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_include_directories(fuzz_sample_store PRIVATE ${PROJECT_SOURCE_DIR}/core/src)

@@ -446,6 +446,20 @@ void upper_body_seeds(const fs::path& out) {
   write_file(out / "upper_body" / "frame.bin", frame);
 }
 
+// OpenNI2 frames for fuzz_xtion_frame (its input layout): an 8x6 depth frame without and with
+// stride padding, and a 320x240 one cut short.
+void xtion_frame_seeds(const fs::path& out) {
+  auto frame = [](std::uint8_t mode, int width, int height, int stride, std::size_t data_bytes) {
+    Bytes b = {mode, static_cast<std::uint8_t>(width - 1), static_cast<std::uint8_t>(height - 1)};
+    for (const int v : {100, width, height, stride}) put_le32(b, static_cast<std::uint32_t>(v));
+    for (std::size_t i = 0; i < data_bytes; ++i) b.push_back(static_cast<std::uint8_t>(i * 37 % 251));
+    return b;
+  };
+  write_file(out / "xtion_frame" / "dense.bin", frame(2, 8, 6, 16, 16 * 6));
+  write_file(out / "xtion_frame" / "padded.bin", frame(2, 8, 6, 20, 20 * 6));
+  write_file(out / "xtion_frame" / "short_qvga.bin", frame(1, 320, 240, 640, 600));
+}
+
 // The laser-scan records: a UTM-30LX-like sweep with NaNs and intensities, and one without.
 void laser_scan_seeds(const fs::path& out) {
   motl::LaserScan s;
@@ -561,7 +575,7 @@ int main(int argc, char** argv) {
     for (const char* target : {"vlp16_stream", "pcap_frame", "pcap_file", "odometry", "model", "sample_store",
                                "config", "http_request", "hokuyo_stream", "leg_model", "upper_body",
                                "upper_body_template", "laser_scans", "depth_frames", "revolutions",
-                               "training_request"}) {
+                               "training_request", "xtion_frame"}) {
       fs::create_directories(out / target);
     }
     packet_seeds(source / "tests" / "data", out);
@@ -569,6 +583,7 @@ int main(int argc, char** argv) {
     codec_seeds(out);
     hokuyo_seeds(out);
     upper_body_seeds(out);
+    xtion_frame_seeds(out);
     laser_scan_seeds(out);
     depth_frame_seeds(out);
     revolution_seeds(out);
