@@ -156,6 +156,53 @@ TEST(EvaluationTest, RecallIsBrokenDownByPostureGroupAndRange) {
   EXPECT_EQ(find("posture", "standing"), nullptr);
 }
 
+TEST(EvaluationTest, ClassifierRecallCountsThePeopleAMatchedClusterScoringHighEnoughFinds) {
+  TestSet test;
+  auto person = [](std::uint32_t frame, std::uint32_t id, sim::Activity a, bool counted, bool clustered) {
+    TestPerson p;
+    p.frame = frame;
+    p.id = id;
+    p.truth_known = true;
+    p.activity = a;
+    p.range_m = 4.0f;
+    p.counted = p.counted_surviving = counted;
+    p.clustered = p.clustered_surviving = clustered;
+    return p;
+  };
+  test.persons = {person(0, 5, sim::Activity::kSitting, true, true), person(0, 6, sim::Activity::kWalking, true, true),
+                  person(1, 5, sim::Activity::kSitting, true, true), person(1, 7, sim::Activity::kStanding, true, false),
+                  person(1, 8, sim::Activity::kWalking, false, false)};
+  auto cluster = [](std::uint32_t frame, std::uint32_t id) {
+    TestCluster c;
+    c.frame = frame;
+    c.person = id;
+    return c;
+  };
+  // Person 5 twice in frame 0 (one cluster enough), 6 below the threshold, 5 in frame 1 at it; a
+  // cluster on nobody and one on the don't-care person 8 find no one.
+  test.clusters = {cluster(0, 5), cluster(0, 5), cluster(0, 6), cluster(1, 5), cluster(1, 0), cluster(1, 8)};
+  const std::vector<double> scores = {0.9, 0.2, 0.4, 0.5, 0.99, 0.9};
+  const std::vector<ClassifierRecallRow> rows = classifier_recall_breakdown(test, scores, 0.5);
+  auto find = [&](const std::string& value) -> const ClassifierRecallRow* {
+    for (const ClassifierRecallRow& r : rows) {
+      if (r.value == value) return &r;
+    }
+    return nullptr;
+  };
+  ASSERT_NE(find("all"), nullptr);
+  EXPECT_EQ(find("all")->people, 4u);
+  EXPECT_EQ(find("all")->clustered, 3u);
+  EXPECT_EQ(find("all")->found, 2u);
+  EXPECT_EQ(find("sitting")->found, 2u);
+  EXPECT_EQ(find("walking")->people, 1u);
+  EXPECT_EQ(find("walking")->found, 0u);
+  EXPECT_EQ(find("standing")->clustered, 0u);
+  EXPECT_EQ(find("0-5 m")->found, 2u);
+  EXPECT_EQ(find("5-10 m"), nullptr);  // nobody there
+  // A higher threshold loses the person found at exactly 0.5.
+  EXPECT_EQ(classifier_recall_breakdown(test, scores, 0.6).front().found, 1u);
+}
+
 // A hall recording of a few seconds through the whole test-set construction: every counted person
 // is either clustered or has exactly one reason, the truth of every person is found, and the
 // surviving box never counts fewer clustered people for lack of the lowest 0.2 m.

@@ -41,8 +41,9 @@ constexpr const char* kDescription =
     "survive the height filter; the offline baselines; the perfect classifier; what each iteration's wrong positive\n"
     "labels were, by the class most of their points hit), recall.csv (clustering recall by\n"
     "posture, group and range band, the share of people whose surviving points are human-sized, and why the others\n"
-    "are missed), pr_online_<mode>.csv and pr_offline.csv (precision-recall of each mode's final online classifier\n"
-    "and of the offline one), ap.svg/.png and pr.svg/.png. The same inputs give the same numbers.";
+    "are missed), classifier_recall.csv (whom the offline and each mode's final online classifier find at P >= 0.5,\n"
+    "by the same rows), pr_online_<mode>.csv and pr_offline.csv (precision-recall of each mode's final online\n"
+    "classifier and of the offline one), ap.svg/.png and pr.svg/.png. The same inputs give the same numbers.";
 std::string write_file(const std::filesystem::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
@@ -133,6 +134,50 @@ std::string wrong_positives_md(const std::vector<ModeRun>& runs) {
             std::to_string(r.negatives_matching_person) + " |\n";
     }
   }
+  return md;
+}
+
+// Whom each final classifier finds, at P >= 0.5, by posture, group and range band (results.md
+// and classifier_recall.csv); the clustering recall is each row's ceiling.
+std::string classifier_recall_md(const TestSet& test, const std::vector<ModeRun>& runs, const Model* offline,
+                                 const std::filesystem::path& dir) {
+  std::vector<std::pair<std::string, std::vector<ClassifierRecallRow>>> columns;
+  if (offline != nullptr) columns.emplace_back("offline", classifier_recall_breakdown(test, cluster_scores(test, *offline)));
+  for (const ModeRun& m : runs) {
+    if (m.result.iterations.empty()) continue;
+    columns.emplace_back(std::string("online ") + to_string(m.mode),
+                         classifier_recall_breakdown(test, cluster_scores(test, *m.result.iterations.back().model)));
+  }
+  if (columns.empty()) return std::string();
+  std::string csv = "breakdown,value,people,clustered,classifier,found,recall\n";
+  std::string md =
+      "\nWhom the classifiers find: the share of the counted people that a cluster matched to them (strict box) "
+      "scoring P >= 0.5 finds, for the offline classifier and each mode's final online one; the clustering recall "
+      "is each row's ceiling.\n\n| people | counted | clustering recall";
+  std::string rule = "|---|---:|---:";
+  for (const auto& c : columns) {
+    md += " | " + c.first;
+    rule += "|---:";
+  }
+  md += " |\n" + rule + "|\n";
+  char line[200];
+  const std::vector<ClassifierRecallRow>& first = columns.front().second;
+  for (std::size_t i = 0; i < first.size(); ++i) {
+    const ClassifierRecallRow& r = first[i];
+    std::snprintf(line, sizeof line, "| %s | %zu | %.3f", r.breakdown == "all" ? "all" : r.value.c_str(), r.people,
+                  TestSet::ratio(r.clustered, r.people));
+    md += line;
+    for (const auto& c : columns) {
+      const ClassifierRecallRow& cr = c.second[i];  // the same rows: the same test set
+      std::snprintf(line, sizeof line, " | %.3f", TestSet::ratio(cr.found, cr.people));
+      md += line;
+      std::snprintf(line, sizeof line, "%s,%s,%zu,%zu,%s,%zu,%.4f\n", cr.breakdown.c_str(), cr.value.c_str(),
+                    cr.people, cr.clustered, c.first.c_str(), cr.found, TestSet::ratio(cr.found, cr.people));
+      csv += line;
+    }
+    md += " |\n";
+  }
+  write_file(dir / "classifier_recall.csv", csv);
   return md;
 }
 
@@ -467,6 +512,7 @@ int cmd_eval(int argc, char** argv) {
   }
 
   md += misses_md;
+  md += classifier_recall_md(test, runs, baselines && baselines->human_sized.model ? &*baselines->human_sized.model : nullptr, dir);
   md += wrong_positives_md(runs);
   md += observations(runs, offline ? &*offline : nullptr);
 

@@ -1,9 +1,12 @@
 #include "evaluation.hpp"
 
 #include <algorithm>
+#include <array>
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <set>
+#include <utility>
 #include <stdexcept>
 
 #include "cluster_truth.hpp"
@@ -389,10 +392,7 @@ Score score_clusters(const TestSet& test, const std::vector<double>& scores, Tru
 }  // namespace
 
 Score score_model(const TestSet& test, const Model& model, TruthBox box) {
-  std::vector<double> scores;
-  scores.reserve(test.clusters.size());
-  for (const TestCluster& c : test.clusters) scores.push_back(model.predict_probability(c.features));
-  return score_clusters(test, scores, box);
+  return score_clusters(test, cluster_scores(test, model), box);
 }
 
 Score score_perfect(const TestSet& test, TruthBox box) {
@@ -404,55 +404,102 @@ Score score_perfect(const TestSet& test, TruthBox box) {
   return score_clusters(test, scores, box);
 }
 
-std::vector<RecallRow> recall_breakdown(const TestSet& test) {
+namespace {
+
+using BreakdownKey = std::pair<std::string, std::string>;  // (breakdown, value)
+
+// Every row of the breakdowns, in a fixed order whatever the data.
+std::vector<BreakdownKey> breakdown_keys() {
   const char* postures[] = {"walking", "standing", "sitting"};
-  auto posture_of = [&](const TestPerson& p) -> std::string {
-    return p.truth_known ? postures[static_cast<int>(p.activity)] : "unknown";
-  };
-  auto group_of = [](const TestPerson& p) -> std::string {
-    return !p.truth_known ? "unknown" : p.in_group ? "in group" : "alone";
-  };
-  auto band_of = [](const TestPerson& p) -> std::string {
-    return p.range_m < 5.0f ? "0-5 m" : p.range_m < 10.0f ? "5-10 m" : p.range_m < 15.0f ? "10-15 m" : ">15 m";
-  };
-  // Rows in a fixed order, whatever the data.
-  std::vector<RecallRow> rows;
-  auto row = [&](const std::string& breakdown, const std::string& value) -> RecallRow& {
-    for (RecallRow& r : rows) {
-      if (r.breakdown == breakdown && r.value == value) return r;
-    }
-    rows.push_back({breakdown, value});
-    return rows.back();
-  };
-  row("all", "all");
-  for (const char* p : postures) row("posture", p);
-  row("posture", "unknown");
-  row("group", "alone");
-  row("group", "in group");
-  row("group", "unknown");
+  std::vector<BreakdownKey> keys = {{"all", "all"}};
+  for (const char* p : postures) keys.emplace_back("posture", p);
+  keys.emplace_back("posture", "unknown");
+  for (const char* g : {"alone", "in group", "unknown"}) keys.emplace_back("group", g);
   for (const char* p : postures) {
-    row("posture+group", std::string(p) + " alone");
-    row("posture+group", std::string(p) + " in group");
+    keys.emplace_back("posture+group", std::string(p) + " alone");
+    keys.emplace_back("posture+group", std::string(p) + " in group");
   }
-  for (const char* b : {"0-5 m", "5-10 m", "10-15 m", ">15 m"}) row("range", b);
-  for (const TestPerson& p : test.persons) {
-    const std::string both = p.truth_known ? posture_of(p) + " " + group_of(p) : "unknown";
-    for (RecallRow* r : {&row("all", "all"), &row("posture", posture_of(p)), &row("group", group_of(p)),
-                         &row("posture+group", both), &row("range", band_of(p))}) {
-      if (p.counted) {
-        ++r->people;
-        r->clustered += p.clustered;
-        r->human_sized += p.human_sized_surviving;
-        ++r->misses[static_cast<std::size_t>(p.miss)];
-      }
-      if (p.counted_surviving) {
-        ++r->people_surviving;
-        r->clustered_surviving += p.clustered_surviving;
-      }
+  for (const char* b : {"0-5 m", "5-10 m", "10-15 m", ">15 m"}) keys.emplace_back("range", b);
+  keys.emplace_back("posture+group", "unknown");  // last, where the tables have always had it
+  return keys;
+}
+
+// The rows one person counts in: all, posture, group, both, range band.
+std::array<BreakdownKey, 5> keys_of(const TestPerson& p) {
+  const char* postures[] = {"walking", "standing", "sitting"};
+  const std::string posture = p.truth_known ? postures[static_cast<int>(p.activity)] : "unknown";
+  const std::string group = !p.truth_known ? "unknown" : p.in_group ? "in group" : "alone";
+  const std::string band = p.range_m < 5.0f    ? "0-5 m"
+                           : p.range_m < 10.0f ? "5-10 m"
+                           : p.range_m < 15.0f ? "10-15 m"
+                                               : ">15 m";
+  return {BreakdownKey{"all", "all"}, BreakdownKey{"posture", posture}, BreakdownKey{"group", group},
+          BreakdownKey{"posture+group", p.truth_known ? posture + " " + group : "unknown"},
+          BreakdownKey{"range", band}};
+}
+
+// One row per key, in breakdown_keys()'s order; `add` fills a person's rows.
+template <typename Row, typename Add>
+std::vector<Row> breakdown(const TestSet& test, Add add) {
+  std::vector<Row> rows;
+  std::map<BreakdownKey, std::size_t> index;
+  for (const BreakdownKey& k : breakdown_keys()) {
+    index[k] = rows.size();
+    rows.push_back(Row{});
+    rows.back().breakdown = k.first;
+    rows.back().value = k.second;
+  }
+  for (std::size_t i = 0; i < test.persons.size(); ++i) {
+    for (const BreakdownKey& k : keys_of(test.persons[i])) add(rows[index.at(k)], i);
+  }
+  return rows;
+}
+
+}  // namespace
+
+std::vector<RecallRow> recall_breakdown(const TestSet& test) {
+  std::vector<RecallRow> rows = breakdown<RecallRow>(test, [&](RecallRow& r, std::size_t i) {
+    const TestPerson& p = test.persons[i];
+    if (p.counted) {
+      ++r.people;
+      r.clustered += p.clustered;
+      r.human_sized += p.human_sized_surviving;
+      ++r.misses[static_cast<std::size_t>(p.miss)];
     }
-  }
+    if (p.counted_surviving) {
+      ++r.people_surviving;
+      r.clustered_surviving += p.clustered_surviving;
+    }
+  });
   rows.erase(std::remove_if(rows.begin(), rows.end(),
                             [](const RecallRow& r) { return r.people == 0 && r.people_surviving == 0; }),
+             rows.end());
+  return rows;
+}
+
+std::vector<double> cluster_scores(const TestSet& test, const Model& model) {
+  std::vector<double> scores;
+  scores.reserve(test.clusters.size());
+  for (const TestCluster& c : test.clusters) scores.push_back(model.predict_probability(c.features));
+  return scores;
+}
+
+std::vector<ClassifierRecallRow> classifier_recall_breakdown(const TestSet& test, const std::vector<double>& scores,
+                                                             double min_score) {
+  std::set<std::pair<std::uint32_t, std::uint32_t>> found;  // (frame, person)
+  for (std::size_t i = 0; i < test.clusters.size() && i < scores.size(); ++i) {
+    const TestCluster& c = test.clusters[i];
+    if (c.person != 0 && scores[i] >= min_score) found.insert({c.frame, c.person});
+  }
+  std::vector<ClassifierRecallRow> rows =
+      breakdown<ClassifierRecallRow>(test, [&](ClassifierRecallRow& r, std::size_t i) {
+        const TestPerson& p = test.persons[i];
+        if (!p.counted) return;
+        ++r.people;
+        r.clustered += p.clustered;
+        r.found += found.count({p.frame, p.id});
+      });
+  rows.erase(std::remove_if(rows.begin(), rows.end(), [](const ClassifierRecallRow& r) { return r.people == 0; }),
              rows.end());
   return rows;
 }

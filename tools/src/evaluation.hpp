@@ -168,6 +168,23 @@ struct RecallRow {
 // (0-5, 5-10, 10-15, >15 m). Groups with no people are left out.
 std::vector<RecallRow> recall_breakdown(const TestSet& test);
 
+// The model's probability for each of test.clusters, in their order.
+std::vector<double> cluster_scores(const TestSet& test, const Model& model);
+
+// How many counted people (strict box) a classifier finds at a score threshold, by the same rows
+// as recall_breakdown: a person is found when a cluster matched to them (IoU > threshold) scores
+// at least min_score. Its "all" row is the recall of the classifier's precision-recall curve at
+// that score. Rows with nobody are left out.
+struct ClassifierRecallRow {
+  std::string breakdown;
+  std::string value;
+  std::size_t people = 0;     // counted
+  std::size_t clustered = 0;  // of them, with a human-sized cluster matched to them
+  std::size_t found = 0;      // of them, with such a cluster scoring >= min_score
+};
+std::vector<ClassifierRecallRow> classifier_recall_breakdown(const TestSet& test, const std::vector<double>& scores,
+                                                             double min_score = 0.5);
+
 struct BaselineOptions {
   std::size_t positives = 2100;  // ground-truth human clusters (human-sized, mostly person)
   std::size_t negatives = 2100;  // random non-human clusters
