@@ -16,6 +16,7 @@ add_library(motl_drivers STATIC
   src/scip_recording.cpp
   src/hokuyo_stream.cpp
   src/hokuyo_client.cpp
+  src/ros_messages.cpp
 )
 target_include_directories(motl_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(motl_drivers PUBLIC motl_core PRIVATE PkgConfig::PCAP Boost::boost Threads::Threads)

@@ -23,6 +23,7 @@
 #include "motl/core/lidar_point.hpp"
 #include "motl/core/odometry.hpp"
 #include "motl/core/time.hpp"
+#include "motl/drivers/ros_messages.hpp"
 
 namespace motl::rosbag_io {
 
@@ -57,27 +58,8 @@ inline constexpr const char* kDefaultTrackPosesTopic = "/people_tracker/pose_arr
 inline constexpr const char* kDefaultTrackMarkersTopic = "/people_tracker/marker_array";
 inline constexpr const char* kTfType = "tf2_msgs/TFMessage";
 inline constexpr const char* kTfMd5 = "94810edda583a504dfda3829e70d7eec";
-inline constexpr std::size_t kVlp16PacketBytes = 1206;
 // The ROS velodyne driver publishes one VelodyneScan a revolution: ceil(754 packets/s / 10 Hz).
 inline constexpr std::size_t kPacketsPerScan = 76;
-
-class BagError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-struct Vlp16Packet {
-  TimeNs stamp_ns = 0;  // VelodynePacket.stamp: when the driver received it
-  std::array<std::uint8_t, kVlp16PacketBytes> bytes{};
-};
-
-// One geometry_msgs/TransformStamped: p_parent = T · p_child.
-struct Transform {
-  TimeNs stamp_ns = 0;
-  std::string parent, child;
-  double x = 0.0, y = 0.0, z = 0.0;
-  double qx = 0.0, qy = 0.0, qz = 0.0, qw = 1.0;
-};
 
 // A track to draw (motl run --tracks-bag): where it is and where it goes, its colour and label.
 struct TrackMarker {
