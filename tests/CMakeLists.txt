@@ -190,6 +190,7 @@ motl_test(NAME frame_merger_test LABELS unit SOURCES unit/frame_merger_test.cpp 
 motl_test(NAME tracker_fusion_test LABELS unit SOURCES unit/tracker_fusion_test.cpp LIBS motl_core)
 motl_test(NAME label_generator_test LABELS unit SOURCES unit/label_generator_test.cpp LIBS motl_core)
 motl_test(NAME odometry_test LABELS unit SOURCES unit/odometry_test.cpp LIBS motl_sim)
+motl_test(NAME ros_messages_test LABELS unit SOURCES unit/ros_messages_test.cpp LIBS motl_drivers)
 # The 2D leg detector: segmentation and features, the random forest and its file, the detector.
 motl_test(NAME leg_features_test LABELS unit SOURCES unit/leg_features_test.cpp LIBS motl_core)
 motl_test(NAME leg_classifier_test LABELS unit SOURCES unit/leg_classifier_test.cpp LIBS motl_core)

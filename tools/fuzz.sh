@@ -35,7 +35,7 @@ export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1}"
 failed=""
 for target in vlp16_stream pcap_frame pcap_file odometry model sample_store config http_request scip_reply \
   hokuyo_stream leg_model upper_body upper_body_template laser_scans depth_frames \
-  revolutions training_request xtion_frame; do
+  revolutions training_request xtion_frame ros_messages; do
   case "$target" in
     vlp16_stream) options="-max_len=16384" ;;          # up to 13 data packets
     pcap_file) options="-max_len=32768" ;;             # a file of ~25 records
@@ -43,6 +43,7 @@ for target in vlp16_stream pcap_frame pcap_file odometry model sample_store conf
     http_request) options="-dict=tests/fuzz/http.dict -max_len=8192" ;;  # the server reads 8 KiB
     scip_reply | hokuyo_stream) options="-max_len=16384" ;;  # a few scans of 1,081 steps
     xtion_frame) options="-max_len=16384" ;;           # frames of up to 64x64 pixels
+    ros_messages) options="-max_len=16384" ;;          # a VelodyneScan of a few packets, small images and clouds
     *) options="" ;;
   esac
   # Seeds: generated into $work/seeds/TARGET (none for some targets) and committed text seeds

@@ -74,6 +74,7 @@ motl_fuzz_target(NAME fuzz_depth_frames SOURCE depth_frames_fuzz.cpp LIBS motl_c
 motl_fuzz_target(NAME fuzz_revolutions SOURCE revolutions_fuzz.cpp LIBS motl_core)
 motl_fuzz_target(NAME fuzz_training_request SOURCE training_request_fuzz.cpp LIBS motl_core)
 motl_fuzz_target(NAME fuzz_xtion_frame SOURCE xtion_frame_fuzz.cpp LIBS motl_xtion)
+motl_fuzz_target(NAME fuzz_ros_messages SOURCE ros_messages_fuzz.cpp LIBS motl_drivers)
 # The codec targets recompute the envelope's CRC-32s with core's private binary_codec.hpp.
 target_include_directories(fuzz_model PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_include_directories(fuzz_sample_store PRIVATE ${PROJECT_SOURCE_DIR}/core/src)

@@ -460,6 +460,124 @@ void xtion_frame_seeds(const fs::path& out) {
   write_file(out / "xtion_frame" / "short_qvga.bin", frame(1, 320, 240, 640, 600));
 }
 
+// Serialized ROS messages for fuzz_ros_messages (first byte: the message type, as the target
+// reads it): a VelodyneScan of one packet, a LaserScan, a CameraInfo, a 4x3 depth image in 16UC1
+// and in 32FC1, a PointCloud2 with x, y, z, intensity, ring and time, and a TFMessage.
+void ros_message_seeds(const fs::path& out) {
+  auto f32 = [](Bytes& b, float v) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &v, 4);
+    put_le32(b, bits);
+  };
+  auto f64 = [](Bytes& b, double v) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &v, 8);
+    put_le32(b, static_cast<std::uint32_t>(bits));
+    put_le32(b, static_cast<std::uint32_t>(bits >> 32));
+  };
+  auto str = [](Bytes& b, const std::string& s) {
+    put_le32(b, static_cast<std::uint32_t>(s.size()));
+    b.insert(b.end(), s.begin(), s.end());
+  };
+  auto header = [&](std::uint8_t type, const std::string& frame) {
+    Bytes b = {type};
+    put_le32(b, 7);           // seq
+    put_le32(b, 1700000000);  // stamp.sec
+    put_le32(b, 250000000);   // stamp.nsec
+    str(b, frame);
+    return b;
+  };
+  const fs::path dir = out / "ros_messages";
+  Bytes scan = header(0, "velodyne");
+  put_le32(scan, 1);
+  put_le32(scan, 1700000000);
+  put_le32(scan, 200000000);
+  for (std::size_t i = 0; i < 1206; ++i) scan.push_back(static_cast<std::uint8_t>(i % 256));
+  write_file(dir / "velodyne_scan.bin", scan);
+
+  Bytes laser = header(1, "laser");
+  for (const float v : {-2.35f, 2.35f, 0.00436f, 0.0000174f, 0.025f, 0.023f, 30.0f}) f32(laser, v);
+  put_le32(laser, 5);
+  for (const float v : {1.0f, 0.0f, 2.5f, 31.0f, 4.0f}) f32(laser, v);
+  put_le32(laser, 5);
+  for (const float v : {100.0f, 0.0f, 250.0f, 10.0f, 80.0f}) f32(laser, v);
+  write_file(dir / "laser_scan.bin", laser);
+
+  auto info = [&](std::uint32_t width, std::uint32_t height) {
+    Bytes b = header(2, "camera_depth_optical_frame");
+    put_le32(b, height);
+    put_le32(b, width);
+    str(b, "plumb_bob");
+    put_le32(b, 5);
+    for (int i = 0; i < 5; ++i) f64(b, 0.0);
+    for (const double v : {570.3, 0.0, 319.5, 0.0, 570.3, 239.5, 0.0, 0.0, 1.0}) f64(b, v);
+    for (int i = 0; i < 9 + 12; ++i) f64(b, i % 4 == 0 ? 1.0 : 0.0);
+    for (int i = 0; i < 6; ++i) put_le32(b, 0);  // binning, roi
+    b.push_back(0);
+    return b;
+  };
+  write_file(dir / "camera_info.bin", info(640, 480));
+
+  for (const bool metres : {false, true}) {
+    Bytes b = header(3, "camera_depth_optical_frame");
+    put_le32(b, 3);
+    put_le32(b, 4);
+    str(b, metres ? "32FC1" : "16UC1");
+    b.push_back(0);
+    const std::uint32_t step = metres ? 16 : 8;
+    put_le32(b, step);
+    put_le32(b, step * 3);
+    for (int i = 0; i < 12; ++i) {
+      if (metres) {
+        f32(b, i == 5 ? std::nanf("") : 0.5f + 0.25f * static_cast<float>(i));
+      } else {
+        put_le16(b, static_cast<std::uint16_t>(i == 5 ? 0 : 800 + 100 * i));
+      }
+    }
+    write_file(dir / (metres ? "depth_32fc1.bin" : "depth_16uc1.bin"), b);
+  }
+
+  Bytes cloud = header(4, "velodyne");
+  put_le32(cloud, 1);  // height
+  put_le32(cloud, 3);  // width
+  put_le32(cloud, 6);  // fields
+  struct Field {
+    const char* name;
+    std::uint32_t offset;
+    std::uint8_t datatype;
+  };
+  for (const Field& f : {Field{"x", 0, 7}, Field{"y", 4, 7}, Field{"z", 8, 7}, Field{"intensity", 12, 7},
+                         Field{"ring", 16, 4}, Field{"time", 18, 7}}) {
+    str(cloud, f.name);
+    put_le32(cloud, f.offset);
+    cloud.push_back(f.datatype);
+    put_le32(cloud, 1);
+  }
+  cloud.push_back(0);       // is_bigendian
+  put_le32(cloud, 22);      // point_step
+  put_le32(cloud, 66);      // row_step
+  put_le32(cloud, 66);      // data
+  for (int i = 0; i < 3; ++i) {
+    for (const float v : {3.0f + static_cast<float>(i), 1.0f - static_cast<float>(i), 0.2f, 40.0f}) f32(cloud, v);
+    put_le16(cloud, static_cast<std::uint16_t>(7 + i));
+    f32(cloud, 0.001f * static_cast<float>(i));
+  }
+  cloud.push_back(1);  // is_dense
+  write_file(dir / "point_cloud.bin", cloud);
+
+  Bytes tf = {5};
+  put_le32(tf, 1);
+  put_le32(tf, 3);
+  put_le32(tf, 1700000000);
+  put_le32(tf, 0);
+  str(tf, "base_link");
+  str(tf, "velodyne");
+  for (const double v : {0.0, 0.0, 0.8, 0.0, 0.0, 0.0, 1.0}) f64(tf, v);
+  write_file(dir / "transforms.bin", tf);
+
+  write_file(dir / "frame_id.bin", header(6, "odom"));
+}
+
 // The laser-scan records: a UTM-30LX-like sweep with NaNs and intensities, and one without.
 void laser_scan_seeds(const fs::path& out) {
   motl::LaserScan s;
@@ -575,7 +693,7 @@ int main(int argc, char** argv) {
     for (const char* target : {"vlp16_stream", "pcap_frame", "pcap_file", "odometry", "model", "sample_store",
                                "config", "http_request", "hokuyo_stream", "leg_model", "upper_body",
                                "upper_body_template", "laser_scans", "depth_frames", "revolutions",
-                               "training_request", "xtion_frame"}) {
+                               "training_request", "xtion_frame", "ros_messages"}) {
       fs::create_directories(out / target);
     }
     packet_seeds(source / "tests" / "data", out);
@@ -584,6 +702,7 @@ int main(int argc, char** argv) {
     hokuyo_seeds(out);
     upper_body_seeds(out);
     xtion_frame_seeds(out);
+    ros_message_seeds(out);
     laser_scan_seeds(out);
     depth_frame_seeds(out);
     revolution_seeds(out);

@@ -108,8 +108,8 @@ class BagReader {
   // intensity (any numeric type, clamped to 0..255), ring (0..15; without it, the ring of the
   // point's elevation on the VLP-16's 2-degree fan) and time (seconds after the header stamp, as
   // velodyne_pointcloud writes it; without it every point has the header stamp) are used when
-  // present. Points that are not finite or at the origin (no return) are skipped. Throws BagError
-  // for a cloud without x, y or z, or whose sizes do not fit its data.
+  // present. Points that are not finite, at the origin (no return) or farther than 1 km are
+  // skipped. Throws BagError for a cloud without x, y or z, or whose sizes do not fit its data.
   std::uint64_t read_point_clouds(const std::string& topic, const std::function<void(const Revolution&)>& sink) const;
   // The header frame_id of the first message on `topic` (a message type that starts with a
   // std_msgs/Header); empty when the topic has no message.
