@@ -285,7 +285,7 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
       std::chrono::duration<double>(config.status.log_interval_s));
   Vlp16Snapshot previous = vlp16->snapshot();
   Clock::time_point previous_at = started;
-  bool watchdog_stalled = false;
+  std::string watchdog_stalled;  // the threads that stopped iterating, as last logged
   int stop_signal = 0;
   HealthMonitor monitor;
   HealthReport last_health;
@@ -364,14 +364,18 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
     if (watchdog && now - last_ping >= ping_interval) {
       last_ping = now;
       const std::int64_t deadline_ns = steady_ns() - std::chrono::nanoseconds(kStageDeadline).count();
-      const bool alive = (vlp16->finished() || (vlp16->receiver_heartbeat_ns() > deadline_ns &&
-                                                vlp16->assembly_heartbeat_ns() > deadline_ns)) &&
-                         perception->detection_heartbeat_ns() > deadline_ns &&
-                         perception->tracker_heartbeat_ns() > deadline_ns;
-      if (alive) sd_notify("WATCHDOG=1");
-      if (alive == watchdog_stalled) {
-        watchdog_stalled = !alive;
-        if (watchdog_stalled) spdlog::error("vlp16: a pipeline thread stopped iterating; watchdog pings withheld");
+      std::vector<ThreadHeartbeat> beats = vlp16->heartbeats();
+      for (const ThreadHeartbeat& b : perception->heartbeats()) beats.push_back(b);
+      const std::string stalled = stalled_threads(beats, deadline_ns);
+      if (stalled.empty()) sd_notify("WATCHDOG=1");
+      if (stalled != watchdog_stalled) {
+        if (!stalled.empty()) {
+          spdlog::error("watchdog: {} stopped iterating (nothing for {} s); watchdog pings withheld", stalled,
+                        std::chrono::duration_cast<std::chrono::seconds>(kStageDeadline).count());
+        } else {
+          spdlog::warn("watchdog: {} iterating again; watchdog pings resumed", watchdog_stalled);
+        }
+        watchdog_stalled = stalled;
       }
     }
     if (now - previous_at >= log_interval) {

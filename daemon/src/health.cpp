@@ -62,4 +62,14 @@ HealthReport HealthMonitor::update(const HealthSample& sample) {
   return report;
 }
 
+std::string stalled_threads(const std::vector<ThreadHeartbeat>& heartbeats, std::int64_t deadline_ns) {
+  std::string stalled;
+  for (const ThreadHeartbeat& h : heartbeats) {
+    if (h.steady_ns > deadline_ns) continue;
+    if (!stalled.empty()) stalled += ", ";
+    stalled += h.thread;
+  }
+  return stalled;
+}
+
 }  // namespace motl::daemon

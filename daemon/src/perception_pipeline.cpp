@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <utility>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -37,7 +40,32 @@ double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
+// Test hook (README "Tests"): with MOTL_TEST_STALL=THREAD:FILE in motld's environment, the
+// pipeline thread named THREAD stops iterating (no heartbeat, no work) while FILE exists, as a
+// thread stuck in a call would, until `stop` is set. Read once; without it, a string compare.
+void stall_while_asked(const char* thread, const std::atomic<bool>& stop) {
+  static const std::pair<std::string, std::string> hook = [] {
+    const char* v = std::getenv("MOTL_TEST_STALL");
+    const std::string text = v == nullptr ? "" : v;
+    const std::size_t colon = text.find(':');
+    return colon == std::string::npos ? std::pair<std::string, std::string>{}
+                                      : std::pair<std::string, std::string>{text.substr(0, colon), text.substr(colon + 1)};
+  }();
+  if (hook.first.empty() || hook.first != thread) return;
+  std::error_code ec;
+  while (!stop.load() && std::filesystem::exists(hook.second, ec)) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+}
+
 }  // namespace
+
+std::vector<ThreadHeartbeat> PerceptionPipeline::heartbeats() const {
+  std::vector<ThreadHeartbeat> beats = {{"motl-detect3d", detection_heartbeat_ns_.load(std::memory_order_relaxed)},
+                                        {"motl-tracker", tracker_heartbeat_ns_.load(std::memory_order_relaxed)}};
+  if (odometry_thread_.joinable()) beats.push_back({"motl-odometry", odometry_heartbeat_ns_.load(std::memory_order_relaxed)});
+  if (legs_thread_.joinable()) beats.push_back({"motl-legs", legs_heartbeat_ns_.load(std::memory_order_relaxed)});
+  if (body_thread_.joinable()) beats.push_back({"motl-upperbody", body_heartbeat_ns_.load(std::memory_order_relaxed)});
+  return beats;
+}
 
 PerceptionPipeline::PerceptionPipeline(const DaemonConfig& config, std::filesystem::path state_dir)
     : options_(perception_options(config)),
@@ -124,8 +152,9 @@ void PerceptionPipeline::start() {
   }
   learner_.start();
   const std::int64_t now = steady_ns();
-  detection_heartbeat_ns_ = now;
-  tracker_heartbeat_ns_ = now;
+  for (auto* beat : {&detection_heartbeat_ns_, &tracker_heartbeat_ns_, &odometry_heartbeat_ns_, &legs_heartbeat_ns_,
+                     &body_heartbeat_ns_})
+    beat->store(now);
   detection_thread_ = std::thread([this] {
     set_thread_name("motl-detect3d");
     detection_loop();
@@ -232,6 +261,7 @@ void PerceptionPipeline::detection_loop() {
   Detection3dStage stage(options_.detection);
   PerceptionSnapshot part;
   while (true) {
+    stall_while_asked("motl-detect3d", stop_detection_);
     detection_heartbeat_ns_.store(steady_ns(), std::memory_order_relaxed);
     Revolution* revolution = revolutions_.front();
     if (revolution == nullptr) {
@@ -276,6 +306,8 @@ void PerceptionPipeline::legs_loop() {
     legs_part_ = part;
   }
   while (true) {
+    stall_while_asked("motl-legs", stop_legs_);
+    legs_heartbeat_ns_.store(steady_ns(), std::memory_order_relaxed);
     LaserScan* scan = scans_.front();
     if (scan == nullptr) {
       if (stop_legs_.load()) break;
@@ -311,6 +343,8 @@ void PerceptionPipeline::upper_body_loop() {
   }
   DepthImage image;  // its pixel buffer is swapped with the client's pool: no allocation per frame
   while (true) {
+    stall_while_asked("motl-upperbody", stop_body_);
+    body_heartbeat_ns_.store(steady_ns(), std::memory_order_relaxed);
     if (!xtion_->try_pop(image)) {
       if (stop_body_.load()) break;
       depth_bell_.wait_for(kIdleWait, [this] { return xtion_->frame_ready() || stop_body_.load(); });
@@ -336,6 +370,8 @@ void PerceptionPipeline::upper_body_loop() {
 void PerceptionPipeline::odometry_loop() {
   Datagram datagram;
   while (!stop_odometry_.load()) {
+    stall_while_asked("motl-odometry", stop_odometry_);
+    odometry_heartbeat_ns_.store(steady_ns(), std::memory_order_relaxed);
     if (odometry_source_->read(datagram, kReadTimeout) != ReadResult::kDatagram) continue;
     odometry::Datagram decoded;
     if (odometry::decode(datagram.bytes.data(), datagram.size, decoded) != odometry::DecodeError::kNone) {
@@ -390,6 +426,7 @@ void PerceptionPipeline::tracker_loop() {
     tracker_part_ = part;
   };
   while (true) {
+    stall_while_asked("motl-tracker", stop_tracker_);
     tracker_heartbeat_ns_.store(steady_ns(), std::memory_order_relaxed);
     if (labels_pending_.load(std::memory_order_acquire)) {  // a reload's thresholds
       std::lock_guard<std::mutex> lock(reconfigure_mutex_);

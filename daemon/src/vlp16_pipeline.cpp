@@ -58,6 +58,11 @@ void Vlp16Pipeline::start() {
   });
 }
 
+std::vector<ThreadHeartbeat> Vlp16Pipeline::heartbeats() const {
+  if (finished()) return {};
+  return {{"motl-vlp16-rx", receiver_heartbeat_ns()}, {"motl-assembly", assembly_heartbeat_ns()}};
+}
+
 void Vlp16Pipeline::stop() {
   stop_requested_.store(true, std::memory_order_release);
   if (receiver_.joinable()) receiver_.join();

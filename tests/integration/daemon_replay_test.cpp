@@ -37,32 +37,6 @@ namespace {
 
 using namespace motl::test;
 
-// Stands in for systemd's notification socket: collects what motld sends.
-class NotifySocket {
- public:
-  explicit NotifySocket(const fs::path& path) : path_(path) {
-    fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_NONBLOCK, 0);
-    sockaddr_un a{};
-    a.sun_family = AF_UNIX;
-    std::strncpy(a.sun_path, path.c_str(), sizeof a.sun_path - 1);
-    ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  }
-  ~NotifySocket() { ::close(fd_); }
-  // Everything received so far, one message per line.
-  const std::string& drain() {
-    char buffer[1024];
-    for (ssize_t n; (n = ::recv(fd_, buffer, sizeof buffer, 0)) > 0;)
-      received_ += std::string(buffer, static_cast<std::size_t>(n)) + "\n";
-    return received_;
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-  int fd_ = -1;
-  std::string received_;
-};
-
 struct Expected {
   std::uint64_t datagrams = 0, data_packets = 0, position_packets = 0, revolutions = 0, lost_packets = 0;
 };

@@ -132,3 +132,54 @@ TEST(MotldFaultTest, ASecondMotldOnATakenUdpPortExitsOneNamingIt) {
 }
 
 }  // namespace
+
+namespace {
+
+std::size_t count_of(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + what.size())) ++n;
+  return n;
+}
+
+}  // namespace
+
+// A pipeline thread that stops iterating withholds systemd's watchdog pings and is named in the
+// log; once it iterates again the pings resume. The odometry thread is the one stalled here
+// (MOTL_TEST_STALL, README "Tests"): the watchdog used to watch the VLP-16, 3D detection and
+// tracker threads only.
+TEST(MotldFaultTest, AStalledThreadWithholdsTheWatchdogUntilItIteratesAgain) {
+  const fs::path dir = make_temp_dir("motl-stall");
+  ASSERT_FALSE(dir.empty());
+  const fs::path ready = dir / "ready", trigger = dir / "stall", err = dir / "motld.err";
+  NotifySocket notify(dir / "notify");
+  const pid_t motld = spawn(motld_command(MOTLD_PATH, dir, ready), dir / "motld.out", err,
+                            {"NOTIFY_SOCKET=" + notify.path().string(), "WATCHDOG_USEC=1000000",
+                             "MOTL_TEST_STALL=motl-odometry:" + trigger.string()});
+  ASSERT_GT(motld, 0);
+  auto pings = [&] { return count_of(notify.drain(), "WATCHDOG=1"); };
+  ASSERT_TRUE(poll_until([&] { return pings() >= 2; }, std::chrono::seconds(30))) << notify.drain() << read_text(err);
+
+  std::ofstream(trigger) << "stall\n";
+  ASSERT_TRUE(poll_until(
+      [&] { return read_text(err).find("watchdog: motl-odometry stopped iterating") != std::string::npos; },
+      std::chrono::seconds(30)))
+      << read_text(err);
+  // Withheld for as long as the thread stalls (pings sent before the stall was seen are counted
+  // in `withheld_from`: the socket holds them).
+  const std::size_t withheld_from = pings();
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  EXPECT_EQ(pings(), withheld_from) << notify.drain();
+  EXPECT_EQ(read_text(err).find("motl-detect3d stopped"), std::string::npos) << read_text(err);
+
+  fs::remove(trigger);
+  EXPECT_TRUE(poll_until([&] { return pings() > withheld_from; }, std::chrono::seconds(30))) << read_text(err);
+  EXPECT_TRUE(poll_until(
+      [&] { return read_text(err).find("watchdog: motl-odometry iterating again") != std::string::npos; },
+      std::chrono::seconds(10)))
+      << read_text(err);
+
+  ::kill(motld, SIGTERM);
+  const int stopped = wait_for(motld, std::chrono::seconds(30));
+  EXPECT_TRUE(stopped != -1 && WIFEXITED(stopped) && WEXITSTATUS(stopped) == 0) << read_text(err);
+  fs::remove_all(dir);
+}

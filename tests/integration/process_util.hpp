@@ -6,12 +6,14 @@
 #include <netinet/in.h>
 #include <spawn.h>
 #include <sys/socket.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -48,6 +50,32 @@ inline pid_t spawn(const std::vector<std::string>& args, const fs::path& out, co
   posix_spawn_file_actions_destroy(&actions);
   return rc == 0 ? pid : -1;
 }
+
+// Stands in for systemd's notification socket: collects what motld sends.
+class NotifySocket {
+ public:
+  explicit NotifySocket(const fs::path& path) : path_(path) {
+    fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_NONBLOCK, 0);
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    std::strncpy(a.sun_path, path.c_str(), sizeof a.sun_path - 1);
+    ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  }
+  ~NotifySocket() { ::close(fd_); }
+  // Everything received so far, one message per line.
+  const std::string& drain() {
+    char buffer[1024];
+    for (ssize_t n; (n = ::recv(fd_, buffer, sizeof buffer, 0)) > 0;)
+      received_ += std::string(buffer, static_cast<std::size_t>(n)) + "\n";
+    return received_;
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+  int fd_ = -1;
+  std::string received_;
+};
 
 // Waits for `pid` up to `timeout`; the raw wait status, or -1 on timeout.
 inline int wait_for(pid_t pid, std::chrono::milliseconds timeout) {

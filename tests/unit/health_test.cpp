@@ -164,3 +164,17 @@ TEST(HealthMonitorTest, NothingIsJudgedBeforeAWholeWindow) {
 
 }  // namespace
 }  // namespace motl::daemon
+
+namespace motl::daemon {
+namespace {
+
+TEST(StalledThreadsTest, NamesTheThreadsThatHaveNotIteratedSinceTheDeadline) {
+  const std::vector<ThreadHeartbeat> beats = {{"motl-vlp16-rx", 500}, {"motl-detect3d", 100}, {"motl-odometry", 99}};
+  EXPECT_EQ(stalled_threads(beats, 98), "");
+  EXPECT_EQ(stalled_threads(beats, 99), "motl-odometry");
+  EXPECT_EQ(stalled_threads(beats, 100), "motl-detect3d, motl-odometry");
+  EXPECT_EQ(stalled_threads({}, 1000), "");
+}
+
+}  // namespace
+}  // namespace motl::daemon

@@ -52,6 +52,16 @@ struct HealthReport {
   bool operator==(const HealthReport& o) const { return state == o.state && problems == o.problems; }
 };
 
+// A pipeline thread's latest iteration on the steady clock (steady_ns), for the watchdog: every
+// thread of a running pipeline iterates at least every 200 ms, with or without data.
+struct ThreadHeartbeat {
+  const char* thread = "";  // its name (top -H, ps -L): motl-vlp16-rx, motl-detect3d, ...
+  std::int64_t steady_ns = 0;
+};
+// The threads that have not iterated since `deadline_ns`, comma-separated in the given order;
+// empty when every one has.
+std::string stalled_threads(const std::vector<ThreadHeartbeat>& heartbeats, std::int64_t deadline_ns);
+
 class HealthMonitor {
  public:
   explicit HealthMonitor(std::chrono::milliseconds window = std::chrono::seconds(5)) : window_(window) {}

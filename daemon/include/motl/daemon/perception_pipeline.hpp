@@ -29,11 +29,13 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "motl/core/clock_sync.hpp"
 #include "motl/core/model_slot.hpp"
 #include "motl/core/odometry.hpp"
 #include "motl/daemon/config.hpp"
+#include "motl/daemon/health.hpp"
 #include "motl/daemon/json_sender.hpp"
 #include "motl/daemon/latency_recorder.hpp"
 #include "motl/daemon/learner_thread.hpp"
@@ -143,8 +145,9 @@ class PerceptionPipeline {
   void on_data_packet(TimeNs stamp_ns, TimeNs host_ns);
 
   PerceptionSnapshot snapshot() const;
-  std::int64_t detection_heartbeat_ns() const { return detection_heartbeat_ns_.load(std::memory_order_relaxed); }
-  std::int64_t tracker_heartbeat_ns() const { return tracker_heartbeat_ns_.load(std::memory_order_relaxed); }
+  // The 3D detection and tracker threads', and the odometry, legs and upper-body threads' when
+  // they run.
+  std::vector<ThreadHeartbeat> heartbeats() const;
   std::uint16_t odometry_port() const { return odometry_port_; }
 
  private:
@@ -205,7 +208,8 @@ class PerceptionPipeline {
   std::atomic<std::uint64_t> odometry_received_{0}, odometry_refused_{0}, odometry_dropped_{0};
   std::array<std::atomic<std::uint64_t>, kOdometryCheckCount> odometry_checks_{};  // by OdometryCheck
   OdometryLimits odometry_limits_;
-  std::atomic<std::int64_t> detection_heartbeat_ns_{0}, tracker_heartbeat_ns_{0};
+  std::atomic<std::int64_t> detection_heartbeat_ns_{0}, tracker_heartbeat_ns_{0}, odometry_heartbeat_ns_{0},
+      legs_heartbeat_ns_{0}, body_heartbeat_ns_{0};
   // The newest sensor-data stamp (revolution ends, scans): the data timeline's "now".
   std::atomic<TimeNs> data_clock_ns_{0};
   mutable std::mutex timeline_mutex_;

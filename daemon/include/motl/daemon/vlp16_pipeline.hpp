@@ -21,8 +21,10 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "motl/core/lidar_point.hpp"
+#include "motl/daemon/health.hpp"
 #include "motl/drivers/datagram.hpp"
 #include "motl/drivers/doorbell.hpp"
 #include "motl/drivers/spsc_queue.hpp"
@@ -75,6 +77,8 @@ class Vlp16Pipeline {
   // receiver waiting on a silent sensor still iterates every read_timeout.
   std::int64_t receiver_heartbeat_ns() const { return receiver_heartbeat_ns_.load(std::memory_order_relaxed); }
   std::int64_t assembly_heartbeat_ns() const { return assembly_heartbeat_ns_.load(std::memory_order_relaxed); }
+  // The receiver's and the assembly thread's, while they run (none once a recording ended).
+  std::vector<ThreadHeartbeat> heartbeats() const;
   // True once both threads have exited (after stop(), or when a file source ended and drained).
   bool finished() const { return assembly_done_.load(std::memory_order_acquire); }
 
