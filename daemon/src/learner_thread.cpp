@@ -95,7 +95,7 @@ void LearnerThread::stop() {
     std::lock_guard<std::mutex> lock(stop_mutex_);
     stop_requested_ = true;
   }
-  stop_cv_.notify_all();
+  bell_.ring();
   const std::uint64_t one = 1;
   if (::write(cancel_fd_, &one, sizeof one) != static_cast<ssize_t>(sizeof one))
     spdlog::warn("learner: cannot signal the training process to stop: {}", std::strerror(errno));
@@ -105,6 +105,7 @@ void LearnerThread::stop() {
 bool LearnerThread::push(const Sample& sample) {
   if (queue_.try_push(sample)) {
     ++pushed_;
+    bell_.ring();
     return true;
   }
   dropped_.fetch_add(1, std::memory_order_relaxed);
@@ -253,7 +254,7 @@ void LearnerThread::reconfigure(const LearnerOptions& options) {
     std::lock_guard<std::mutex> lock(stop_mutex_);
     reconfigure_ = options;
   }
-  stop_cv_.notify_all();
+  bell_.ring();
 }
 
 void LearnerThread::apply_reconfigure() {
@@ -286,8 +287,11 @@ void LearnerThread::run() {
     if (stopping) break;
     if (unsaved_samples_ >= options_.save_every_samples && std::chrono::steady_clock::now() >= save_retry_at_)
       save_state();
-    std::unique_lock<std::mutex> lock(stop_mutex_);
-    stop_cv_.wait_for(lock, options_.poll_period, [this] { return stop_requested_ || reconfigure_.has_value(); });
+    bell_.wait_for(options_.poll_period, [this] {
+      if (queue_.front() != nullptr) return true;
+      std::lock_guard<std::mutex> lock(stop_mutex_);
+      return stop_requested_ || reconfigure_.has_value();
+    });
   }
   // Samples that arrived before stop: keep them (no training at stop: it could take seconds).
   take_remaining();

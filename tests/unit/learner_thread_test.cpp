@@ -83,6 +83,24 @@ TEST(LearnerThreadTest, TrainsPublishesAndSavesEachIterationAndResumesAfterARest
   fs::remove_all(dir);
 }
 
+// An idle learner sleeps until a sample or a stop wakes it (its doorbell), not until a poll: with
+// an hour between polls, both are still taken at once.
+TEST(LearnerThreadTest, ASampleAndAStopWakeAnIdleLearner) {
+  const fs::path dir = fs::temp_directory_path() / ("motl_learner_wake_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  ModelSlot slot;
+  LearnerThreadOptions options = small_options();
+  options.poll_period = std::chrono::hours(1);
+  LearnerThread learner(options, slot, dir);
+  learner.start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // asleep by now
+  for (const Sample& s : test::toy_samples(10, 44)) ASSERT_TRUE(learner.push(s));
+  EXPECT_TRUE(eventually([&] { return learner.stats().samples_received == 10; })) << learner.stats().samples_received;
+  learner.stop();  // returns: the stop rang the bell (otherwise it would wait for the hour's poll)
+  EXPECT_EQ(learner.stats().samples_received, 10u);
+  fs::remove_all(dir);
+}
+
 TEST(LearnerThreadTest, AFullQueueDropsAndCountsInsteadOfBlocking) {
   const fs::path dir = fs::temp_directory_path() / ("motl_learner_thread_drop_" + std::to_string(::getpid()));
   fs::remove_all(dir);

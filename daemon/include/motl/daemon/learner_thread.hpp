@@ -23,7 +23,6 @@
 
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
 #include <filesystem>
 #include <mutex>
@@ -34,6 +33,7 @@
 #include "motl/core/batch_learner.hpp"
 #include "motl/core/detection.hpp"
 #include "motl/core/model_slot.hpp"
+#include "motl/drivers/doorbell.hpp"
 #include "motl/drivers/spsc_queue.hpp"
 
 namespace motl::daemon {
@@ -44,7 +44,9 @@ struct LearnerThreadOptions {
   std::size_t save_every_samples = 600;    // sample store save period, accepted samples
   bool save_every_iteration = false;       // also keep model-<iteration>.bin
   bool idle_priority = true;               // the training process runs at SCHED_IDLE
-  std::chrono::milliseconds poll_period{50};  // idle wait between queue checks
+  // The longest idle wait: a sample, stop() and reconfigure() wake the thread at once (a
+  // doorbell); this bounds only how late a failed save is retried.
+  std::chrono::milliseconds poll_period{1000};
   std::chrono::milliseconds training_hold{0};  // test hook: each training waits this long first
   std::chrono::milliseconds save_retry_min{1000};    // first retry after a failed periodic save
   std::chrono::milliseconds save_retry_max{300000};  // the back-off doubles up to this
@@ -122,7 +124,7 @@ class LearnerThread {
   LearnerStats stats_;
 
   std::mutex stop_mutex_;
-  std::condition_variable stop_cv_;
+  Doorbell bell_;  // rung by push(), stop() and reconfigure()
   bool stop_requested_ = false;
   std::optional<LearnerOptions> reconfigure_;  // guarded by stop_mutex_
   int cancel_fd_ = -1;  // eventfd, readable once stop() was called: cancels a training
