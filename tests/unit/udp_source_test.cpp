@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <thread>
+#include <vector>
 
 #include "motl/drivers/udp_source.hpp"
 #include "udp_test_util.hpp"
@@ -66,6 +67,30 @@ TEST(UdpSourceTest, SenderFilterDropsOtherHosts) {
   ASSERT_EQ(source.read(d, milliseconds(2000)), ReadResult::kDatagram);
   EXPECT_EQ(d.src_ip, 0x7F000002u);
   EXPECT_EQ(source.stats().filtered, 1u);
+}
+
+// A flood of datagrams the source discards (another host's, an oversize one) must not hold read()
+// past its deadline: the caller's heartbeat and stop check come between reads. With 100 of them
+// queued, a read whose deadline has passed discards one and returns; it used to drain them all
+// first (and under a flood, never return).
+TEST(UdpSourceTest, AFloodOfDiscardedDatagramsDoesNotHoldReadPastItsDeadline) {
+  UdpSource source({"0.0.0.0", {0}, "", "127.0.0.2", 1 << 20});
+  test::UdpSender stranger("127.0.0.1");
+  const std::uint8_t byte = 3;
+  for (int i = 0; i < 100; ++i) stranger.send(source.bound_ports()[0], &byte, 1);
+  Datagram d;
+  EXPECT_EQ(source.read(d, milliseconds(0)), ReadResult::kTimeout);
+  EXPECT_EQ(source.stats().filtered, 1u);
+  // The rest, one read each (the kernel may have dropped some of the 100: they are counted
+  // there, not here).
+  int reads = 1;
+  for (std::uint64_t before = 1;; before = source.stats().filtered) {
+    EXPECT_EQ(source.read(d, milliseconds(0)), ReadResult::kTimeout);
+    ++reads;
+    if (source.stats().filtered == before) break;
+  }
+  EXPECT_GT(source.stats().filtered, 50u);
+  EXPECT_EQ(static_cast<std::uint64_t>(reads), source.stats().filtered + 1);
 }
 
 TEST(UdpSourceTest, ReportsKernelDropsFromSoRxqOvfl) {
