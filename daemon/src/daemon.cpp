@@ -338,6 +338,8 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
       sample.frames_without_pose = p.tracker.frames_without_pose;
       sample.odometry_enabled = p.odometry_enabled;
       sample.odometry_received = p.odometry_received;
+      sample.odometry_refused = p.odometry_refused + p.odometry_truncated + p.odometry_stamp_future +
+                                p.odometry_stamp_past + p.odometry_implausible;
       sample.hokuyo_enabled = p.hokuyo_enabled;
       sample.hokuyo_scans = p.hokuyo ? p.hokuyo->scans : 0;
       sample.leg_scans = p.leg_scans;

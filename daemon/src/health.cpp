@@ -41,8 +41,14 @@ HealthReport HealthMonitor::update(const HealthSample& sample) {
     faults.push_back("tracking: detection frames but none tracked" + in);
   if (tracked > 0 && without_pose == tracked)
     faults.push_back("tracking: every frame lacked an odometry pose" + in + " (see perception.odometry)");
-  if (sample.odometry_enabled && sample.odometry_received == old.odometry_received)
-    degraded.push_back("odometry: no message accepted" + in);
+  if (sample.odometry_enabled && sample.odometry_received == old.odometry_received) {
+    if (sample.odometry_refused > old.odometry_refused) {
+      faults.push_back("odometry: messages but every one refused" + in +
+                       " (see perception.odometry: malformed, off the data timeline or implausible)");
+    } else {
+      degraded.push_back("odometry: no message accepted" + in);
+    }
+  }
   // The 3D loop goes on without the Hokuyo; the learning mode that uses it is then 3D-only.
   const std::uint64_t scans = sample.hokuyo_scans - old.hokuyo_scans;
   if (sample.hokuyo_enabled && scans == 0)

@@ -96,6 +96,34 @@ TEST(HealthMonitorTest, AStageThatStopsProducingIsNamed) {
   EXPECT_NE(r.problems[0].find("detection:"), std::string::npos) << r.problems[0];
 }
 
+// Odometry that stops is a silent sensor (degraded); odometry that flows but is refused, every
+// message (stamps on another clock, a hostile sender), is a stage producing nothing: a fault.
+TEST(HealthMonitorTest, OdometryEveryMessageOfWhichIsRefusedIsAFault) {
+  Feed f;
+  f.run(10, healthy);
+  const auto without_odometry = [](HealthSample& s) {
+    healthy(s);
+    s.odometry_received -= 5;
+  };
+  HealthReport r = f.run(6, without_odometry);
+  EXPECT_EQ(r.state, HealthState::kDegraded);
+  ASSERT_EQ(r.problems.size(), 1u);
+  EXPECT_NE(r.problems[0].find("odometry: no message accepted"), std::string::npos) << r.problems[0];
+  r = f.run(6, [&](HealthSample& s) {
+    without_odometry(s);
+    s.odometry_refused += 5;
+  });
+  EXPECT_EQ(r.state, HealthState::kFault);
+  ASSERT_EQ(r.problems.size(), 1u);
+  EXPECT_NE(r.problems[0].find("odometry: messages but every one refused"), std::string::npos) << r.problems[0];
+  // Some refused among accepted ones: counted in /status, not a health problem.
+  EXPECT_EQ(f.run(6, [](HealthSample& s) {
+              healthy(s);
+              s.odometry_refused += 1;
+            }).state,
+            HealthState::kOk);
+}
+
 TEST(HealthMonitorTest, TheReportIsStableWhileAProblemLastsAndClearsWhenItEnds) {
   Feed f;
   f.run(10, healthy);

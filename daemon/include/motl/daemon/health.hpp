@@ -7,7 +7,8 @@
 //             hang, so the watchdog is still fed
 //   fault     a stage's input flows but it produces nothing (datagrams but no revolution,
 //             revolutions but no detection frame, frames but none tracked, frames tracked but all
-//             without a pose): logged at each change, in /status "health" and STATUS=
+//             without a pose, odometry messages but every one refused): logged at each change, in
+//             /status "health" and STATUS=
 //
 // A stalled thread (no heartbeat) is the daemon's watchdog check, not this one: the process is
 // stuck and systemd should restart it. A fault here can have a cause a restart does not fix (a
@@ -33,6 +34,7 @@ struct HealthSample {
   std::uint64_t frames_without_pose = 0;
   bool odometry_enabled = false;
   std::uint64_t odometry_received = 0;
+  std::uint64_t odometry_refused = 0;     // malformed, truncated, off the timeline, implausible
   bool hokuyo_enabled = false;
   std::uint64_t hokuyo_scans = 0;         // decoded
   std::uint64_t leg_scans = 0;            // through the leg detector
