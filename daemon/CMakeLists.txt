@@ -23,6 +23,7 @@ add_library(motl_daemon STATIC
   src/perception_config.cpp
   src/perception_pipeline.cpp
   src/leg_model_file.cpp
+  src/test_hooks.cpp
   src/sensor_status.cpp
 )
 target_include_directories(motl_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

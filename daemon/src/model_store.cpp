@@ -1,5 +1,7 @@
 #include "motl/daemon/model_store.hpp"
 
+#include "motl/daemon/test_hooks.hpp"
+
 #include <cerrno>
 #include <cstring>
 #include <system_error>
@@ -90,6 +92,7 @@ void save_with_previous(const fs::path& dir, const char* name, const char* prev,
       fail("close of", temp, error);
     }
   }
+  stall_while_asked("save");  // test hook: a SIGKILL here leaves the temp file behind
   bool rotate = prev != nullptr && ::access(target.c_str(), F_OK) == 0;
   if (rotate && valid != nullptr) {
     try {

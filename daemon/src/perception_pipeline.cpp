@@ -4,9 +4,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdlib>
-#include <filesystem>
-#include <utility>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -14,6 +11,7 @@
 #include "motl/core/leg_detector.hpp"
 #include "motl/core/upper_body_detector.hpp"
 #include "motl/daemon/leg_model_file.hpp"
+#include "motl/daemon/test_hooks.hpp"
 #include "motl/drivers/odometry_codec.hpp"
 #include "motl/drivers/thread_name.hpp"
 
@@ -38,22 +36,6 @@ TimeNs realtime_ns() {
 
 double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
-// Test hook (README "Tests"): with MOTL_TEST_STALL=THREAD:FILE in motld's environment, the
-// pipeline thread named THREAD stops iterating (no heartbeat, no work) while FILE exists, as a
-// thread stuck in a call would, until `stop` is set. Read once; without it, a string compare.
-void stall_while_asked(const char* thread, const std::atomic<bool>& stop) {
-  static const std::pair<std::string, std::string> hook = [] {
-    const char* v = std::getenv("MOTL_TEST_STALL");
-    const std::string text = v == nullptr ? "" : v;
-    const std::size_t colon = text.find(':');
-    return colon == std::string::npos ? std::pair<std::string, std::string>{}
-                                      : std::pair<std::string, std::string>{text.substr(0, colon), text.substr(colon + 1)};
-  }();
-  if (hook.first.empty() || hook.first != thread) return;
-  std::error_code ec;
-  while (!stop.load() && std::filesystem::exists(hook.second, ec)) std::this_thread::sleep_for(std::chrono::milliseconds(50));
 }
 
 }  // namespace
@@ -261,7 +243,7 @@ void PerceptionPipeline::detection_loop() {
   Detection3dStage stage(options_.detection);
   PerceptionSnapshot part;
   while (true) {
-    stall_while_asked("motl-detect3d", stop_detection_);
+    stall_while_asked("motl-detect3d", &stop_detection_);
     detection_heartbeat_ns_.store(steady_ns(), std::memory_order_relaxed);
     Revolution* revolution = revolutions_.front();
     if (revolution == nullptr) {
@@ -306,7 +288,7 @@ void PerceptionPipeline::legs_loop() {
     legs_part_ = part;
   }
   while (true) {
-    stall_while_asked("motl-legs", stop_legs_);
+    stall_while_asked("motl-legs", &stop_legs_);
     legs_heartbeat_ns_.store(steady_ns(), std::memory_order_relaxed);
     LaserScan* scan = scans_.front();
     if (scan == nullptr) {
@@ -343,7 +325,7 @@ void PerceptionPipeline::upper_body_loop() {
   }
   DepthImage image;  // its pixel buffer is swapped with the client's pool: no allocation per frame
   while (true) {
-    stall_while_asked("motl-upperbody", stop_body_);
+    stall_while_asked("motl-upperbody", &stop_body_);
     body_heartbeat_ns_.store(steady_ns(), std::memory_order_relaxed);
     if (!xtion_->try_pop(image)) {
       if (stop_body_.load()) break;
@@ -370,7 +352,7 @@ void PerceptionPipeline::upper_body_loop() {
 void PerceptionPipeline::odometry_loop() {
   Datagram datagram;
   while (!stop_odometry_.load()) {
-    stall_while_asked("motl-odometry", stop_odometry_);
+    stall_while_asked("motl-odometry", &stop_odometry_);
     odometry_heartbeat_ns_.store(steady_ns(), std::memory_order_relaxed);
     if (odometry_source_->read(datagram, kReadTimeout) != ReadResult::kDatagram) continue;
     odometry::Datagram decoded;
@@ -426,7 +408,7 @@ void PerceptionPipeline::tracker_loop() {
     tracker_part_ = part;
   };
   while (true) {
-    stall_while_asked("motl-tracker", stop_tracker_);
+    stall_while_asked("motl-tracker", &stop_tracker_);
     tracker_heartbeat_ns_.store(steady_ns(), std::memory_order_relaxed);
     if (labels_pending_.load(std::memory_order_acquire)) {  // a reload's thresholds
       std::lock_guard<std::mutex> lock(reconfigure_mutex_);

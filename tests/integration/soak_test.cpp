@@ -6,13 +6,14 @@
 //   clock reset      the sensor's µs-past-the-hour counter steps back 10 minutes (a reboot)
 //   hostile odometry far-future, far-past and absurd odometry messages (one used to poison the buffer)
 //   broken state dir the state directory becomes a file (disk gone), then comes back
+//   disk full        every save's write fails with ENOSPC (/dev/full), then space comes back
 //   slowloris        more idle /status connections than the cap, sending a byte at a time
 //   Hokuyo unplug    the simulator drops the pty client once (a USB cable pulled and put back)
 //   camera unplug    the Xtion is gone for 2 s (the simulator's OpenNI2 plugin socket)
 //   (the Hokuyo streams over the simulator's pty and the Xtion through the real libOpenNI2 and
 //   MOTL's driver plugin throughout; motld learns in the "all" mode)
-//   SIGKILL          motld killed at an arbitrary moment (saves run every 50 samples, so often
-//                    mid-save), then restarted on the same state directory
+//   SIGKILL          motld killed during a save (held by a test hook once its temp file is
+//                    written, before the rename), then restarted on the same state directory
 // After each fault, tracking must go on within a bound (frames tracked and tracks born grow), no
 // model or sample file may be lost or corrupt, memory must level off, every hostile datagram is
 // counted, and at the end motld must stop cleanly. Run longer with SOAK_SECONDS=3600 ctest -L soak.
@@ -192,7 +193,8 @@ class Soak {
                                                    "labels.mode=all"});
     for (std::size_t i = 0; i + 1 < args.size(); ++i)
       if (args[i + 1].rfind("vlp16.position_port=", 0) == 0) args[i + 1] = "vlp16.position_port=" + std::to_string(position_port_);
-    pid = spawn(args, dir_ / (name + ".out"), dir_ / (name + ".err"));
+    // The test hook that holds a save once its temp file is written (the SIGKILL lands there).
+    pid = spawn(args, dir_ / (name + ".out"), dir_ / (name + ".err"), {"MOTL_TEST_STALL=save:" + hold_save().string()});
     log = dir_ / (name + ".err");
     if (pid <= 0 || !poll_until([&] { return fs::exists(ready); }, std::chrono::seconds(30))) return false;
     auto ports = read_key_values(ready);
@@ -203,6 +205,14 @@ class Soak {
   }
   std::string status() const { return http_get(status_port, "/status"); }
   std::string tty() const { return (dir_ / "ttyACM0").string(); }
+  fs::path hold_save() const { return dir_ / "hold-save"; }
+  // A save's temp file in the state directory (a save in progress, or one a kill left behind).
+  bool save_in_progress() const {
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(dir_ / "state", ec))
+      if (entry.path().filename().string().find(".tmp.") != std::string::npos) return true;
+    return false;
+  }
   std::string camera() const { return (dir_ / "xtion.sock").string(); }
   long long tracking(const std::string& key) const {
     const std::string s = status();
@@ -302,20 +312,56 @@ TEST(SoakTest, KeepsTrackingThroughFieldFaultsWithoutLossLeaksOrCorruption) {
   fs::rename(state, moved);
   { std::ofstream(state.string()) << "the disk is gone"; }
   std::string broken;
-  // Learning never halts here (max_iterations, no stability halt), so saves keep coming.
-  // A save is attempted whenever enough new samples are stored; on a loaded machine the training
-  // (SCHED_IDLE) may hold the batch and no save comes in the bound: then only the outcome checks
-  // below (tracking resumes, no file lost or corrupt) apply.
+  // Learning never halts here (max_iterations, no stability halt), so saves keep coming: one is
+  // attempted whenever 20 new samples are stored, and it must fail (a training in progress holds
+  // the learner for a moment: hence the longer bound).
   const bool save_failed = poll_until(
       [&] {
         broken = soak.status();
         return broken.find("\"saving_failed\":true") != std::string::npos;
       },
-      bound);
-  std::printf("soak: broken state dir %s\n", save_failed ? "seen by a failing save" : "not reached by a save");
+      std::chrono::seconds(60));
+  EXPECT_TRUE(save_failed) << "no save reached the broken state directory\n" << broken;
   fs::remove(state);
   fs::rename(moved, state);
   recovered("broken state dir");
+  next_phase(phase);
+  {
+    // A full disk: every save's write fails with ENOSPC (its temp file is made a link to
+    // /dev/full, again after each failed save removed it), then the space comes back.
+    std::atomic<bool> full{true};
+    const std::string pid = std::to_string(soak.pid);
+    const auto temp = [&](const char* name) { return dir / "state" / (std::string(name) + ".tmp." + pid); };
+    std::thread filler([&] {
+      while (full.load()) {
+        for (const char* name : {"samples.bin", "model.bin"}) {
+          std::error_code ec;
+          if (!fs::is_symlink(temp(name), ec)) fs::create_symlink("/dev/full", temp(name), ec);
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    });
+    std::string during;
+    const bool enospc = poll_until(
+        [&] {
+          during = soak.status();
+          return during.find("\"saving_failed\":true") != std::string::npos &&
+                 read_text(soak.log).find(".tmp." + pid + ": No space left on device") != std::string::npos;
+        },
+        std::chrono::seconds(60));
+    full = false;
+    filler.join();
+    for (const char* name : {"samples.bin", "model.bin"}) {
+      std::error_code ec;
+      if (fs::is_symlink(temp(name), ec)) fs::remove(temp(name), ec);
+    }
+    EXPECT_TRUE(enospc) << "no save met the full disk\n" << during;
+    // Saved again once there is space (after the back-off).
+    EXPECT_TRUE(poll_until([&] { return soak.status().find("\"saving_failed\":false") != std::string::npos; },
+                           std::chrono::seconds(90)))
+        << soak.status();
+  }
+  recovered("disk full");
   next_phase(phase);
   {
     std::vector<int> slow;
@@ -363,9 +409,18 @@ TEST(SoakTest, KeepsTrackingThroughFieldFaultsWithoutLossLeaksOrCorruption) {
         bound))
         << soak.status();
   }
+  // SIGKILL during a save: the next save is held once its temp file is written and synced, not
+  // yet renamed into place (MOTL_TEST_STALL=save:FILE), and motld is killed there.
+  { std::ofstream(soak.hold_save().string()) << "hold\n"; }
+  EXPECT_TRUE(poll_until([&] { return soak.save_in_progress(); }, std::chrono::seconds(60)))
+      << "no save began\n" << soak.status();
   ::kill(soak.pid, SIGKILL);
   wait_for(soak.pid, std::chrono::seconds(10));
+  fs::remove(soak.hold_save());
+  EXPECT_TRUE(soak.save_in_progress());  // the dead save's temp file is left behind
   ASSERT_TRUE(soak.start("second")) << read_text(soak.log);
+  EXPECT_FALSE(soak.save_in_progress()) << "the restart did not remove the dead save's temp file";
+  EXPECT_NE(read_text(soak.log).find("left by an interrupted save"), std::string::npos) << read_text(soak.log);
   proxy.target(soak.data_port, soak.odometry_port);
   recovered("SIGKILL restart");
   std::vector<long> rss;
@@ -418,6 +473,7 @@ TEST(SoakTest, KeepsTrackingThroughFieldFaultsWithoutLossLeaksOrCorruption) {
   EXPECT_TRUE(samples.refused.empty()) << samples.refused.front();
   const motl::daemon::LoadedModel model = motl::daemon::load_latest_model(dir / "state");
   EXPECT_TRUE(model.refused.empty()) << model.refused.front();
+  EXPECT_NE(model.model, nullptr) << "no model was saved in the whole run";
   if (!HasFailure()) fs::remove_all(dir);
 }
 
