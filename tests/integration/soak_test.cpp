@@ -265,12 +265,22 @@ TEST(SoakTest, KeepsTrackingThroughFieldFaultsWithoutLossLeaksOrCorruption) {
   // Ten phases of SOAK_SECONDS / 10 each, counted from the end of the previous fault's recovery
   // (so that a loaded machine stretches the run instead of skipping phases).
   const auto phase = std::chrono::milliseconds(seconds * 100);
+  std::vector<long> first_rss;  // the first motld's RSS, sampled between the faults
   auto next_phase = [&](std::chrono::milliseconds length) {  // sends garbage meanwhile
     const auto until = Clock::now() + length;
     while (Clock::now() < until) {
       hostile();
+      first_rss.push_back(resident_kib(soak.pid));
       std::this_thread::sleep_for(std::chrono::milliseconds(500));
     }
+  };
+  // Memory levels off: the largest RSS of the second half of `rss` within a quarter of the first
+  // half's largest.
+  auto levels_off = [](const std::vector<long>& rss, const char* life) {
+    ASSERT_GE(rss.size(), 4u) << life;
+    const long early = *std::max_element(rss.begin(), rss.begin() + static_cast<std::ptrdiff_t>(rss.size() / 2));
+    const long late = *std::max_element(rss.end() - static_cast<std::ptrdiff_t>(rss.size() / 2), rss.end());
+    EXPECT_LT(late, early + early / 4) << life << ": RSS early " << early << " KiB, late " << late << " KiB";
   };
   struct Recovery {
     const char* fault;
@@ -383,6 +393,7 @@ TEST(SoakTest, KeepsTrackingThroughFieldFaultsWithoutLossLeaksOrCorruption) {
   next_phase(phase);
   // RSS over the first motld's life, sampled until here: memory must level off.
   const long rss_before_kill = resident_kib(soak.pid);
+  levels_off(first_rss, "before the kill");
   {
     // The first motld saw each fault and counted it.
     const std::string before = soak.status();
@@ -454,14 +465,12 @@ TEST(SoakTest, KeepsTrackingThroughFieldFaultsWithoutLossLeaksOrCorruption) {
   EXPECT_GT(json_number(s, "connects", xtion), 0) << s.substr(xtion, 400);
   EXPECT_GT(json_number(s, "frames", xtion), 100) << s.substr(xtion, 400);
   // Memory levels off after the restart.
-  ASSERT_GE(rss.size(), 4u);
-  const long early = *std::max_element(rss.begin(), rss.begin() + static_cast<std::ptrdiff_t>(rss.size() / 2));
-  const long late = *std::max_element(rss.end() - static_cast<std::ptrdiff_t>(rss.size() / 2), rss.end());
-  EXPECT_LT(late, early + early / 4) << "RSS early " << early << " KiB, late " << late << " KiB";
-  std::printf("soak: %d s, %zu faults, %d hostile datagrams, %llu proxied, RSS %ld KiB before the kill, %ld -> %ld KiB "
-              "after the restart\n",
-              seconds, recoveries.size(), garbage, static_cast<unsigned long long>(proxy.forwarded()), rss_before_kill,
-              early, late);
+  levels_off(rss, "after the restart");
+  std::printf("soak: %d s, %zu faults, %d hostile datagrams, %llu proxied, RSS %ld -> %ld KiB before the kill "
+              "(%zu samples), %ld -> %ld KiB after the restart\n",
+              seconds, recoveries.size(), garbage, static_cast<unsigned long long>(proxy.forwarded()),
+              first_rss.empty() ? 0L : first_rss.front(), rss_before_kill, first_rss.size(),
+              rss.empty() ? 0L : rss.front(), rss.empty() ? 0L : rss.back());
 
   ::kill(soak.pid, SIGTERM);
   const int stopped = wait_for(soak.pid, std::chrono::seconds(60));
