@@ -285,7 +285,7 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
       std::chrono::duration<double>(config.status.log_interval_s));
   Vlp16Snapshot previous = vlp16->snapshot();
   Clock::time_point previous_at = started;
-  std::string watchdog_stalled;  // the threads that stopped iterating, as last logged
+  std::vector<std::string> watchdog_stalled;  // the threads that stopped iterating, as last logged
   int stop_signal = 0;
   HealthMonitor monitor;
   HealthReport last_health;
@@ -368,17 +368,15 @@ int run_daemon(const DaemonConfig& config, const RunOptions& options) {
       const std::int64_t deadline_ns = steady_ns() - std::chrono::nanoseconds(kStageDeadline).count();
       std::vector<ThreadHeartbeat> beats = vlp16->heartbeats();
       for (const ThreadHeartbeat& b : perception->heartbeats()) beats.push_back(b);
-      const std::string stalled = stalled_threads(beats, deadline_ns);
+      const std::vector<std::string> stalled = stalled_threads(beats, deadline_ns);
       if (stalled.empty()) sd_notify("WATCHDOG=1");
-      if (stalled != watchdog_stalled) {
-        if (!stalled.empty()) {
-          spdlog::error("watchdog: {} stopped iterating (nothing for {} s); watchdog pings withheld", stalled,
-                        std::chrono::duration_cast<std::chrono::seconds>(kStageDeadline).count());
-        } else {
-          spdlog::warn("watchdog: {} iterating again; watchdog pings resumed", watchdog_stalled);
-        }
-        watchdog_stalled = stalled;
-      }
+      // Each thread once when it stalls and once when it iterates again.
+      for (const std::string& t : threads_not_in(stalled, watchdog_stalled))
+        spdlog::error("watchdog: {} stopped iterating (nothing for {} s); watchdog pings withheld", t,
+                      std::chrono::duration_cast<std::chrono::seconds>(kStageDeadline).count());
+      for (const std::string& t : threads_not_in(watchdog_stalled, stalled))
+        spdlog::warn("watchdog: {} iterating again{}", t, stalled.empty() ? "; watchdog pings resumed" : "");
+      watchdog_stalled = stalled;
     }
     if (now - previous_at >= log_interval) {
       const Vlp16Snapshot current = vlp16->snapshot();

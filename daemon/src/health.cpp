@@ -1,5 +1,6 @@
 #include "motl/daemon/health.hpp"
 
+#include <algorithm>
 #include <string>
 
 namespace motl::daemon {
@@ -68,14 +69,20 @@ HealthReport HealthMonitor::update(const HealthSample& sample) {
   return report;
 }
 
-std::string stalled_threads(const std::vector<ThreadHeartbeat>& heartbeats, std::int64_t deadline_ns) {
-  std::string stalled;
+std::vector<std::string> stalled_threads(const std::vector<ThreadHeartbeat>& heartbeats, std::int64_t deadline_ns) {
+  std::vector<std::string> stalled;
   for (const ThreadHeartbeat& h : heartbeats) {
-    if (h.steady_ns > deadline_ns) continue;
-    if (!stalled.empty()) stalled += ", ";
-    stalled += h.thread;
+    if (h.steady_ns <= deadline_ns) stalled.emplace_back(h.thread);
   }
   return stalled;
+}
+
+std::vector<std::string> threads_not_in(const std::vector<std::string>& now, const std::vector<std::string>& before) {
+  std::vector<std::string> out;
+  for (const std::string& t : now) {
+    if (std::find(before.begin(), before.end(), t) == before.end()) out.push_back(t);
+  }
+  return out;
 }
 
 }  // namespace motl::daemon

@@ -1,7 +1,5 @@
 #include "motl/daemon/model_store.hpp"
 
-#include "motl/daemon/test_hooks.hpp"
-
 #include <cerrno>
 #include <cstring>
 #include <system_error>
@@ -12,6 +10,7 @@
 
 #include "motl/core/learner_state_codec.hpp"
 #include "motl/core/model_codec.hpp"
+#include "motl/daemon/test_hooks.hpp"
 
 namespace motl::daemon {
 namespace fs = std::filesystem;
@@ -92,7 +91,9 @@ void save_with_previous(const fs::path& dir, const char* name, const char* prev,
       fail("close of", temp, error);
     }
   }
-  stall_while_asked("save");  // test hook: a SIGKILL here leaves the temp file behind
+  // Test hook: the model's and the sample store's saves (not the start's probe or the iteration
+  // copies) can be held here, where a SIGKILL leaves the temp file behind.
+  if (prev != nullptr) stall_while_asked("save");
   bool rotate = prev != nullptr && ::access(target.c_str(), F_OK) == 0;
   if (rotate && valid != nullptr) {
     try {

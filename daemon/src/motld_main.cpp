@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <cstdlib>
 #include <optional>
 #include <string>
 #include <vector>
@@ -11,6 +12,7 @@
 #include "motl/daemon/daemon.hpp"
 #include "motl/daemon/leg_model_file.hpp"
 #include "motl/daemon/perception_config.hpp"
+#include "motl/daemon/test_hooks.hpp"
 
 #ifndef MOTL_VERSION
 #define MOTL_VERSION "unknown"
@@ -86,6 +88,8 @@ int main(int argc, char** argv) {
     std::printf("motld: configuration OK\n");
     return 0;
   }
+  // Test hooks (README "Tests"), from the environment, before any thread starts.
+  if (const char* stall = std::getenv("MOTL_TEST_STALL")) motl::daemon::set_test_stall(stall);
   try {
     return motl::daemon::run_daemon(config, {MOTL_VERSION, args.ready_file, args.config, args.overrides});
   } catch (const std::exception& e) {

@@ -14,7 +14,7 @@ namespace {
 // Little-endian reading of a serialized message, with bounds checked.
 class Cursor {
  public:
-  Cursor(const std::vector<std::uint8_t>& b) : b_(b) {}
+  explicit Cursor(const std::vector<std::uint8_t>& b) : b_(b) {}
   std::uint32_t u32() {
     need(4);
     const std::uint32_t v = static_cast<std::uint32_t>(b_[at_]) | static_cast<std::uint32_t>(b_[at_ + 1]) << 8 |
@@ -69,7 +69,8 @@ class Cursor {
   std::size_t at_ = 0;
 };
 
-// sensor_msgs/PointField datatypes: their sizes (0: not a type).
+// sensor_msgs/PointField datatypes (INT8 = 1 ... FLOAT64 = 8) and their sizes (0: not a type).
+constexpr std::uint8_t kFloat32 = 7, kFloat64 = 8;
 std::size_t field_size(std::uint8_t datatype) {
   static constexpr std::size_t kSizes[] = {0, 1, 1, 2, 2, 4, 4, 4, 8};
   return datatype < 9 ? kSizes[datatype] : 0;
@@ -245,7 +246,7 @@ void decode_point_cloud(const std::vector<std::uint8_t>& bytes, Revolution& rev)
   }
   if (!x.present || !y.present || !z.present) throw BagError("a cloud without x, y and z fields");
   for (const Field* f : {&x, &y, &z})
-    if (f->datatype != 7 && f->datatype != 8) throw BagError("x, y and z must be FLOAT32 or FLOAT64");
+    if (f->datatype != kFloat32 && f->datatype != kFloat64) throw BagError("x, y and z must be FLOAT32 or FLOAT64");
   const bool big_endian = c.u8() != 0;
   const std::uint32_t point_step = c.u32();
   const std::uint32_t row_step = c.u32();

@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <algorithm>
 #include <map>
+#include <set>
 #include <optional>
 #include <string>
 #include <thread>
@@ -145,11 +146,15 @@ class MultisensorTest : public ::testing::Test {
         << read_text(work / "replay.err");
     // Until the 3D detection thread has every revolution (processed or dropped), then the last
     // frames through the tracker: a busy machine takes longer, not a different path.
+    // This is also the test's check that every revolution is accounted for.
     const auto drained = [](const json& st) {
-      if (st.is_discarded()) return false;
-      const json& d = st["perception"]["detection"];
-      return d["revolutions_received"].get<std::uint64_t>() ==
-             d["revolutions_processed"].get<std::uint64_t>() + d["revolutions_dropped"].get<std::uint64_t>();
+      try {
+        const json& d = st.at("perception").at("detection");
+        return d.at("revolutions_received").get<std::uint64_t>() ==
+               d.at("revolutions_processed").get<std::uint64_t>() + d.at("revolutions_dropped").get<std::uint64_t>();
+      } catch (const json::exception&) {
+        return false;  // not (yet) a status document
+      }
     };
     EXPECT_TRUE(poll_until(
         [&] {
@@ -351,10 +356,12 @@ std::optional<double> leg_shift_s(const std::vector<json>& a, const std::vector<
     }
     return n;
   };
+  std::set<const Frame*> used;  // each frame of `a` is matched once at most
   for (const Frame& fb : frames(b, "lidar3d")) {
     std::size_t best = 0, ties = 0;
     const Frame* match = nullptr;
     for (const Frame& fa : lidar_a) {
+      if (used.count(&fa) != 0) continue;
       const std::size_t n = shared(fb, fa);
       if (n > best) {
         best = n;
@@ -364,8 +371,10 @@ std::optional<double> leg_shift_s(const std::vector<json>& a, const std::vector<
         ++ties;
       }
     }
-    if (match != nullptr && ties == 0 && best >= 3 && 10 * best >= 7 * std::max(fb.xy.size(), match->xy.size()))
+    if (match != nullptr && ties == 0 && best >= 3 && 10 * best >= 7 * std::max(fb.xy.size(), match->xy.size())) {
       lidar.push_back(fb.stamp_ns - match->stamp_ns);
+      used.insert(match);
+    }
   }
   if (legs.size() < 100 || lidar.size() < 100) return std::nullopt;
   return median(legs) - median(lidar);
@@ -396,17 +405,13 @@ TEST_F(MultisensorTest, ATenTimesFasterReplayGivesTheRecordedSpeeds) {
                 p["hokuyo"]["queue_drops"].dump().c_str(), p["legs"]["scans"].dump().c_str(), p["merge"].dump().c_str(),
                 p["tracking"]["frames"].dump().c_str());
   }
-  // Every revolution is accounted for (processed, or dropped on a full queue: a busy machine may
-  // drop some at 10x; how many is a benchmark's figure, not this test's), and neither run
-  // retrained.
+  // Every revolution was accounted for (replay() waited for it: processed, or dropped on a full
+  // queue; a busy machine may drop some at 10x, and how many is a benchmark's figure, not this
+  // test's), and neither run retrained.
   for (const ReplayRun* r : {&normal, &fast}) {
-    const json& p = r->status["perception"];
-    const json& d = p["detection"];
-    EXPECT_EQ(d["revolutions_received"].get<std::uint64_t>(),
-              d["revolutions_processed"].get<std::uint64_t>() + d["revolutions_dropped"].get<std::uint64_t>())
-        << d.dump();
-    EXPECT_GT(d["revolutions_processed"].get<std::uint64_t>(), 0u) << d.dump();
-    EXPECT_EQ(p["learner"]["model_iteration"].get<int>(), -1) << p["learner"].dump();
+    const json& p = r->status.at("perception");
+    EXPECT_GT(p.at("detection").at("revolutions_processed").get<std::uint64_t>(), 0u) << p.at("detection").dump();
+    EXPECT_EQ(p.at("learner").at("model_iteration").get<int>(), -1) << p.at("learner").dump();
   }
   // The Hokuyo connected after the replay had begun and joined the data's timeline, not the
   // host's: its scans sit where they sat at 1x against the VLP-16's revolutions. Before the lead

@@ -18,7 +18,8 @@ dpkg-deb -c "$deb" | awk '{print $6}' | sed 's|^\./|/|' >"$work/files"
 for path in "$prefix/bin/motld" "$prefix/bin/motl" "$prefix/libexec/motl/motl-train" "$prefix/lib/systemd/system/motld.service" \
             "$prefix/lib/sysctl.d/90-motl-udp.conf" "$sysconfdir/motl/motld.yaml" \
             "$prefix/share/motl/scenes/atrium.yaml" "$prefix/share/motl/legs/utm30lx.model" \
-            "$prefix/share/motl/upper_body/xtion.template" "$prefix/share/doc/motl/README.md"; do
+            "$prefix/share/motl/upper_body/xtion.template" "$prefix/lib/modules-load.d/motl.conf" \
+            "$prefix/share/doc/motl/README.md"; do
   grep -qx "$path" "$work/files" || fail "$path is not in the package"
 done
 dpkg-deb -f "$deb" Depends | grep -q libsvm || fail "Depends lacks the shared libraries: $(dpkg-deb -f "$deb" Depends)"
@@ -40,6 +41,7 @@ grep -q '^RestartPreventExitStatus=2$' "$unit" || fail "a configuration error (e
 grep -q '^DeviceAllow=char-ttyACM rw$' "$unit" || fail "the Hokuyo's /dev/ttyACM* is not allowed"
 grep -q '^DeviceAllow=char-usb_device rw$' "$unit" || fail "the Xtion's USB device nodes are not allowed"
 grep -q '^SupplementaryGroups=dialout$' "$unit" || fail "the service cannot open the Hokuyo's serial port (group dialout)"
+grep -qx 'cdc_acm' "$root$prefix/lib/modules-load.d/motl.conf" || fail "cdc_acm is not loaded at boot (char-ttyACM unresolved)"
 
 # verify resolves the targets and mounts the unit depends on inside --root: give it the host's.
 mkdir -p "$root/usr/lib/systemd/system"

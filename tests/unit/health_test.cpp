@@ -198,10 +198,15 @@ namespace {
 
 TEST(StalledThreadsTest, NamesTheThreadsThatHaveNotIteratedSinceTheDeadline) {
   const std::vector<ThreadHeartbeat> beats = {{"motl-vlp16-rx", 500}, {"motl-detect3d", 100}, {"motl-odometry", 99}};
-  EXPECT_EQ(stalled_threads(beats, 98), "");
-  EXPECT_EQ(stalled_threads(beats, 99), "motl-odometry");
-  EXPECT_EQ(stalled_threads(beats, 100), "motl-detect3d, motl-odometry");
-  EXPECT_EQ(stalled_threads({}, 1000), "");
+  using Names = std::vector<std::string>;
+  EXPECT_EQ(stalled_threads(beats, 98), Names{});
+  EXPECT_EQ(stalled_threads(beats, 99), Names{"motl-odometry"});
+  EXPECT_EQ(stalled_threads(beats, 100), (Names{"motl-detect3d", "motl-odometry"}));
+  EXPECT_EQ(stalled_threads({}, 1000), Names{});
+  // From {detect3d, odometry} to {odometry, legs}: legs stalled, detect3d recovered.
+  const Names before = {"motl-detect3d", "motl-odometry"}, now = {"motl-odometry", "motl-legs"};
+  EXPECT_EQ(threads_not_in(now, before), Names{"motl-legs"});
+  EXPECT_EQ(threads_not_in(before, now), Names{"motl-detect3d"});
 }
 
 }  // namespace

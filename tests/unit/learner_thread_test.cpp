@@ -93,8 +93,12 @@ TEST(LearnerThreadTest, ASampleAndAStopWakeAnIdleLearner) {
   options.poll_period = std::chrono::hours(1);
   LearnerThread learner(options, slot, dir);
   learner.start();
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // asleep by now
-  for (const Sample& s : test::toy_samples(10, 44)) ASSERT_TRUE(learner.push(s));
+  const std::vector<Sample> samples = test::toy_samples(10, 44);
+  // One sample taken (so the thread is in its loop), a moment for it to fall asleep, then the rest.
+  ASSERT_TRUE(learner.push(samples[0]));
+  ASSERT_TRUE(eventually([&] { return learner.stats().samples_received == 1; }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  for (std::size_t i = 1; i < samples.size(); ++i) ASSERT_TRUE(learner.push(samples[i]));
   EXPECT_TRUE(eventually([&] { return learner.stats().samples_received == 10; })) << learner.stats().samples_received;
   learner.stop();  // returns: the stop rang the bell (otherwise it would wait for the hour's poll)
   EXPECT_EQ(learner.stats().samples_received, 10u);

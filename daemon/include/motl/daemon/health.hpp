@@ -60,9 +60,12 @@ struct ThreadHeartbeat {
   const char* thread = "";  // its name (top -H, ps -L): motl-vlp16-rx, motl-detect3d, ...
   std::int64_t steady_ns = 0;
 };
-// The threads that have not iterated since `deadline_ns`, comma-separated in the given order;
-// empty when every one has.
-std::string stalled_threads(const std::vector<ThreadHeartbeat>& heartbeats, std::int64_t deadline_ns);
+// The threads that have not iterated since `deadline_ns`, in the given order; empty when every
+// one has.
+std::vector<std::string> stalled_threads(const std::vector<ThreadHeartbeat>& heartbeats, std::int64_t deadline_ns);
+// Those of `now` not in `before`, in `now`'s order (a thread that stalled, or one that recovered
+// with the arguments swapped).
+std::vector<std::string> threads_not_in(const std::vector<std::string>& now, const std::vector<std::string>& before);
 
 class HealthMonitor {
  public:

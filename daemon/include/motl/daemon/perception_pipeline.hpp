@@ -146,7 +146,7 @@ class PerceptionPipeline {
 
   PerceptionSnapshot snapshot() const;
   // The 3D detection and tracker threads', and the odometry, legs and upper-body threads' when
-  // they run.
+  // they run. From the thread that calls start() and stop() (it reads which threads exist).
   std::vector<ThreadHeartbeat> heartbeats() const;
   std::uint16_t odometry_port() const { return odometry_port_; }
 
