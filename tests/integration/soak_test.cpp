@@ -3,7 +3,8 @@
 // Faults, spread over the run (each one a field failure seen before):
 //   loss burst       200 data packets dropped
 //   reorder + dups   neighbouring packets swapped, every 10th sent twice, for 2 s
-//   clock reset      the sensor's µs-past-the-hour counter steps back 10 minutes (a reboot)
+//   clock reset      the sensor's µs-past-the-hour counter steps back 10 minutes (a reboot; at
+//                    SOAK_SPEED 1 only)
 //   hostile odometry far-future, far-past and absurd odometry messages (one used to poison the buffer)
 //   broken state dir the state directory becomes a file (disk gone), then comes back
 //   disk full        every save's write fails with ENOSPC (/dev/full), then space comes back
@@ -16,13 +17,13 @@
 //                    written, before the rename), then restarted on the same state directory
 // After each fault, tracking must go on within a bound (frames tracked and tracks born grow), no
 // model or sample file may be lost or corrupt, memory must level off, every hostile datagram is
-// counted, and at the end motld must stop cleanly. Run longer with SOAK_SECONDS=3600 ctest -L soak.
+// counted, and at the end motld must stop cleanly. Run longer with SOAK_SECONDS=3600 ctest -L soak,
+// and over more simulated time with SOAK_SPEED=3 (the simulator's pace).
 
 #include <netinet/in.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/socket.h>
-#include <time.h>
 
 #include <algorithm>
 #include <atomic>
@@ -55,12 +56,6 @@ void send_garbage(std::uint16_t port, std::mt19937& rng) {
   std::vector<std::uint8_t> bytes(1 + rng() % 1500);
   for (auto& b : bytes) b = static_cast<std::uint8_t>(rng());
   send_udp(port, bytes.data(), bytes.size());
-}
-
-std::int64_t realtime_ns() {
-  timespec now{};
-  ::clock_gettime(CLOCK_REALTIME, &now);
-  return static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
 }
 
 int bound_udp_socket(std::uint16_t& port) {
@@ -235,6 +230,12 @@ class Soak {
 TEST(SoakTest, KeepsTrackingThroughFieldFaultsWithoutLossLeaksOrCorruption) {
   const char* env = std::getenv("SOAK_SECONDS");
   const int seconds = env != nullptr ? std::max(30, std::atoi(env)) : 30;
+  // SOAK_SPEED: the simulator's pace, X times real time (motld runs on data time), so that an
+  // hour's run covers hours of simulated time. Faults are timed in wall time; the sensors' own
+  // faults (counted in frames and scans) are scaled to fall at the same point of the run.
+  const char* speed_env = std::getenv("SOAK_SPEED");
+  const double speed = speed_env != nullptr ? std::clamp(std::atof(speed_env), 1.0, 10.0) : 1.0;
+  const auto data_s = [speed](double wall_s) { return std::to_string(static_cast<long long>(speed * wall_s)); };
   const fs::path dir = make_temp_dir("motl-soak");
   ASSERT_FALSE(dir.empty());
   Soak soak(dir);
@@ -242,14 +243,15 @@ TEST(SoakTest, KeepsTrackingThroughFieldFaultsWithoutLossLeaksOrCorruption) {
   FaultProxy proxy;
   proxy.target(soak.data_port, soak.odometry_port);
   const pid_t sim = spawn({MOTL_TOOL_PATH, "sim", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/atrium.yaml",
-                           "--seed", "5", "--duration", std::to_string(2 * seconds + 120), "--live",
+                           "--seed", "5", "--duration", data_s(2 * seconds + 120), "--speed", std::to_string(speed),
+                           "--live",
                            "127.0.0.1:" + std::to_string(proxy.data_port()), "--position-port",
                            std::to_string(soak.position_port_), "--odom-port", std::to_string(proxy.odometry_port()),
                            "--hokuyo", "pty:" + soak.tty(), "--xtion", "--xtion-socket", soak.camera(),
-                           // Data time, about wall time at this pace: the camera goes a quarter
-                           // into the run, the Hokuyo's cable a third in; both before the SIGKILL.
-                           "--xtion-fault", "unplug=" + std::to_string(30 * seconds / 4), "--hokuyo-fault",
-                           "disconnect=" + std::to_string(40 * seconds / 3), "--quiet"},
+                           // In frames and scans of data time: the camera (30 Hz) goes a quarter
+                           // into the run, the Hokuyo's (40 Hz) cable a third in; both before the SIGKILL.
+                           "--xtion-fault", "unplug=" + data_s(30.0 * seconds / 4), "--hokuyo-fault",
+                           "disconnect=" + data_s(40.0 * seconds / 3), "--quiet"},
                           dir / "sim.out", dir / "sim.err");
   ASSERT_GT(sim, 0);
   const std::shared_ptr<void> stop_sim(nullptr, [sim](void*) {
@@ -303,13 +305,24 @@ TEST(SoakTest, KeepsTrackingThroughFieldFaultsWithoutLossLeaksOrCorruption) {
   proxy.inject(FaultProxy::Fault::kReorder, 1500);
   recovered("reorder + dups");
   next_phase(phase);
-  proxy.step_clock_back(600'000'000);
-  recovered("clock reset");
-  next_phase(phase);
+  // At SOAK_SPEED > 1 the data run ahead of the host clock, odometry and the other sensors with
+  // them; a clock step of the VLP-16 alone then has no counterpart in the field (a replay started
+  // again steps every sensor), and motld maps the new timeline to the host clock, away from the
+  // others. The step is a real-time fault, tested at 1x, the default.
+  const bool clock_fault = speed == 1.0;
+  if (clock_fault) {
+    proxy.step_clock_back(600'000'000);
+    recovered("clock reset");
+    next_phase(phase);
+  }
   {
     motl::Odometry bad;
-    const std::int64_t now = realtime_ns();
-    for (const std::int64_t stamp : {now + std::int64_t{3'600'000'000'000}, now - std::int64_t{3'600'000'000'000}, now}) {
+    // An hour off the data timeline either way, then an absurd pose on it. The timeline is the
+    // last revolution's end (at SOAK_SPEED > 1 ahead of the host clock by what the run gained).
+    const std::string before = soak.status();
+    const std::int64_t now = json_number(before, "end_ns", before.find("\"last_revolution\":"));
+    const std::int64_t hour = 3'600'000'000'000;
+    for (const std::int64_t stamp : {now + hour, now - hour, now}) {
       bad.stamp_ns = stamp;
       bad.x_m = stamp == now ? 1e9 : 0.0;
       const auto b = motl::odometry::encode(bad, 7);
@@ -398,7 +411,18 @@ TEST(SoakTest, KeepsTrackingThroughFieldFaultsWithoutLossLeaksOrCorruption) {
     // The first motld saw each fault and counted it.
     const std::string before = soak.status();
     const std::size_t odometry = before.find("\"odometry\":", before.find("\"perception\":"));
-    EXPECT_EQ(json_number(before, "clock_resets"), 1) << before;
+    {
+      const std::size_t p = before.find("\"perception\":");
+      std::printf("soak: first motld: %lld revolutions (%lld dropped), %lld Hokuyo scans, %lld depth frames (%lld "
+                  "dropped), %lld positives and %lld negatives stored, model iteration %lld\n",
+                  json_number(before, "revolutions_received", p), json_number(before, "revolutions_dropped", p),
+                  json_number(before, "scans", before.find("\"hokuyo\":", p)),
+                  json_number(before, "frames", before.find("\"xtion\":", p)),
+                  json_number(before, "queue_drops", before.find("\"xtion\":", p)),
+                  json_number(before, "positives_seen", p), json_number(before, "negatives_seen", p),
+                  json_number(before, "model_iteration", p));
+    }
+    EXPECT_EQ(json_number(before, "clock_resets"), clock_fault ? 1 : 0) << before;
     EXPECT_GE(json_number(before, "lost_packets"), 200) << before;
     EXPECT_GE(json_number(before, "reordered"), 100) << before;
     EXPECT_EQ(json_number(before, "stamp_future", odometry), 1) << before;
@@ -466,9 +490,9 @@ TEST(SoakTest, KeepsTrackingThroughFieldFaultsWithoutLossLeaksOrCorruption) {
   EXPECT_GT(json_number(s, "frames", xtion), 100) << s.substr(xtion, 400);
   // Memory levels off after the restart.
   levels_off(rss, "after the restart");
-  std::printf("soak: %d s, %zu faults, %d hostile datagrams, %llu proxied, RSS %ld -> %ld KiB before the kill "
+  std::printf("soak: %d s at %gx, %zu faults, %d hostile datagrams, %llu proxied, RSS %ld -> %ld KiB before the kill "
               "(%zu samples), %ld -> %ld KiB after the restart\n",
-              seconds, recoveries.size(), garbage, static_cast<unsigned long long>(proxy.forwarded()),
+              seconds, speed, recoveries.size(), garbage, static_cast<unsigned long long>(proxy.forwarded()),
               first_rss.empty() ? 0L : first_rss.front(), rss_before_kill, first_rss.size(),
               rss.empty() ? 0L : rss.front(), rss.empty() ? 0L : rss.back());
 

@@ -355,25 +355,32 @@ int cmd_sim(int argc, char** argv) {
   if (xtion) xtion->start(wall_start);
   sim::RenderedPacket packet;
   TimeNs first_send_ns = 0;
+  TimeNs realtime_at_first_send_ns = 0;
   std::uint64_t next_report = 0;
   for (std::uint64_t i = 0; i < total; ++i) {
     renderer.render(packet);
     if (writer) writer->add(packet);
     if (sender) {
-      if (i == 0) first_send_ns = packet.send_ns;
+      if (i == 0) {
+        first_send_ns = packet.send_ns;
+        timespec now{};
+        clock_gettime(CLOCK_REALTIME, &now);
+        realtime_at_first_send_ns = static_cast<TimeNs>(now.tv_sec) * kNsPerS + now.tv_nsec;
+      }
       if (args.speed > 0.0) {
         const auto due = wall_start + std::chrono::nanoseconds(static_cast<std::int64_t>(
                                           static_cast<double>(packet.send_ns - first_send_ns) / args.speed));
         std::this_thread::sleep_until(due);
       }
       // Odometry up to this packet's time goes first: a receiver then always has the pose. Live
-      // datagrams are stamped with this host's clock at sending, as a robot base on the robot PC
-      // stamps them: the clock motld maps the VLP-16's time onto (recordings keep sensor time).
+      // datagrams are stamped with this host's clock, as a robot base on the robot PC stamps
+      // them: the clock motld maps the VLP-16's time onto (recordings keep sensor time). The stamp
+      // is the measurement's time on that clock: the first send's, plus the simulated time since,
+      // which at --speed X runs X times as fast as the host's, as the VLP-16's data then do
+      // (motld runs on data time; `motl replay` stamps odometry the same way).
       while (odom_sim && odom_sim->next_stamp_ns() <= packet.stamp_ns) {
         Odometry odometry = odom_sim->next();
-        timespec now{};
-        clock_gettime(CLOCK_REALTIME, &now);
-        odometry.stamp_ns = static_cast<TimeNs>(now.tv_sec) * kNsPerS + now.tv_nsec;
+        odometry.stamp_ns = realtime_at_first_send_ns + (odometry.stamp_ns - first_send_ns);
         const auto bytes = odometry::encode(odometry, odom_sequence++);
         odom_sender->send_data(bytes.data(), bytes.size());
       }
