@@ -92,4 +92,12 @@ std::size_t FrameMerger::queued() const {
   return n;
 }
 
+void FrameMerger::restart_timeline() {
+  for (auto& q : queues_) q.clear();
+  newest_.fill(std::nullopt);
+  newest_any_.reset();
+  last_released_ns_ = 0;
+  released_any_ = false;
+}
+
 }  // namespace motl

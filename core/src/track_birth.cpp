@@ -137,4 +137,12 @@ void Tracker::finish_all() {
   sequences_.clear();
 }
 
+void Tracker::restart_timeline() {
+  finish_all();
+  odometry_.clear();
+  time_ns_ = 0;
+  started_ = false;
+  robot_pose_ = Pose2d{};
+}
+
 }  // namespace motl

@@ -213,6 +213,9 @@ void PerceptionPipeline::set_live_feed(LiveFeed* feed, std::size_t view_points) 
 
 void PerceptionPipeline::on_revolution(Revolution&& revolution) {
   revolutions_received_.fetch_add(1, std::memory_order_relaxed);
+  // A new timeline behind the old one: the data clock follows it back, so that odometry and a
+  // joining sensor are checked and placed against it, not against the old pass's lead.
+  if (reference_restart_.observe(revolution.end_ns)) data_clock_ns_.store(revolution.end_ns, std::memory_order_relaxed);
   advance_data_clock(revolution.end_ns);
   if (!revolutions_.try_push(std::move(revolution))) revolutions_dropped_.fetch_add(1, std::memory_order_relaxed);
   revolutions_bell_.ring();
@@ -241,6 +244,7 @@ void PerceptionPipeline::advance_data_clock(TimeNs stamp_ns) {
 
 void PerceptionPipeline::detection_loop() {
   Detection3dStage stage(options_.detection);
+  TimelineRestart restart;
   PerceptionSnapshot part;
   while (true) {
     stall_while_asked("motl-detect3d", &stop_detection_);
@@ -251,6 +255,8 @@ void PerceptionPipeline::detection_loop() {
       revolutions_bell_.wait_for(kIdleWait, [this] { return revolutions_.front() != nullptr || stop_detection_.load(); });
       continue;
     }
+    // A new data timeline: the old one's odometry and static map do not apply to it.
+    if (restart.observe(revolution->end_ns)) stage.restart_timeline();
     // Odometry up to now: the revolution's pose for the static map.
     Odometry odometry;
     while (detection_odometry_.try_pop(odometry)) stage.add_odometry(odometry);
@@ -397,6 +403,8 @@ void PerceptionPipeline::tracker_loop() {
     part.positives += out.positives.size();
   };
   std::int64_t model_iteration = -1;  // of the newest 3D frame
+  TimelineRestart restart;
+  TimeNs last_3d_ns = 0;
   ViewFrameBuilder view(view_sensors(options_, hokuyo_ != nullptr, xtion_ != nullptr));
   bool was_viewed = false;
   auto publish = [this, &part, &stage] {
@@ -415,10 +423,25 @@ void PerceptionPipeline::tracker_loop() {
       stage.set_label_options(pending_labels_);
       labels_pending_.store(false, std::memory_order_release);
     }
+    Bundle* bundle = frames_.front();
+    if (bundle != nullptr && restart.observe(bundle->detection.frame.stamp_ns)) {
+      // A new data timeline (the 3D frames started again further back: a recording replayed
+      // again faster than real time). The live tracks end and are labelled as at a stop; the
+      // tracker and the merger start afresh, before the new timeline's odometry comes in.
+      TrackingOutput out;
+      stage.restart_timeline(out);
+      hand_over(out.positives);
+      account(out);
+      ++part.timeline_restarts;
+      spdlog::info("tracking: the data timeline started again {:.1f} s back (a recording replayed again faster than "
+                   "real time?): {} trajectories ended, odometry and tracking start afresh",
+                   static_cast<double>(last_3d_ns - bundle->detection.frame.stamp_ns) / 1e9,
+                   out.trajectories.size());
+    }
+    if (bundle != nullptr) last_3d_ns = bundle->detection.frame.stamp_ns;
     // Odometry first: it covers the frames that follow (the tracker interpolates the pose).
     Odometry odometry;
     while (odometry_.try_pop(odometry)) stage.add_odometry(odometry);
-    Bundle* bundle = frames_.front();
     DetectionFrame* legs = leg_frames_.front();
     DetectionFrame* bodies = body_frames_.front();
     if (bundle == nullptr && legs == nullptr && bodies == nullptr) {
@@ -568,10 +591,10 @@ std::string perception_status_json(const PerceptionSnapshot& s) {
   std::string t = fmt::format(
       "\"tracking\":{{\"frames\":{},\"queue_depth\":{},\"queue_capacity\":{},\"live_tracks\":{},\"tracks_born\":{},"
       "\"tracks_lost\":{},\"out_of_order_frames\":{},\"duplicate_detections\":{},\"trajectories\":{},"
-      "\"human_trajectories\":{},\"positives\":{},\"samples_dropped\":{},\"latency\":{}}}",
+      "\"human_trajectories\":{},\"positives\":{},\"samples_dropped\":{},\"timeline_restarts\":{},\"latency\":{}}}",
       s.frames_tracked, s.frame_queue_depth, s.frame_queue_capacity, s.live_tracks, s.tracker.tracks_born,
       s.tracker.tracks_lost, s.tracker.out_of_order_frames, s.tracker.duplicate_detections, s.trajectories,
-      s.human_trajectories, s.positives, s.samples_dropped, latency_json(s.tracking_latency));
+      s.human_trajectories, s.positives, s.samples_dropped, s.timeline_restarts, latency_json(s.tracking_latency));
   std::string o = fmt::format(
       "\"odometry\":{{\"enabled\":{},\"port\":{},\"received\":{},\"refused\":{},\"truncated\":{},"
       "\"stamp_future\":{},\"stamp_past\":{},\"implausible\":{},\"filtered\":{},\"dropped\":{},"

@@ -122,6 +122,13 @@ void TrackingStage::finish(TrackingOutput& out) {
   label_finished(out);
 }
 
+void TrackingStage::restart_timeline(TrackingOutput& out) {
+  while (std::optional<DetectionFrame> frame = merger_.pop_any()) process(*frame, out);
+  tracker_.restart_timeline();
+  label_finished(out);
+  merger_.restart_timeline();
+}
+
 void TrackingStage::label_finished(TrackingOutput& out) {
   for (const FinishedTrack& finished : tracker_.take_finished()) {
     TrajectoryLabels labels = label_trajectory(finished.track, options_.labels);

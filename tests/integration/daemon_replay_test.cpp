@@ -249,4 +249,96 @@ TEST_F(DaemonReplayTest, ReceivesEveryDatagramOfASimulatedRecordingAndStopsClean
   EXPECT_LT(notified.find("READY=1"), notified.find("STOPPING=1")) << notified;
 }
 
+// A recording replayed again into a running motld at 10x, with its odometry. The first pass's
+// data ran ahead of the host clock (a 20 s recording in 2 s: 18 s of lead); the second pass's
+// VLP-16 clock steps back and motld maps it to the host clock again, as `motl replay` stamps the
+// second pass's odometry. Before, the 3D frames of the second pass were older than the tracker's
+// time and its odometry older than the old pass's data clock: 4,829 of 6,000 odometry messages
+// refused as stamp_past and 133 of 1,199 frames tracked (a 120 s recording). Now the tracker and
+// the 3D stage start a new timeline (counted, logged) and the second pass is tracked like the first.
+TEST_F(DaemonReplayTest, ARecordingReplayedAgainFasterThanRealTimeIsTrackedWithItsOdometry) {
+  const fs::path recording = dir_ / "atrium";
+  const pid_t sim = spawn({MOTL_TOOL_PATH, "sim", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/atrium.yaml",
+                           "--seed", "8", "--duration", "20", "--out", recording.string()},
+                          dir_ / "sim.out", dir_ / "sim.err");
+  ASSERT_GT(sim, 0);
+  const int sim_status = wait_for(sim, std::chrono::seconds(240));
+  ASSERT_TRUE(sim_status != -1 && WIFEXITED(sim_status) && WEXITSTATUS(sim_status) == 0) << read_text(dir_ / "sim.err");
+
+  const std::uint16_t position_port = free_udp_port(), odometry_port = free_udp_port();
+  const fs::path ready = dir_ / "motld.ready";
+  motld_ = spawn({MOTLD_PATH, "--config", std::string(MOTL_SOURCE_DIR) + "/config/motld.yaml", "--set",
+                  "vlp16.bind_address=127.0.0.1", "--set", "vlp16.port=0", "--set",
+                  "vlp16.position_port=" + std::to_string(position_port), "--set", "status.port=0", "--set",
+                  "odometry.enabled=true", "--set", "odometry.bind_address=127.0.0.1", "--set",
+                  "odometry.port=" + std::to_string(odometry_port), "--set", "state_dir=" + (dir_ / "state").string(),
+                  "--ready-file", ready.string()},
+                 dir_ / "motld.out", dir_ / "motld.err");
+  ASSERT_GT(motld_, 0);
+  ASSERT_TRUE(poll_until([&] { return fs::exists(ready) || wait_for(motld_, std::chrono::milliseconds(0)) != -1; },
+                         std::chrono::seconds(10)) && fs::exists(ready))
+      << read_text(dir_ / "motld.err");
+  const auto ports = read_key_values(ready);
+  const auto status_port = static_cast<std::uint16_t>(std::stoi(ports.at("status_port")));
+
+  struct Pass {
+    long long revolutions = 0, tracked = 0, odometry = 0, past = 0, without_pose = 0, restarts = 0;
+  };
+  auto replay_and_read = [&](const char* name) {
+    const pid_t replay = spawn({MOTL_TOOL_PATH, "replay", recording.string(), "--to", "127.0.0.1:" + ports.at("vlp16_port"),
+                                "--position-port", std::to_string(position_port), "--odom-port",
+                                std::to_string(odometry_port), "--speed", "10", "--quiet"},
+                               dir_ / (std::string(name) + ".out"), dir_ / (std::string(name) + ".err"));
+    EXPECT_GT(replay, 0);
+    const int st = wait_for(replay, std::chrono::seconds(120));
+    EXPECT_TRUE(st != -1 && WIFEXITED(st) && WEXITSTATUS(st) == 0) << read_text(dir_ / (std::string(name) + ".err"));
+    // Drained: every revolution received has been through detection and its frame through the
+    // tracker (the frame counts stay put over two reads).
+    std::string status;
+    long long frames = -1;
+    poll_until(
+        [&] {
+          std::this_thread::sleep_for(std::chrono::milliseconds(300));
+          status = http_get(status_port, "/status");
+          const std::size_t d = status.find("\"detection\":");
+          const long long received = json_number(status, "revolutions_received", d);
+          const long long before = frames;
+          frames = json_number(status, "frames", status.find("\"tracking\":"));
+          return received > 0 && frames == before &&
+                 received == json_number(status, "revolutions_processed", d) + json_number(status, "revolutions_dropped", d);
+        },
+        std::chrono::seconds(30));
+    const std::size_t p = status.find("\"perception\":");
+    const std::size_t odometry = status.find("\"odometry\":", p);
+    Pass pass;
+    // The frames that reached the tracker: a loaded machine may drop some at a full frame queue.
+    pass.revolutions = json_number(status, "revolutions_processed", p) - json_number(status, "frames_dropped", p);
+    pass.tracked = json_number(status, "frames", status.find("\"tracking\":", p));
+    pass.odometry = json_number(status, "received", odometry);
+    pass.past = json_number(status, "stamp_past", odometry);
+    pass.without_pose = json_number(status, "frames_without_pose", odometry);
+    pass.restarts = json_number(status, "timeline_restarts", p);
+    return pass;
+  };
+  const Pass first = replay_and_read("replay1");
+  const Pass both = replay_and_read("replay2");
+  const std::string log = read_text(dir_ / "motld.err");
+  const long long sent = 20 * 50;  // odometry: 50 Hz for 20 s, each pass
+  EXPECT_GE(first.odometry, sent * 9 / 10) << log;
+  EXPECT_EQ(first.restarts, 0);
+  EXPECT_GE(first.tracked, first.revolutions * 9 / 10);
+  // The second pass: one new timeline, its odometry taken (a few messages may come before its
+  // first revolution moves the data clock back), its frames tracked with a pose.
+  EXPECT_EQ(both.restarts, 1) << log;
+  EXPECT_NE(log.find("tracking: the data timeline started again"), std::string::npos) << log;
+  EXPECT_GE(both.odometry - first.odometry, sent * 9 / 10) << "stamp_past " << both.past << "\n" << log;
+  EXPECT_GE(both.tracked - first.tracked, (both.revolutions - first.revolutions) * 9 / 10)
+      << both.tracked << " frames tracked of " << both.revolutions << " revolutions\n" << log;
+  EXPECT_LE(both.without_pose - first.without_pose, (both.revolutions - first.revolutions) / 10) << log;
+  ASSERT_EQ(::kill(motld_, SIGTERM), 0);
+  const int stopped = wait_for(motld_, std::chrono::seconds(20));
+  motld_ = -1;
+  EXPECT_TRUE(stopped != -1 && WIFEXITED(stopped) && WEXITSTATUS(stopped) == 0) << log;
+}
+
 }  // namespace

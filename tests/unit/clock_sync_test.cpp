@@ -170,5 +170,17 @@ TEST(DataTimelineTest, LatePacketsDoNotPullTheLeadBack) {
   EXPECT_NEAR(t.rate(), 10.0, 0.5);
 }
 
+TEST(TimelineRestartTest, OnlyAStepBackBeyondTheBoundStartsANewTimeline) {
+  TimelineRestart r(kNsPerS);
+  EXPECT_FALSE(r.observe(100 * kNsPerS));
+  EXPECT_FALSE(r.observe(101 * kNsPerS));
+  EXPECT_FALSE(r.observe(101 * kNsPerS - 900 * kNsPerMs));  // within the bound: not a new timeline
+  EXPECT_FALSE(r.observe(102 * kNsPerS));
+  EXPECT_TRUE(r.observe(84 * kNsPerS));   // 18 s back: a recording replayed again at 10x
+  EXPECT_FALSE(r.observe(84 * kNsPerS + 100 * kNsPerMs));  // the new timeline goes on
+  EXPECT_FALSE(r.observe(90 * kNsPerS));
+  EXPECT_TRUE(r.observe(10 * kNsPerS));   // and again
+}
+
 }  // namespace
 }  // namespace motl

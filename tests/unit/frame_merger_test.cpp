@@ -143,5 +143,19 @@ TEST(FrameMergerTest, AFrameBehindAReleasedPredecessorOfItsOwnIsLateNotReleased)
   EXPECT_EQ(m.queued(), 0u);
 }
 
+TEST(FrameMergerTest, ARestartedTimelineTakesFramesBeforeTheLastReleased) {
+  FrameMerger m;
+  m.add(frame(DetectorId::kLidar3d, 20'000));
+  ASSERT_TRUE(m.pop_any().has_value());
+  EXPECT_FALSE(m.add(frame(DetectorId::kLidar3d, 2'000)));  // late: before the last released
+  EXPECT_EQ(m.counters().late[static_cast<std::size_t>(DetectorId::kLidar3d)], 1u);
+  m.restart_timeline();
+  EXPECT_TRUE(m.add(frame(DetectorId::kLidar3d, 2'000)));
+  EXPECT_TRUE(m.add(frame(DetectorId::kLidar3d, 2'100)));
+  EXPECT_EQ(drain(m), (std::vector<TimeNs>{2'000, 2'100}));
+  EXPECT_EQ(m.counters().late[static_cast<std::size_t>(DetectorId::kLidar3d)], 1u);  // counters go on
+  EXPECT_EQ(m.counters().released, 3u);
+}
+
 }  // namespace
 }  // namespace motl

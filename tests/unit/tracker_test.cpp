@@ -375,5 +375,35 @@ TEST(TrackerTest, HistoryIsBoundedAndFinishAllHandsOverEveryTrack) {
   EXPECT_EQ(done[0].reason, TrackEnd::kFlushed);
 }
 
+// A recording replayed again at 10x: the new pass's frames and odometry come 18 s before the
+// old pass's. restart_timeline() ends the live tracks and takes the new timeline from scratch.
+TEST(TrackerTest, ARestartedTimelineEndsTheTracksAndTakesTheEarlierFramesAndOdometry) {
+  Tracker tracker(cartesian_options());
+  auto drive = [&](double from_s) {
+    for (int i = 0; i < 20; ++i) {
+      const double t = from_s + 0.1 * i;
+      for (int k = 0; k < 5; ++k) tracker.add_odometry(Odometry{at_s(t + 0.02 * k), 0.0, 0.0, 0.0});
+      EXPECT_TRUE(tracker.process(frame(t, {{3.0 + 0.1 * i, 0.0}})).accepted) << t;
+    }
+  };
+  drive(20.0);
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  const std::uint64_t first_id = tracker.tracks()[0].id;
+  // Without a restart the earlier pass is out of order, frame by frame.
+  EXPECT_FALSE(tracker.process(frame(2.0, {{3.0, 0.0}})).accepted);
+  EXPECT_EQ(tracker.counters().out_of_order_frames, 1u);
+  tracker.restart_timeline();
+  const std::vector<FinishedTrack> ended = tracker.take_finished();
+  ASSERT_EQ(ended.size(), 1u);
+  EXPECT_EQ(ended[0].reason, TrackEnd::kFlushed);
+  EXPECT_EQ(ended[0].track.id, first_id);
+  EXPECT_FALSE(tracker.uses_odometry());  // the old pass's poses are gone
+  drive(2.0);  // every frame accepted, with a pose from the new pass's odometry
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  EXPECT_GT(tracker.tracks()[0].id, first_id);  // ids go on
+  EXPECT_EQ(tracker.counters().out_of_order_frames, 1u);
+  EXPECT_EQ(tracker.counters().frames_without_pose, 0u);
+}
+
 }  // namespace
 }  // namespace motl

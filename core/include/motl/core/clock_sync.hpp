@@ -115,6 +115,27 @@ class DataTimeline {
   double rate_ = 1.0;      // data time per host time
 };
 
+// Notices that the stamps of a stream that only rises (one sensor's revolutions or frames, in
+// order) have started again further back: a stamp more than `step_ns` before the newest seen. A
+// reference sensor's clock reset does that once motld has mapped it to the new timeline when the
+// data ran ahead of the host clock (a recording replayed again at N times real time): the new
+// pass starts at the host's time, the old one had reached host time + its lead. Live, a reset
+// maps to the host clock both before and after, and nothing steps back. Thread-compatible.
+class TimelineRestart {
+ public:
+  explicit TimelineRestart(TimeNs step_ns = kNsPerS) : step_ns_(step_ns) {}
+  // True when `stamp_ns` begins a new timeline; either way it is the newest from now on.
+  bool observe(TimeNs stamp_ns) {
+    const bool restarted = newest_ && stamp_ns < *newest_ - step_ns_;
+    if (!newest_ || stamp_ns > *newest_ || restarted) newest_ = stamp_ns;
+    return restarted;
+  }
+
+ private:
+  TimeNs step_ns_;
+  std::optional<TimeNs> newest_;
+};
+
 // Places `us_past_hour` in the hour of `host_ns` that puts it closest to it (at most 30 minutes
 // away): the top-of-hour ambiguity (ros velodyne resolveHourAmbiguity).
 TimeNs resolve_hour(std::uint32_t us_past_hour, TimeNs host_ns);

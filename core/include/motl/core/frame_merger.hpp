@@ -62,6 +62,10 @@ class FrameMerger {
   // The next frame in stamp order regardless of the window (end of input, stop).
   std::optional<DetectionFrame> pop_any();
 
+  // A new data timeline: forgets the stamps seen and released (queued frames are dropped:
+  // release them first with pop_any()). The counters carry on.
+  void restart_timeline();
+
   std::size_t queued() const;
   TimeNs last_released_ns() const { return last_released_ns_; }
   const FrameMergerCounters& counters() const { return counters_; }

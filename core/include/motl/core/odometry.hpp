@@ -105,6 +105,8 @@ class OdometryBuffer {
 
   bool empty() const { return messages_.empty(); }
   std::size_t size() const { return messages_.size(); }
+  // Forgets every message (a new data timeline); the counters carry on.
+  void clear() { messages_.clear(); }
   std::optional<TimeNs> newest_ns() const;
   std::uint64_t refused() const { return refused_; }
   std::uint64_t reordered() const { return reordered_; }

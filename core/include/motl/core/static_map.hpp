@@ -75,6 +75,8 @@ class StaticMap {
   }
   std::size_t static_cells(TimeNs stamp_ns) const;
   const StaticMapOptions& options() const { return options_; }
+  // Forgets everything (a new data timeline): the next update() places the grid afresh.
+  void clear() { placed_ = false; }
 
  private:
   struct Cell {

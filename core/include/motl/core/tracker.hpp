@@ -184,6 +184,10 @@ class Tracker {
   std::vector<FinishedTrack> take_finished();
   // Ends every live track (kFlushed) so that take_finished() returns it: end of a replay, stop.
   void finish_all();
+  // A new data timeline (the reference sensor's stamps started again further back, e.g. a
+  // recording replayed again faster than real time): finish_all(), then forget the odometry and
+  // the time, so that the new timeline's frames and odometry are taken. Ids and counters go on.
+  void restart_timeline();
 
   TimeNs time_ns() const { return time_ns_; }
   bool uses_odometry() const { return !odometry_.empty(); }

@@ -75,6 +75,7 @@ struct PerceptionSnapshot {
   std::uint64_t human_trajectories = 0;
   std::uint64_t positives = 0;
   std::uint64_t samples_dropped = 0;       // learner queue full
+  std::uint64_t timeline_restarts = 0;     // the 3D frames started again further back (TimelineRestart)
   LatencySummary tracking_latency;
   // Hokuyo and leg detection.
   bool hokuyo_enabled = false;
@@ -212,6 +213,7 @@ class PerceptionPipeline {
       legs_heartbeat_ns_{0}, body_heartbeat_ns_{0};
   // The newest sensor-data stamp (revolution ends, scans): the data timeline's "now".
   std::atomic<TimeNs> data_clock_ns_{0};
+  TimelineRestart reference_restart_;  // of the revolutions, on the VLP-16 thread (on_revolution)
   mutable std::mutex timeline_mutex_;
   DataTimeline timeline_;  // of the VLP-16's packets
   LatencyRecorder detection_latency_, revolution_age_, tracking_latency_, leg_latency_, body_latency_;

@@ -54,6 +54,11 @@ class Detection3dStage {
   // Odometry for the static map (separated segmentation): the robot's pose is interpolated at
   // the revolution's first and last firing. Without odometry the map is off.
   void add_odometry(const Odometry& odometry) { odometry_.add(odometry); }
+  // A new data timeline (TimelineRestart): the odometry and the static map start afresh.
+  void restart_timeline() {
+    odometry_.clear();
+    detector_.restart_timeline();
+  }
   // `model` may be nullptr (no classifier yet): detections then carry probability -1.
   void process(const Revolution& revolution, const Model* model, Detection3dOutput& out);
   // The clusters of the last process() call (indices into that revolution's points).
@@ -99,6 +104,8 @@ class TrackingStage {
   std::size_t process_ready(TrackingOutput& out);
   // Tracks every queued frame, then ends every live track and labels it (end of a recording, stop).
   void finish(TrackingOutput& out);
+  // finish(), then the tracker and the merger start a new data timeline (TimelineRestart).
+  void restart_timeline(TrackingOutput& out);
   const Tracker& tracker() const { return tracker_; }
   const FrameMerger& merger() const { return merger_; }
   std::uint64_t ignored_frames() const { return ignored_frames_; }
