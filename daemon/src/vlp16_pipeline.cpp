@@ -124,8 +124,12 @@ void Vlp16Pipeline::assembly_loop() {
       ++errors_since_log_;
       const auto now = Clock::now();
       if (now - last_error_log_ >= kErrorLogInterval) {
-        spdlog::warn("vlp16: dropped datagram: {} ({}); {} drop(s) since the last warning, next warning in >= {} s",
-                     vlp16::to_string(error), stream_.last_error(), errors_since_log_,
+        // An off-timeline packet leaves last_error alone (it keeps the clock step's account), so
+        // last_error says nothing about it.
+        const std::string& why = stream_.last_error();
+        const bool explained = error != vlp16::DecodeError::kOffTimeline && !why.empty();
+        spdlog::warn("vlp16: dropped datagram: {}{}; {} drop(s) since the last warning, next warning in >= {} s",
+                     vlp16::to_string(error), explained ? " (" + why + ")" : std::string(), errors_since_log_,
                      std::chrono::duration_cast<std::chrono::seconds>(kErrorLogInterval).count());
         last_error_log_ = now;
         errors_since_log_ = 0;
