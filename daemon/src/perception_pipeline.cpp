@@ -215,7 +215,11 @@ void PerceptionPipeline::on_revolution(Revolution&& revolution) {
   revolutions_received_.fetch_add(1, std::memory_order_relaxed);
   // A new timeline behind the old one: the data clock follows it back, so that odometry and a
   // joining sensor are checked and placed against it, not against the old pass's lead.
-  if (reference_restart_.observe(revolution.end_ns)) data_clock_ns_.store(revolution.end_ns, std::memory_order_relaxed);
+  if (reference_restart_.observe(revolution.end_ns)) {
+    data_clock_ns_.store(revolution.end_ns, std::memory_order_relaxed);
+    std::lock_guard<std::mutex> lock(timeline_mutex_);
+    timeline_ = DataTimeline();  // neither the old pass's packets nor its rate
+  }
   advance_data_clock(revolution.end_ns);
   if (!revolutions_.try_push(std::move(revolution))) revolutions_dropped_.fetch_add(1, std::memory_order_relaxed);
   revolutions_bell_.ring();
@@ -240,6 +244,13 @@ void PerceptionPipeline::advance_data_clock(TimeNs stamp_ns) {
   TimeNs seen = data_clock_ns_.load(std::memory_order_relaxed);
   while (stamp_ns > seen && !data_clock_ns_.compare_exchange_weak(seen, stamp_ns, std::memory_order_relaxed)) {
   }
+}
+
+// Once the VLP-16 has delivered, it alone sets the data clock: a Hokuyo or camera still mapped
+// with an old pass's lead (a recording replayed again faster than real time) would otherwise
+// raise it back after a timeline restart.
+void PerceptionPipeline::advance_data_clock_without_reference(TimeNs stamp_ns) {
+  if (revolutions_received_.load(std::memory_order_relaxed) == 0) advance_data_clock(stamp_ns);
 }
 
 void PerceptionPipeline::detection_loop() {
@@ -302,7 +313,7 @@ void PerceptionPipeline::legs_loop() {
       scans_bell_.wait_for(kIdleWait, [this] { return scans_.front() != nullptr || stop_legs_.load(); });
       continue;
     }
-    advance_data_clock(scan->stamp_ns());
+    advance_data_clock_without_reference(scan->stamp_ns());
     if (detector) {
       const Clock::time_point started = Clock::now();
       DetectionFrame frame = detector->detect(*scan);
@@ -338,7 +349,7 @@ void PerceptionPipeline::upper_body_loop() {
       depth_bell_.wait_for(kIdleWait, [this] { return xtion_->frame_ready() || stop_body_.load(); });
       continue;
     }
-    advance_data_clock(image.stamp_ns);
+    advance_data_clock_without_reference(image.stamp_ns);
     if (detector) {
       const Clock::time_point started = Clock::now();
       DetectionFrame frame = detector->detect(image);
@@ -426,15 +437,18 @@ void PerceptionPipeline::tracker_loop() {
     Bundle* bundle = frames_.front();
     if (bundle != nullptr && restart.observe(bundle->detection.frame.stamp_ns)) {
       // A new data timeline (the 3D frames started again further back: a recording replayed
-      // again faster than real time). The live tracks end and are labelled as at a stop; the
-      // tracker and the merger start afresh, before the new timeline's odometry comes in.
+      // again faster than real time). The frames still queued are tracked, the live tracks end
+      // and are labelled as at a stop; the tracker and the merger start afresh, before the new
+      // timeline's odometry comes in.
       TrackingOutput out;
-      stage.restart_timeline(out);
+      part.frames_tracked += stage.restart_timeline(out);
       hand_over(out.positives);
       account(out);
+      view.add_trajectories(out.trajectories);
       ++part.timeline_restarts;
       spdlog::info("tracking: the data timeline started again {:.1f} s back (a recording replayed again faster than "
-                   "real time?): {} trajectories ended, odometry and tracking start afresh",
+                   "real time, or the host clock stepped back): {} trajectories ended, odometry and tracking start "
+                   "afresh",
                    static_cast<double>(last_3d_ns - bundle->detection.frame.stamp_ns) / 1e9,
                    out.trajectories.size());
     }

@@ -122,11 +122,16 @@ void TrackingStage::finish(TrackingOutput& out) {
   label_finished(out);
 }
 
-void TrackingStage::restart_timeline(TrackingOutput& out) {
-  while (std::optional<DetectionFrame> frame = merger_.pop_any()) process(*frame, out);
+std::size_t TrackingStage::restart_timeline(TrackingOutput& out) {
+  std::size_t n = 0;
+  while (std::optional<DetectionFrame> frame = merger_.pop_any()) {
+    process(*frame, out);
+    ++n;
+  }
   tracker_.restart_timeline();
   label_finished(out);
   merger_.restart_timeline();
+  return n;
 }
 
 void TrackingStage::label_finished(TrackingOutput& out) {

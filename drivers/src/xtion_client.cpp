@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cassert>
 #include <condition_variable>
+#include <cstdlib>
 #include <cstring>
 #include <mutex>
 #include <stdexcept>
@@ -316,6 +317,7 @@ struct Client::Impl {
   OffsetEstimator offset;
   std::uint64_t consumer_connection = 0;
   std::uint64_t last_device_us = 0;
+  TimeNs last_lead_ns = 0;
 
   // Counters, any thread.
   std::atomic<ClientState> state{ClientState::kStopped};
@@ -611,14 +613,18 @@ bool Client::try_pop(DepthImage& out) {
   Impl& m = *impl_;
   FrameQueue::Slot* slot = m.queue.front();
   if (slot == nullptr) return false;
-  // The device clock is per connection, and a looped recording restarts it.
-  if (slot->connection != m.consumer_connection || slot->device_us < m.last_device_us) {
+  const TimeNs lead_ns = m.options.timeline_lead ? std::max<TimeNs>(0, m.options.timeline_lead()) : 0;
+  // The device clock is per connection, and a looped recording restarts it. The data timeline
+  // the frames join can restart too (its lead jumps: a recording replayed again faster than real
+  // time), which the slewing estimator would follow only slowly.
+  if (slot->connection != m.consumer_connection || slot->device_us < m.last_device_us ||
+      std::abs(lead_ns - m.last_lead_ns) > kNsPerS) {
     if (m.consumer_connection != 0) m.clock_resets.fetch_add(1, std::memory_order_relaxed);
     m.offset.reset();
     m.consumer_connection = slot->connection;
   }
   m.last_device_us = slot->device_us;
-  const TimeNs lead_ns = m.options.timeline_lead ? std::max<TimeNs>(0, m.options.timeline_lead()) : 0;
+  m.last_lead_ns = lead_ns;
   const TimeNs device_ns = static_cast<TimeNs>(slot->device_us) * kNsPerUs;
   slot->image.stamp_ns = device_ns + m.offset.update(device_ns, slot->arrival_ns + lead_ns);
   m.queue.release_front(out);

@@ -250,7 +250,8 @@ TEST_F(DaemonReplayTest, ReceivesEveryDatagramOfASimulatedRecordingAndStopsClean
 }
 
 // A recording replayed again into a running motld at 10x, with its odometry. The first pass's
-// data ran ahead of the host clock (a 20 s recording in 2 s: 18 s of lead); the second pass's
+// data ran ahead of the host clock (a 30 s recording in 3 s: 27 s of lead, so that the second
+// pass starts more than 1 s behind however long the machine takes between them); the second pass's
 // VLP-16 clock steps back and motld maps it to the host clock again, as `motl replay` stamps the
 // second pass's odometry. Before, the 3D frames of the second pass were older than the tracker's
 // time and its odometry older than the old pass's data clock: 4,829 of 6,000 odometry messages
@@ -259,7 +260,7 @@ TEST_F(DaemonReplayTest, ReceivesEveryDatagramOfASimulatedRecordingAndStopsClean
 TEST_F(DaemonReplayTest, ARecordingReplayedAgainFasterThanRealTimeIsTrackedWithItsOdometry) {
   const fs::path recording = dir_ / "atrium";
   const pid_t sim = spawn({MOTL_TOOL_PATH, "sim", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/atrium.yaml",
-                           "--seed", "8", "--duration", "20", "--out", recording.string()},
+                           "--seed", "8", "--duration", "30", "--out", recording.string()},
                           dir_ / "sim.out", dir_ / "sim.err");
   ASSERT_GT(sim, 0);
   const int sim_status = wait_for(sim, std::chrono::seconds(240));
@@ -323,7 +324,7 @@ TEST_F(DaemonReplayTest, ARecordingReplayedAgainFasterThanRealTimeIsTrackedWithI
   const Pass first = replay_and_read("replay1");
   const Pass both = replay_and_read("replay2");
   const std::string log = read_text(dir_ / "motld.err");
-  const long long sent = 20 * 50;  // odometry: 50 Hz for 20 s, each pass
+  const long long sent = 30 * 50;  // odometry: 50 Hz for 30 s, each pass
   EXPECT_GE(first.odometry, sent * 9 / 10) << log;
   EXPECT_EQ(first.restarts, 0);
   EXPECT_GE(first.tracked, first.revolutions * 9 / 10);

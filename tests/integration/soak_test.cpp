@@ -423,6 +423,9 @@ TEST(SoakTest, KeepsTrackingThroughFieldFaultsWithoutLossLeaksOrCorruption) {
                   json_number(before, "model_iteration", p));
     }
     EXPECT_EQ(json_number(before, "clock_resets"), clock_fault ? 1 : 0) << before;
+    // Live, the clock reset maps to the host clock again: the data timeline goes on, the tracker
+    // does not restart (that is for a replay run again faster than real time).
+    EXPECT_EQ(json_number(before, "timeline_restarts"), 0) << before;
     EXPECT_GE(json_number(before, "lost_packets"), 200) << before;
     EXPECT_GE(json_number(before, "reordered"), 100) << before;
     EXPECT_EQ(json_number(before, "stamp_future", odometry), 1) << before;

@@ -457,6 +457,27 @@ TEST(StaticMapTest, EvidenceGrowsDecaysAndIsHeldBackWhereAPersonIs) {
   EXPECT_FALSE(map.is_static_cell(1.05, 1.05, t + static_cast<TimeNs>(20 * kNsPerS)));
 }
 
+// A new data timeline (a recording replayed again faster than real time) starts the map afresh:
+// nothing is static, and the next update places the grid again at its own time.
+TEST(StaticMapTest, ClearForgetsEverythingAndTheNextUpdatePlacesTheGridAgain) {
+  StaticMap map;
+  const std::vector<Eigen::Vector2d> xy = {{1.05, 1.05}};
+  const std::vector<float> z = {0.5f};
+  TimeNs t = 100 * kNsPerS;
+  for (int k = 0; k < 100; ++k, t += 100 * kNsPerMs) map.update(xy.data(), z.data(), nullptr, 1, {0, 0}, t, 0.1f);
+  std::vector<std::uint8_t> is_static;
+  ASSERT_EQ(map.classify(xy.data(), z.data(), 1, is_static), 1u);
+  map.clear();
+  EXPECT_EQ(map.classify(xy.data(), z.data(), 1, is_static), 0u);
+  // 90 s earlier than the old updates: taken as the new start, and static again after ~7 s.
+  t = 10 * kNsPerS;
+  map.update(xy.data(), z.data(), nullptr, 1, {0, 0}, t, 0.1f);
+  EXPECT_FALSE(map.is_static_cell(1.05, 1.05, t));
+  for (int k = 0; k < 100; ++k) map.update(xy.data(), z.data(), nullptr, 1, {0, 0}, t += 100 * kNsPerMs, 0.1f);
+  EXPECT_TRUE(map.is_static_cell(1.05, 1.05, t));
+  EXPECT_EQ(map.classify(xy.data(), z.data(), 1, is_static), 1u);
+}
+
 // Rendered atrium: the separated segmentation cuts out clearly more people than the paper's.
 TEST(SeparatedSegmentationTest, AtriumClusteringRecallRises) {
   std::vector<tools::LabelledRevolution> revolutions;

@@ -120,7 +120,8 @@ class DataTimeline {
 // reference sensor's clock reset does that once motld has mapped it to the new timeline when the
 // data ran ahead of the host clock (a recording replayed again at N times real time): the new
 // pass starts at the host's time, the old one had reached host time + its lead. Live, a reset
-// maps to the host clock both before and after, and nothing steps back. Thread-compatible.
+// maps to the host clock both before and after, and nothing steps back (unless the host clock
+// itself stepped back by more than `step_ns` before it). Thread-compatible.
 class TimelineRestart {
  public:
   explicit TimelineRestart(TimeNs step_ns = kNsPerS) : step_ns_(step_ns) {}

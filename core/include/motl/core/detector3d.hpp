@@ -103,7 +103,7 @@ class Detector3d {
   const std::vector<std::uint8_t>& static_points() const { return is_static_; }
   std::size_t static_point_count() const { return static_count_; }
   const StaticMap& static_map() const { return map_; }
-  // A new data timeline (Tracker::restart_timeline): the static map starts afresh.
+  // A new data timeline (TimelineRestart, as Tracker::restart_timeline): the static map starts afresh.
   void restart_timeline() { map_.clear(); }
   const Detection3dOptions& options() const { return options_; }
 

@@ -160,6 +160,8 @@ class PerceptionPipeline {
   void legs_loop();
   void upper_body_loop();
   void odometry_loop();
+  // The same for a sensor other than the VLP-16, while the VLP-16 has delivered nothing.
+  void advance_data_clock_without_reference(TimeNs stamp_ns);
   // Raises data_clock_ns_ to `stamp_ns` (any thread).
   void advance_data_clock(TimeNs stamp_ns);
   // How far the data timeline runs ahead of the host now (0 live; > 0 in a fast replay).

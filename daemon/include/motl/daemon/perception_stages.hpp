@@ -104,8 +104,9 @@ class TrackingStage {
   std::size_t process_ready(TrackingOutput& out);
   // Tracks every queued frame, then ends every live track and labels it (end of a recording, stop).
   void finish(TrackingOutput& out);
-  // finish(), then the tracker and the merger start a new data timeline (TimelineRestart).
-  void restart_timeline(TrackingOutput& out);
+  // A new data timeline (TimelineRestart): tracks every queued frame and ends every live track
+  // as finish() does, then the tracker and the merger start afresh. Returns the frames tracked.
+  std::size_t restart_timeline(TrackingOutput& out);
   const Tracker& tracker() const { return tracker_; }
   const FrameMerger& merger() const { return merger_; }
   std::uint64_t ignored_frames() const { return ignored_frames_; }
