@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <sys/socket.h>
 #include <sys/un.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <OpenNI.h>
@@ -286,6 +287,45 @@ TEST(XtionClientTest, StreamsTheModeWithIntrinsicsAndIncreasingHostStamps) {
   EXPECT_EQ(client.stats().state, ClientState::kStopped);
   ASSERT_FALSE(log.empty());
   EXPECT_NE(log.front().find("xtion: streaming depth 640x480@30 from " + server.uri()), std::string::npos) << log.front();
+}
+
+// The data timeline the frames join (a replay at 10x runs it ahead of the host clock) restarts
+// when the same recording is replayed again: its lead falls from 30 s to 0. The frames follow at
+// once (a new mapping, counted), not at the slewing estimator's 200 ppm.
+TEST(XtionClientTest, FramesFollowAJumpOfTheTimelineLead) {
+  XtionServer server(server_options(dirs().socket("lead")));
+  Producer producer(server);
+  std::atomic<TimeNs> lead{30 * kNsPerS};
+  xtion::ClientOptions options = client_options(server.uri());
+  options.timeline_lead = [&lead] { return lead.load(); };
+  xtion::Client client(options);
+  client.start();
+  const auto host_now = [] {
+    timespec t{};
+    ::clock_gettime(CLOCK_REALTIME, &t);
+    return static_cast<TimeNs>(t.tv_sec) * kNsPerS + t.tv_nsec;
+  };
+  DepthImage frame;
+  // Ahead of the host by the lead (within the transport's delay).
+  auto ahead_s = [&](std::uint64_t frames) {
+    std::uint64_t n = 0;
+    double last = 0.0;
+    wait_until([&] {
+      while (client.try_pop(frame)) {
+        last = static_cast<double>(frame.stamp_ns - host_now()) / 1e9;
+        ++n;
+      }
+      return n >= frames;
+    });
+    return last;
+  };
+  EXPECT_NEAR(ahead_s(10), 30.0, 0.5);
+  const std::uint64_t resets = client.stats().clock_resets;
+  lead = 0;
+  ahead_s(3);  // frames queued before the jump
+  EXPECT_NEAR(ahead_s(10), 0.0, 0.5);
+  EXPECT_EQ(client.stats().clock_resets, resets + 1);
+  client.stop();
 }
 
 TEST(XtionClientTest, UnplugMakesItAbsentThenItBacksOffAndStreamsAgain) {
