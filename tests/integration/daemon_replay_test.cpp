@@ -249,7 +249,7 @@ TEST_F(DaemonReplayTest, ReceivesEveryDatagramOfASimulatedRecordingAndStopsClean
   EXPECT_LT(notified.find("READY=1"), notified.find("STOPPING=1")) << notified;
 }
 
-// A recording replayed again into a running motld at 10x, with its odometry. The first pass's
+// A recording replayed again into a running motld at 10x, with its odometry and its Hokuyo. The first pass's
 // data ran ahead of the host clock (a 30 s recording in 3 s: 27 s of lead, so that the second
 // pass starts more than 1 s behind however long the machine takes between them); the second pass's
 // VLP-16 clock steps back and motld maps it to the host clock again, as `motl replay` stamps the
@@ -257,7 +257,9 @@ TEST_F(DaemonReplayTest, ReceivesEveryDatagramOfASimulatedRecordingAndStopsClean
 // time and its odometry older than the old pass's data clock: 4,829 of 6,000 odometry messages
 // refused as stamp_past and 133 of 1,199 frames tracked (a 120 s recording). Now the tracker and
 // the 3D stage start a new timeline (counted, logged) and the second pass is tracked like the first.
-TEST_F(DaemonReplayTest, ARecordingReplayedAgainFasterThanRealTimeIsTrackedWithItsOdometry) {
+// The Hokuyo reconnects to the second replay, maybe before the VLP-16's new timeline is seen, and
+// must join that timeline, not stay ahead of it with the old pass's lead.
+TEST_F(DaemonReplayTest, ARecordingReplayedAgainFasterThanRealTimeIsTrackedWithItsOdometryAndHokuyo) {
   const fs::path recording = dir_ / "atrium";
   const pid_t sim = spawn({MOTL_TOOL_PATH, "sim", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/atrium.yaml",
                            "--seed", "8", "--duration", "30", "--out", recording.string()},
@@ -266,14 +268,18 @@ TEST_F(DaemonReplayTest, ARecordingReplayedAgainFasterThanRealTimeIsTrackedWithI
   const int sim_status = wait_for(sim, std::chrono::seconds(240));
   ASSERT_TRUE(sim_status != -1 && WIFEXITED(sim_status) && WEXITSTATUS(sim_status) == 0) << read_text(dir_ / "sim.err");
 
-  const std::uint16_t position_port = free_udp_port(), odometry_port = free_udp_port();
+  ASSERT_TRUE(fs::exists(recording / "hokuyo.scip"));
+  const std::uint16_t position_port = free_udp_port(), odometry_port = free_udp_port(), hokuyo_port = free_udp_port();
+  const std::string hokuyo = "tcp:127.0.0.1:" + std::to_string(hokuyo_port);
   const fs::path ready = dir_ / "motld.ready";
   motld_ = spawn({MOTLD_PATH, "--config", std::string(MOTL_SOURCE_DIR) + "/config/motld.yaml", "--set",
                   "vlp16.bind_address=127.0.0.1", "--set", "vlp16.port=0", "--set",
                   "vlp16.position_port=" + std::to_string(position_port), "--set", "status.port=0", "--set",
                   "odometry.enabled=true", "--set", "odometry.bind_address=127.0.0.1", "--set",
-                  "odometry.port=" + std::to_string(odometry_port), "--set", "state_dir=" + (dir_ / "state").string(),
-                  "--ready-file", ready.string()},
+                  "odometry.port=" + std::to_string(odometry_port), "--set", "hokuyo.enabled=true", "--set",
+                  "hokuyo.address=" + hokuyo, "--set", "hokuyo.reconnect_min_s=0.1", "--set",
+                  "hokuyo.reconnect_max_s=0.5", "--set", "labels.mode=3d+2d", "--set",
+                  "state_dir=" + (dir_ / "state").string(), "--ready-file", ready.string()},
                  dir_ / "motld.out", dir_ / "motld.err");
   ASSERT_GT(motld_, 0);
   ASSERT_TRUE(poll_until([&] { return fs::exists(ready) || wait_for(motld_, std::chrono::milliseconds(0)) != -1; },
@@ -284,11 +290,12 @@ TEST_F(DaemonReplayTest, ARecordingReplayedAgainFasterThanRealTimeIsTrackedWithI
 
   struct Pass {
     long long revolutions = 0, tracked = 0, odometry = 0, past = 0, without_pose = 0, restarts = 0;
+    long long lidar = 0, legs = 0, late = 0;  // frames into the merger, and those refused as late
   };
   auto replay_and_read = [&](const char* name) {
     const pid_t replay = spawn({MOTL_TOOL_PATH, "replay", recording.string(), "--to", "127.0.0.1:" + ports.at("vlp16_port"),
                                 "--position-port", std::to_string(position_port), "--odom-port",
-                                std::to_string(odometry_port), "--speed", "10", "--quiet"},
+                                std::to_string(odometry_port), "--hokuyo", hokuyo, "--speed", "10", "--quiet"},
                                dir_ / (std::string(name) + ".out"), dir_ / (std::string(name) + ".err"));
     EXPECT_GT(replay, 0);
     const int st = wait_for(replay, std::chrono::seconds(120));
@@ -319,6 +326,11 @@ TEST_F(DaemonReplayTest, ARecordingReplayedAgainFasterThanRealTimeIsTrackedWithI
     pass.past = json_number(status, "stamp_past", odometry);
     pass.without_pose = json_number(status, "frames_without_pose", odometry);
     pass.restarts = json_number(status, "timeline_restarts", p);
+    const std::size_t merge = status.find("\"merge\":", p);
+    pass.lidar = json_number(status, "lidar3d", status.find("\"added\":", merge));
+    pass.legs = json_number(status, "legs2d", status.find("\"added\":", merge));
+    pass.late = json_number(status, "lidar3d", status.find("\"late\":", merge)) +
+                json_number(status, "legs2d", status.find("\"late\":", merge));
     return pass;
   };
   const Pass first = replay_and_read("replay1");
@@ -336,6 +348,11 @@ TEST_F(DaemonReplayTest, ARecordingReplayedAgainFasterThanRealTimeIsTrackedWithI
   EXPECT_GE(both.tracked - first.tracked, (both.revolutions - first.revolutions) * 9 / 10)
       << both.tracked << " frames tracked of " << both.revolutions << " revolutions\n" << log;
   EXPECT_LE(both.without_pose - first.without_pose, (both.revolutions - first.revolutions) / 10) << log;
+  // The Hokuyo's scans of both passes went through the merger in order with the 3D frames.
+  EXPECT_GT(first.legs, 500);
+  EXPECT_GE(both.legs - first.legs, first.legs * 9 / 10) << log;
+  EXPECT_LE(both.late - first.late, (both.lidar - first.lidar + both.legs - first.legs) / 20)
+      << "late " << both.late << "\n" << log;
   ASSERT_EQ(::kill(motld_, SIGTERM), 0);
   const int stopped = wait_for(motld_, std::chrono::seconds(20));
   motld_ = -1;

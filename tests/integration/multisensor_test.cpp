@@ -429,7 +429,11 @@ TEST_F(MultisensorTest, ATenTimesFasterReplayGivesTheRecordedSpeeds) {
   ASSERT_GT(n1, 1000u);
   ASSERT_GT(n10, 500u);  // a busy machine may drop some frames at 10x, never most
   EXPECT_GT(speed1, 0.2);
-  EXPECT_NEAR(speed10 / speed1, 1.0, 0.05);
+  // The fault this guards against stamps the data at their arrival pace: speeds ten times the
+  // recorded ones (or a tenth). The slew limit bends intervals by at most 200 ppm. What a busy
+  // machine adds is frames dropped or merged late at 10x, which changes which tracks there are:
+  // 0.947 was seen once with two fuzzers and a build beside the test, 0.989 in the last full run.
+  EXPECT_NEAR(speed10 / speed1, 1.0, 0.1);
 }
 
 // The field faults at the daemon's level: the Hokuyo is absent when motld starts, appears (a
