@@ -26,6 +26,11 @@ TimeNs OffsetEstimator::update(TimeNs sensor_ns, TimeNs host_ns) {
   }
   // A reordered sample (older sensor time) moves nothing: no time has passed on the sensor.
   if (sensor_ns <= estimate_sensor_ns_) return *estimate_;
+  // A sensor clock far ahead of the host's: a faster replay, whose intervals stay exact.
+  if (*estimate_ - target > kFastSensorGapNs) {
+    estimate_sensor_ns_ = sensor_ns;
+    return *estimate_;
+  }
   const double elapsed_ns = static_cast<double>(sensor_ns - estimate_sensor_ns_);
   const auto max_step = static_cast<TimeNs>(elapsed_ns * max_slew_ppm_ * 1e-6);
   // Falling beyond the slew spends the settling budget first (a late first sample).

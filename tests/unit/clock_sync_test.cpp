@@ -61,13 +61,30 @@ TEST(OffsetEstimatorTest, KeepsSensorIntervalsWhenTheDataArriveTenTimesFast) {
     if (i == 100) first_stamp = stamp;  // after the settling budget (50 ms) is spent
     last_stamp = stamp;
   }
-  // Stamps span the 60 s of sensor time (stretched by at most the slew, 200 ppm), not the 6 s
-  // of arrival.
+  // Stamps span the 60 s of sensor time, not the 6 s of arrival: the slew pulled towards the
+  // arrival pace only until the sensor was 1 s ahead of its mapping (0.1 s of sensor time after
+  // the first stamp here, 200 ppm of it), then the estimate held.
   const double span_s = static_cast<double>(last_stamp - first_stamp) / 1e9;
-  EXPECT_NEAR(span_s, 60.0, 60.0 * OffsetEstimator::kDefaultMaxSlewPpm * 1e-6 + 1e-6);
-  EXPECT_LT(span_s, 60.0);  // the slew did pull towards the arrival pace
+  EXPECT_NEAR(span_s, 60.0, 0.2 * OffsetEstimator::kDefaultMaxSlewPpm * 1e-6);
   // The target (what a plain minimum would use) followed the arrival pace.
   EXPECT_LT(*e.target(), *e.estimate() - 50 * kNsPerS);
+}
+
+// Hours of a 3x replay: the stamps keep the recording's own schedule. Slewing on at 200 ppm
+// would put them 1 s behind it after 5,000 s of sensor time, where odometry stamped on that
+// schedule is refused as from the future (motld's bound is 1 s).
+TEST(OffsetEstimatorTest, ThreeTimesFastForThreeHoursKeepsTheRecordingsSchedule) {
+  OffsetEstimator e;
+  const TimeNs host0 = 1'000 * kNsPerS;
+  const TimeNs first = e.update(0, host0 + kNsPerMs);
+  TimeNs last = 0;
+  const TimeNs end = 3 * 3600 * kNsPerS;
+  for (TimeNs sensor = 10 * kNsPerMs; sensor <= end; sensor += 10 * kNsPerMs)
+    last = e.update(sensor, host0 + sensor / 3 + kNsPerMs + (sensor / kNsPerMs % 7) * 100 * kNsPerUs);
+  // Off the schedule by the settling budget (the first sample may have come late) and the slew
+  // of the first second, not by 200 ppm of three hours (2.16 s).
+  EXPECT_LT(static_cast<double>(first - last), OffsetEstimator::kDefaultSettleNs + 1e6);
+  EXPECT_GE(first, last);
 }
 
 TEST(OffsetEstimatorTest, ALateFirstSampleSettlesAtOnceThenTheSlewRateHolds) {

@@ -33,10 +33,15 @@ class CounterUnwrapper {
 // the data's own intervals. That is what keeps a recording replayed at 10x real time at its
 // recorded speeds: the host then sees the sensor clock run 10 times fast, the target offset falls
 // by 0.9 s every second, and a plain minimum would stamp the data with the arrival pace. With the
-// slew limit the stamps keep sensor-time intervals (stretched by at most max_slew_ppm) and run
-// ahead of the host clock for as long as the replay lasts. The price: a step of the host clock
-// (an NTP step) is absorbed only at the slew rate; a step of the *sensor* clock (reboot) is the
-// driver's to detect, which then calls reset().
+// slew limit the stamps keep sensor-time intervals and run ahead of the host clock for as long as
+// the replay lasts. Once the target lies more than `kFastSensorGapNs` below the estimate, the
+// sensor runs ahead of the host faster than any clock drifts (200 ppm of a 10 s window is 2 ms): a
+// replay faster than real time. The estimate then holds, so that the stamps keep the recording's
+// intervals exactly; slewing on would compress them by max_slew_ppm, 1 s behind the recording's
+// own schedule every 5,000 s of sensor time, which the odometry (stamped on that schedule) and
+// every sensor that joins later would no longer meet. The price: a step of the host clock (an
+// NTP step) forwards is absorbed only at the slew rate, and one back by more than a second not at
+// all; a step of the *sensor* clock (reboot) is the driver's to detect, which then calls reset().
 //
 // The first sample may itself have come late (a handshake burst, a busy start): the estimate may
 // fall towards a smaller target freely by up to `settle_ns` in all (transport-delay jitter, 50 ms
@@ -46,6 +51,7 @@ class OffsetEstimator {
  public:
   static constexpr double kDefaultMaxSlewPpm = 200.0;
   static constexpr TimeNs kDefaultSettleNs = 50 * kNsPerMs;
+  static constexpr TimeNs kFastSensorGapNs = 1 * kNsPerS;
   explicit OffsetEstimator(TimeNs window_ns = 10 * kNsPerS, double max_slew_ppm = kDefaultMaxSlewPpm,
                            TimeNs settle_ns = kDefaultSettleNs)
       : window_ns_(window_ns), max_slew_ppm_(max_slew_ppm), settle_ns_(settle_ns), settle_left_ns_(settle_ns) {}
