@@ -291,6 +291,7 @@ TEST_F(DaemonReplayTest, ARecordingReplayedAgainFasterThanRealTimeIsTrackedWithI
   struct Pass {
     long long revolutions = 0, tracked = 0, odometry = 0, past = 0, without_pose = 0, restarts = 0;
     long long lidar = 0, legs = 0, late = 0;  // frames into the merger, and those refused as late
+    long long served = 0;                     // Hokuyo scans the replay sent
   };
   auto replay_and_read = [&](const char* name) {
     const pid_t replay = spawn({MOTL_TOOL_PATH, "replay", recording.string(), "--to", "127.0.0.1:" + ports.at("vlp16_port"),
@@ -331,6 +332,12 @@ TEST_F(DaemonReplayTest, ARecordingReplayedAgainFasterThanRealTimeIsTrackedWithI
     pass.legs = json_number(status, "legs2d", status.find("\"added\":", merge));
     pass.late = json_number(status, "lidar3d", status.find("\"late\":", merge)) +
                 json_number(status, "legs2d", status.find("\"late\":", merge));
+    // "served N recorded Hokuyo scans (M scan replies sent)": M reached motld (it connects a
+    // little after the replay starts, more or less soon).
+    const std::string out = read_text(dir_ / (std::string(name) + ".out"));
+    const std::size_t at = out.find(" scan replies sent");
+    const std::size_t open = out.rfind('(', at);
+    if (at != std::string::npos && open != std::string::npos) pass.served = std::atoll(out.c_str() + open + 1);
     return pass;
   };
   const Pass first = replay_and_read("replay1");
@@ -349,8 +356,9 @@ TEST_F(DaemonReplayTest, ARecordingReplayedAgainFasterThanRealTimeIsTrackedWithI
       << both.tracked << " frames tracked of " << both.revolutions << " revolutions\n" << log;
   EXPECT_LE(both.without_pose - first.without_pose, (both.revolutions - first.revolutions) / 10) << log;
   // The Hokuyo's scans of both passes went through the merger in order with the 3D frames.
-  EXPECT_GT(first.legs, 500);
-  EXPECT_GE(both.legs - first.legs, first.legs * 9 / 10) << log;
+  EXPECT_GT(first.served, 500);
+  EXPECT_GE(first.legs, first.served * 9 / 10) << log;
+  EXPECT_GE(both.legs - first.legs, both.served * 9 / 10) << log;
   EXPECT_LE(both.late - first.late, (both.lidar - first.lidar + both.legs - first.legs) / 20)
       << "late " << both.late << "\n" << log;
   ASSERT_EQ(::kill(motld_, SIGTERM), 0);
