@@ -89,6 +89,7 @@ void Stream::reset_timeline() {
   last_sensor_ns_.reset();
   candidate_offset_ns_.reset();
   candidate_packets_ = 0;
+  pace_ = DataTimeline();
   const std::uint64_t revolutions_before = assembler_.counters().revolutions;
   if (assembler_.flush()) ++counters_.discarded_revolutions;
   // A fresh assembler (no "reordered" against the old timeline); its counters carry on.
@@ -103,7 +104,8 @@ bool Stream::place_on_timeline(const Datagram& datagram, TimeNs& sensor_ns) {
     // Where the timeline puts this packet, measured in the units of the placement so far (µs past
     // an hour base): the previous packet's sensor time plus the host time elapsed since.
     const TimeNs raw_ns = *hour_base_ns_ + static_cast<TimeNs>(packet_.timestamp_us) * kNsPerUs;
-    const TimeNs predicted_ns = *last_sensor_ns_ + (host_ns - last_host_ns_);
+    const TimeNs predicted_ns =
+        *last_sensor_ns_ + static_cast<TimeNs>(pace_.rate() * static_cast<double>(host_ns - last_host_ns_));
     // The counter wraps every hour: compare modulo the hour.
     constexpr TimeNs kHourNs = static_cast<TimeNs>(kMicrosPerHour) * kNsPerUs;
     const auto signed_mod_hour = [](TimeNs d) {
@@ -144,6 +146,7 @@ bool Stream::place_on_timeline(const Datagram& datagram, TimeNs& sensor_ns) {
   if (!last_sensor_ns_ || sensor_ns > *last_sensor_ns_) {
     last_sensor_ns_ = sensor_ns;
     last_host_ns_ = host_ns;
+    pace_.observe(sensor_ns, host_ns, host_ns);
   }
   return true;
 }

@@ -319,11 +319,12 @@ TEST(XtionClientTest, FramesFollowAJumpOfTheTimelineLead) {
     });
     return last;
   };
-  EXPECT_NEAR(ahead_s(10), 30.0, 0.5);
+  // (Within 2 s: a frame waits in the queue, longer under a sanitizer; the fault is 30 s.)
+  EXPECT_NEAR(ahead_s(10), 30.0, 2.0);
   const std::uint64_t resets = client.stats().clock_resets;
   lead = 0;
   ahead_s(3);  // frames queued before the jump
-  EXPECT_NEAR(ahead_s(10), 0.0, 0.5);
+  EXPECT_NEAR(ahead_s(10), 0.0, 2.0);
   EXPECT_EQ(client.stats().clock_resets, resets + 1);
   client.stop();
 }

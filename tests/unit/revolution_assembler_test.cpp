@@ -230,6 +230,30 @@ TEST(Vlp16StreamTest, AClockStepForwardBeyondTheBoundResetsInsteadOfCountingLoss
   EXPECT_GE(after, 8u);
 }
 
+// A replay at 10x into a receiver that fell behind: the kernel dropped 0.3 s of host time's
+// packets, 3 s of sensor time. Measured against the host's pace that was a step forward of 2.7 s
+// (50 packets later, a reset to the host clock: the data's lead gone); against the sensor clock's
+// measured rate (10) it is loss. A real step forward at 10x still resets.
+TEST(Vlp16StreamTest, PacketsLostAtTenTimesRealTimeAreLossNotAStepForward) {
+  test::SynthSensor sensor;
+  Stream stream;
+  std::vector<Revolution> out;
+  TimeNs host = 1'767'268'800LL * kNsPerS + kNsPerS;
+  auto feed_10x = [&](int packets) {
+    for (int i = 0; i < packets; ++i, host += 132'710) stream.add(sensor.next_datagram(host), out);
+  };
+  feed_10x(7600);  // 10 s of sensor time in 1 s
+  for (int i = 0; i < 2260; ++i) sensor.next_datagram(host);  // 3 s of packets never received...
+  host += 300 * kNsPerMs;                                      // ... in 0.3 s
+  feed_10x(7600);
+  EXPECT_EQ(stream.counters().clock_resets, 0u);
+  EXPECT_EQ(stream.counters().errors[static_cast<std::size_t>(DecodeError::kOffTimeline)], 0u);
+  EXPECT_GE(stream.counters().assembler.lost_packets, 2000u);
+  sensor.timestamp_us += 600e6;  // +10 minutes on the sensor
+  feed_10x(760);
+  EXPECT_EQ(stream.counters().clock_resets, 1u);
+}
+
 // A sender that stalls for 3 s and then catches up in a burst (a loaded replay host, a buffered
 // network) delivers packets late: the sensor clock did not step, so nothing is reset or dropped.
 TEST(Vlp16StreamTest, ALateBurstAfterAStalledSenderIsNotAClockStep) {

@@ -9,7 +9,9 @@
 // timeline caught up with the old one (up to half an hour). So each packet's sensor time is
 // compared with the timeline: a packet more than `clock_step_tolerance_ns` behind the previous
 // packet, or ahead of the prediction (the previous packet's sensor time plus the host time
-// elapsed since), is dropped and counted as DecodeError::kOffTimeline. A packet behind the
+// elapsed since, times the sensor clock's rate against the host's as measured: 1 live, 10 in a
+// replay at 10x, where a receiver that fell behind and lost 0.2 s of host time's packets skips 2 s
+// of sensor time and is no clock step), is dropped and counted as DecodeError::kOffTimeline. A packet behind the
 // prediction but not behind its predecessor is a late delivery (a stalled sender, then a burst),
 // not a step. When `clock_reset_packets` consecutive packets agree on a
 // new timeline (sustained: one corrupt timestamp never resets anything), the hour placement, the
@@ -89,6 +91,7 @@ class Stream {
   TimeNs last_host_ns_ = 0;
   std::optional<TimeNs> candidate_offset_ns_;  // host - sensor of the new timeline being confirmed
   std::uint32_t candidate_packets_ = 0;
+  DataTimeline pace_;  // sensor time against host time on the current timeline: its rate()
   std::string last_error_;
 };
 
