@@ -1,5 +1,6 @@
 #include "motl/drivers/vlp16_stream.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <numeric>
@@ -104,10 +105,12 @@ bool Stream::place_on_timeline(const Datagram& datagram, TimeNs& sensor_ns) {
     // Where the timeline puts this packet, measured in the units of the placement so far (µs past
     // an hour base): the previous packet's sensor time plus the host time elapsed since.
     const TimeNs raw_ns = *hour_base_ns_ + static_cast<TimeNs>(packet_.timestamp_us) * kNsPerUs;
-    const TimeNs predicted_ns =
-        *last_sensor_ns_ + static_cast<TimeNs>(pace_.rate() * static_cast<double>(host_ns - last_host_ns_));
     // The counter wraps every hour: compare modulo the hour.
     constexpr TimeNs kHourNs = static_cast<TimeNs>(kMicrosPerHour) * kNsPerUs;
+    // (Bounded: a recording's host stamps may lie years apart.)
+    const double advance_ns = pace_.rate() * static_cast<double>(host_ns - last_host_ns_);
+    const TimeNs predicted_ns = *last_sensor_ns_ + static_cast<TimeNs>(std::clamp(
+                                                       advance_ns, -static_cast<double>(kHourNs), static_cast<double>(kHourNs)));
     const auto signed_mod_hour = [](TimeNs d) {
       d %= kHourNs;
       if (d > kHourNs / 2) d -= kHourNs;
