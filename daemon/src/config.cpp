@@ -739,8 +739,11 @@ DaemonConfig parse_config(const std::string& yaml_text, const std::string& sourc
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::ParserException& e) {
+    // YAML reads `bind_address: ::` as a map value that begins with a ':' (--set takes it as is).
+    const bool colon = e.msg.find("illegal map value") != std::string::npos;
     throw ConfigError(source_name + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
-                      ": YAML syntax error: " + e.msg);
+                      ": YAML syntax error: " + e.msg +
+                      (colon ? " (a value that begins with ':', such as the address ::, needs quotes: \"::\")" : ""));
   }
   std::map<std::string, std::string> from_set;
   if (!overrides.empty() && root && !root.IsNull() && !root.IsMap())

@@ -194,6 +194,15 @@ TEST(DaemonConfigTest, SyntaxErrorsCarryTheLine) {
   EXPECT_NE(e.find("YAML syntax error"), std::string::npos) << e;
 }
 
+// `bind_address: ::` is not YAML (a map value may not begin with ':'); the error says how to write it.
+TEST(DaemonConfigTest, AnUnquotedIpv6AnyAddressIsExplained) {
+  const std::string e = error_of([] { parse_config("status:\n  bind_address: ::\n", "f.yaml"); });
+  EXPECT_NE(e.find("f.yaml:2:"), std::string::npos) << e;
+  EXPECT_NE(e.find("needs quotes: \"::\""), std::string::npos) << e;
+  EXPECT_EQ(parse_config("status:\n  bind_address: \"::\"\n", "f.yaml").status.bind_address, "::");
+  EXPECT_EQ(parse_config("", "f.yaml", {"status.bind_address=::"}).status.bind_address, "::");
+}
+
 TEST(DaemonConfigTest, SetErrorsSayTheyCameFromSet) {
   const std::string bad_value = error_of([] { parse_config("vlp16:\n  port: 2368\n", "f.yaml", {"vlp16.port=abc"}); });
   EXPECT_EQ(bad_value.rfind("--set vlp16.port=abc: vlp16.port:", 0), 0u) << bad_value;
