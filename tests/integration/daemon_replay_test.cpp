@@ -73,20 +73,27 @@ class DaemonReplayTest : public ::testing::Test {
     if (!HasFailure()) fs::remove_all(dir_);
     else std::fprintf(stderr, "kept %s for inspection\n", dir_.c_str());
   }
+  // An atrium recording of `seconds` from `seed`, made by `motl sim` into dir_/atrium.
+  fs::path simulate(int seed, int seconds) {
+    const fs::path recording = dir_ / "atrium";
+    const pid_t sim = spawn({MOTL_TOOL_PATH, "sim", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/atrium.yaml",
+                             "--seed", std::to_string(seed), "--duration", std::to_string(seconds), "--out",
+                             recording.string()},
+                            dir_ / "sim.out", dir_ / "sim.err");
+    EXPECT_GT(sim, 0);
+    const int status = wait_for(sim, std::chrono::seconds(240));
+    EXPECT_TRUE(status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0)
+        << "motl sim failed: " << read_text(dir_ / "sim.err");
+    return recording;
+  }
   fs::path dir_;
   pid_t motld_ = -1;
 };
 
 TEST_F(DaemonReplayTest, ReceivesEveryDatagramOfASimulatedRecordingAndStopsCleanly) {
   // 1. A 20 s recording of the atrium scene.
-  const fs::path recording = dir_ / "atrium";
-  const pid_t sim = spawn({MOTL_TOOL_PATH, "sim", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/atrium.yaml",
-                           "--seed", "7", "--duration", "20", "--out", recording.string()},
-                          dir_ / "sim.out", dir_ / "sim.err");
-  ASSERT_GT(sim, 0);
-  const int sim_status = wait_for(sim, std::chrono::seconds(240));
-  ASSERT_TRUE(sim_status != -1 && WIFEXITED(sim_status) && WEXITSTATUS(sim_status) == 0)
-      << "motl sim failed: " << read_text(dir_ / "sim.err");
+  const fs::path recording = simulate(7, 20);
+  ASSERT_FALSE(HasFailure());
   const Expected expected = decode_offline(recording / "vlp16.pcap");
   ASSERT_GT(expected.data_packets, 10000u);  // 20 s at ~754 packets/s
   ASSERT_GT(expected.position_packets, 0u);
@@ -260,14 +267,8 @@ TEST_F(DaemonReplayTest, ReceivesEveryDatagramOfASimulatedRecordingAndStopsClean
 // The Hokuyo reconnects to the second replay, maybe before the VLP-16's new timeline is seen, and
 // must join that timeline, not stay ahead of it with the old pass's lead.
 TEST_F(DaemonReplayTest, ARecordingReplayedAgainFasterThanRealTimeIsTrackedWithItsOdometryAndHokuyo) {
-  const fs::path recording = dir_ / "atrium";
-  const pid_t sim = spawn({MOTL_TOOL_PATH, "sim", "--scene", std::string(MOTL_SOURCE_DIR) + "/config/scenes/atrium.yaml",
-                           "--seed", "8", "--duration", "30", "--out", recording.string()},
-                          dir_ / "sim.out", dir_ / "sim.err");
-  ASSERT_GT(sim, 0);
-  const int sim_status = wait_for(sim, std::chrono::seconds(240));
-  ASSERT_TRUE(sim_status != -1 && WIFEXITED(sim_status) && WEXITSTATUS(sim_status) == 0) << read_text(dir_ / "sim.err");
-
+  const fs::path recording = simulate(8, 30);
+  ASSERT_FALSE(HasFailure());
   ASSERT_TRUE(fs::exists(recording / "hokuyo.scip"));
   const std::uint16_t position_port = free_udp_port(), odometry_port = free_udp_port(), hokuyo_port = free_udp_port();
   const std::string hokuyo = "tcp:127.0.0.1:" + std::to_string(hokuyo_port);
